@@ -1,0 +1,245 @@
+// cpsm: the command-line front end. Thin: parse options, call the library, print, exit.
+// Exit status: 0 success, 1 no collision-free plan (or a failed verification), 2 bad input.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/render/svg.hpp>
+#include <cpsm/scenario/scenario.hpp>
+#include <cpsm/verify/verify.hpp>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <tbb/global_control.h>
+
+namespace {
+
+using namespace cpsm;
+
+struct SolveArgs {
+  std::string scenario, out, svg, sweep_svg, planner;
+  std::optional<int> particles, iterations, m_min, m_max, threads;
+  std::optional<std::uint64_t> seed;
+  bool json = false, quiet = false;
+};
+
+int fail_input(const std::string& message) {
+  std::cerr << "cpsm: " << message << "\n";
+  return 2;
+}
+
+void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out) {
+  if (report.closest_pair) {
+    const PairGap& g = *report.closest_pair;
+    out << fmt::format("closest pair: {} and {}, gap {:.6g} at t={:.6g}\n", plan.robots[g.a].name,
+                       plan.robots[g.b].name, g.gap, g.time);
+  }
+  if (std::isfinite(report.min_obstacle_clearance)) {
+    out << fmt::format("smallest obstacle clearance: {:.6g} ({})\n", report.min_obstacle_clearance,
+                       report.min_obstacle_robot);
+  }
+  if (std::isfinite(report.min_boundary_clearance)) {
+    out << fmt::format("smallest boundary clearance: {:.6g}\n", report.min_boundary_clearance);
+  }
+  for (std::size_t i = 0; i < plan.robots.size(); ++i) {
+    out << fmt::format("  {:<10} arrives at {:.6g}\n", plan.robots[i].name, report.arrival[i]);
+  }
+  out << fmt::format("makespan: {:.6g}\n", report.makespan);
+  for (const Violation& v : report.violations) {
+    out << fmt::format("VIOLATION {}: {}\n", to_string(v.kind), v.message);
+  }
+}
+
+int run_solve(const SolveArgs& args) {
+  Scenario scenario;
+  try {
+    scenario = load_scenario(args.scenario);
+  } catch (const ScenarioError& e) {
+    return fail_input(e.what());
+  }
+  PlannerSettings& s = scenario.planner;
+  if (!args.planner.empty()) s.method = *planner_method_from_string(args.planner);
+  if (args.particles) s.particles = *args.particles;
+  if (args.iterations) s.iterations = *args.iterations;
+  if (args.m_min) s.m_min = *args.m_min;
+  if (args.m_max) s.m_max = *args.m_max;
+  if (args.seed) s.seed = *args.seed;
+  if (s.m_min > s.m_max) return fail_input("--m-min/--m-max: the m range is empty");
+  const PlannerOptions options = planner_options(s);
+  try {
+    options.validate();
+  } catch (const std::invalid_argument& e) {
+    return fail_input(e.what());
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<RobotPath> paths = plan_paths(scenario, options);
+  const double planning_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<std::string> failed;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (!has_path(paths[i].status)) failed.push_back(scenario.robots[i].name);
+  }
+  nlohmann::ordered_json summary;
+  summary["scenario"] = args.scenario;
+  summary["robots"] = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const RobotPath& p = paths[i];
+    const Robot& r = scenario.robots[i];
+    nlohmann::ordered_json j;
+    j["name"] = r.name;
+    j["planner"] = p.method;
+    j["status"] = to_string(p.status);
+    if (has_path(p.status)) j["length"] = p.length;
+    j["straight_line"] = distance(r.start, r.goal);
+    if (p.pso) {
+      j["best_m"] = p.pso->best_m;
+      j["evaluations"] = p.pso->evaluations;
+    }
+    j["seconds"] = p.seconds;
+    summary["robots"].push_back(j);
+  }
+  summary["planning_seconds"] = planning_seconds;
+  auto print_summary = [&] {
+    if (args.quiet) return;
+    if (args.json) {
+      std::cout << summary.dump(2) << "\n";
+      return;
+    }
+    std::cout << fmt::format("{}: {} robot(s), planner {}\n", args.scenario, paths.size(),
+                             to_string(s.method));
+    std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10} {:>10} {:>9}\n", "robot",
+                             "planner", "status", "m", "length", "straight", "seconds");
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      const RobotPath& p = paths[i];
+      std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10.2f} {:>10.2f} {:>9.3f}\n",
+                               scenario.robots[i].name, p.method, to_string(p.status),
+                               p.pso ? std::to_string(p.pso->best_m) : "-", p.length,
+                               distance(scenario.robots[i].start, scenario.robots[i].goal),
+                               p.seconds);
+    }
+  };
+  if (!failed.empty()) {
+    print_summary();
+    std::string names;
+    for (const auto& n : failed) names += (names.empty() ? "" : ", ") + n;
+    std::cerr << "cpsm: no path found for " << names << "; nothing written\n";
+    return 1;
+  }
+  const PlanFile plan = sequential_plan(scenario, paths);
+  const VerifyReport report = verify_plan(plan);
+  if (!report.ok()) {
+    print_summary();
+    std::cerr << "cpsm: the plan is not collision-free; nothing written\n";
+    print_verify(report, plan, std::cerr);
+    return 1;
+  }
+  summary["makespan"] = plan.makespan;
+  summary["schedule"] = plan.schedule;
+  try {
+    write_file_atomically(args.out, plan_to_json(plan));
+    if (!args.svg.empty()) {
+      SvgOptions svg;
+      svg.title = args.scenario;
+      write_file_atomically(args.svg, render_plan_svg(plan, svg));
+    }
+    if (!args.sweep_svg.empty()) {
+      const std::string chart = render_sweep_svg(plan);
+      if (!chart.empty()) write_file_atomically(args.sweep_svg, chart);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "cpsm: " << e.what() << "\n";
+    return 1;
+  }
+  print_summary();
+  if (!args.quiet && !args.json) {
+    std::cout << fmt::format("schedule: {} ({}), makespan {:.2f}\n", plan.schedule,
+                             plan.schedule_note, plan.makespan);
+    std::cout << "verified collision-free; wrote " << args.out;
+    if (!args.svg.empty()) std::cout << ", " << args.svg;
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+int run_verify(const std::string& path, bool json) {
+  PlanFile plan;
+  try {
+    plan = load_plan(path);
+  } catch (const PlanFormatError& e) {
+    return fail_input(e.what());
+  }
+  const VerifyReport report = verify_plan(plan);
+  if (json) {
+    nlohmann::ordered_json j;
+    j["ok"] = report.ok();
+    j["makespan"] = report.makespan;
+    j["arrival"] = report.arrival;
+    if (report.closest_pair) {
+      j["closest_pair"] = {{"robots", {plan.robots[report.closest_pair->a].name, plan.robots[report.closest_pair->b].name}},
+                           {"gap", report.closest_pair->gap},
+                           {"time", report.closest_pair->time}};
+    }
+    j["violations"] = nlohmann::ordered_json::array();
+    for (const Violation& v : report.violations) {
+      j["violations"].push_back({{"kind", to_string(v.kind)}, {"robots", v.robots}, {"time", v.time},
+                                 {"where", {v.where.x, v.where.y}}, {"amount", v.amount},
+                                 {"message", v.message}});
+    }
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_verify(report, plan, std::cout);
+    std::cout << (report.ok() ? "OK: collision-free and within limits\n" : "FAILED\n");
+  }
+  return report.ok() ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cpsm: collision-free paths and schedules for teams of robots (PSO + CPSM)"};
+  app.require_subcommand(1);
+  SolveArgs solve;
+  auto* cmd = app.add_subcommand("solve", "plan paths for every robot and write a plan");
+  cmd->add_option("scenario", solve.scenario, "scenario file (YAML or JSON)")->required();
+  cmd->add_option("--out,-o", solve.out, "plan file to write (JSON)")->required();
+  cmd->add_option("--svg", solve.svg, "also write a picture of the plan (SVG)");
+  cmd->add_option("--sweep-svg", solve.sweep_svg, "also write the length-against-m chart (SVG)");
+  cmd->add_option("--planner", solve.planner, "auto (default), pso or visibility")
+      ->check(CLI::IsMember({"auto", "pso", "visibility"}));
+  cmd->add_option("--particles", solve.particles, "PSO swarm size n")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--iterations", solve.iterations, "PSO iterations time_max")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--m-min", solve.m_min, "smallest m swept")->check(CLI::Range(1, 1000));
+  cmd->add_option("--m-max", solve.m_max, "largest m swept")->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", solve.seed, "random seed");
+  cmd->add_option("--threads", solve.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("--json", solve.json, "print the summary as JSON");
+  cmd->add_flag("--quiet,-q", solve.quiet, "print nothing on success");
+
+  std::string verify_path;
+  bool verify_json = false;
+  auto* ver = app.add_subcommand("verify", "check a plan file in continuous time");
+  ver->add_option("plan", verify_path, "plan file (JSON)")->required();
+  ver->add_flag("--json", verify_json, "print the report as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  std::optional<tbb::global_control> threads;
+  if (solve.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *solve.threads);
+  try {
+    if (*cmd) return run_solve(solve);
+    if (*ver) return run_verify(verify_path, verify_json);
+  } catch (const std::exception& e) {
+    std::cerr << "cpsm: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 2;
+}

@@ -1,0 +1,80 @@
+#pragma once
+// The free space of one robot: the workspace with every obstacle inflated by the robot's radius
+// and the boundary wall deflated by it. Built once per distinct radius, then queried millions of
+// times by the planners, so queries go through R-trees of edges and regions.
+#include <cpsm/geometry/workspace.hpp>
+
+#include <memory>
+#include <utility>
+
+namespace cpsm {
+
+struct InflationParams {
+  /// Sides of the polygon that stands for a circle (round joins, circular obstacles), 8..1024.
+  /// The polygon is circumscribed, so the inflated shape always contains the exact Minkowski
+  /// sum; it exceeds it by at most radius * (1 / cos(pi / n) - 1): 0.48% of the radius at 32.
+  int segments_per_circle = 32;
+  void validate() const;
+};
+
+/// A polygon with holes, counter-clockwise rings.
+struct Region {
+  Ring outer;
+  std::vector<Ring> holes;
+  Box box;
+};
+
+/// A vertex of the free space's boundary around which shortest paths may bend, with its two
+/// neighbours on the ring (for tangency tests).
+struct Corner {
+  Vec2 point;
+  Vec2 prev;
+  Vec2 next;
+};
+
+class Environment {
+ public:
+  Environment(const Workspace& workspace, double radius, const InflationParams& params = {});
+  ~Environment();
+  Environment(Environment&&) noexcept;
+  Environment& operator=(Environment&&) noexcept;
+
+  double radius() const { return radius_; }
+  const Box& bounds() const { return bounds_; }
+  /// Obstacles inflated by the radius (the forbidden regions; their boundary is free).
+  const std::vector<Region>& inflated_obstacles() const { return obstacles_; }
+  /// The boundary wall deflated by the radius: the pieces where a centre may go. Empty when the
+  /// workspace has no boundary.
+  const std::vector<Region>& deflated_boundary() const { return containers_; }
+  bool has_boundary() const { return has_boundary_; }
+  /// Corners of the free space that a shortest path can wrap around.
+  const std::vector<Corner>& corners() const { return corners_; }
+  /// Scale-aware tolerance for "on the boundary".
+  double tolerance() const { return tolerance_; }
+
+  bool point_free(Vec2 p) const;
+  /// True when every point of the segment is free (touching obstacles is allowed).
+  bool segment_free(Vec2 a, Vec2 b) const;
+  /// Length of the part of the segment that is not free (0 for a free segment).
+  double blocked_length(Vec2 a, Vec2 b) const;
+  /// The smallest and largest t in [t0, t1] with a + t (b - a) inside the bounds and boundary,
+  /// or nothing when no such t exists. Used for the PSO's y'min / y'max.
+  std::optional<std::pair<double, double>> extent_along(Vec2 a, Vec2 b, double t0,
+                                                        double t1) const;
+  std::size_t edge_count() const;
+
+ private:
+  struct Index;
+  double sweep(Vec2 a, Vec2 b, bool stop_at_first) const;
+
+  double radius_ = 0.0;
+  double tolerance_ = 1e-9;
+  Box bounds_;
+  bool has_boundary_ = false;
+  std::vector<Region> obstacles_;
+  std::vector<Region> containers_;
+  std::vector<Corner> corners_;
+  std::unique_ptr<Index> index_;
+};
+
+}  // namespace cpsm

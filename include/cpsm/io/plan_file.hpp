@@ -1,0 +1,57 @@
+#pragma once
+// The plan format (shared/spec/plan-format.md) as data, with its JSON reader and writer. The
+// fields of the spec come first; cpsm's own additions (planner, status, the PSO sweep, the
+// schedule's kind) are optional and ignored by other tools.
+#include <cpsm/geometry/workspace.hpp>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cpsm {
+
+struct Knot {
+  double t = 0.0;
+  Vec2 p;
+};
+using Trajectory = std::vector<Knot>;
+
+struct PlanRobot {
+  std::string name;
+  double radius = 0.0;
+  double max_speed = 1.0;
+  std::optional<double> max_accel;
+  Vec2 start, goal;
+  std::vector<Vec2> path;
+  Trajectory trajectory;
+  // cpsm's additions:
+  std::string planner;      ///< "pso", "visibility", "given"
+  std::string status;       ///< PlanStatus as text
+  double length = 0.0;      ///< path length
+  int best_m = 0;           ///< PSO: the m of the kept path
+  std::vector<std::pair<int, double>> pso_sweep;  ///< PSO: (m, best length) for feasible m
+};
+
+struct PlanFile {
+  std::string format = "cpsm-plan/1";
+  Workspace workspace;
+  std::vector<PlanRobot> robots;
+  double makespan = 0.0;
+  std::string schedule;  ///< how the timing was made, e.g. "sequential"
+  std::string schedule_note;
+  std::optional<std::uint64_t> seed;
+};
+
+class PlanFormatError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string plan_to_json(const PlanFile& plan);
+/// Throws PlanFormatError naming the source and the field.
+PlanFile plan_from_json(const std::string& text, const std::string& source);
+PlanFile load_plan(const std::string& path);
+/// Writes through a temporary file and a rename, so that a failure leaves nothing half-written.
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+}  // namespace cpsm

@@ -1,0 +1,14 @@
+#pragma once
+// Turns planned paths into a plan file. Until the CPSM scheduler exists, robots are sent one
+// after another (each starts when the previous one has arrived); the plan says so.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/planner.hpp>
+
+namespace cpsm {
+
+/// The plan's robots with their paths and cpsm's per-robot extras, no trajectory yet.
+PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths);
+/// Sequential schedule: robot k leaves when robot k-1 has arrived.
+PlanFile sequential_plan(const Scenario& scenario, const std::vector<RobotPath>& paths);
+
+}  // namespace cpsm

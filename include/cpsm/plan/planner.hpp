@@ -1,0 +1,44 @@
+#pragma once
+// Paths for every robot of a scenario: the chosen method per robot, robots and PSO's m values run
+// in parallel on the TBB pool, results in robot order and independent of the thread count.
+#include <cpsm/plan/pso_planner.hpp>
+#include <cpsm/plan/visibility_planner.hpp>
+#include <cpsm/scenario/scenario.hpp>
+
+#include <optional>
+#include <string>
+
+namespace cpsm {
+
+struct PlannerOptions {
+  PlannerMethod method = PlannerMethod::kAuto;
+  PsoPlannerParams pso;
+  InflationParams inflation;
+  /// auto: the visibility planner's budget before it falls back to PSO (seconds, > 0). Large
+  /// enough that it never fires on maps of a few thousand edges, so results stay deterministic.
+  double visibility_budget_seconds = 30.0;
+  void validate() const;
+};
+
+/// The options a scenario's `planner:` section asks for.
+PlannerOptions planner_options(const PlannerSettings& settings);
+
+struct RobotPath {
+  std::string method;       ///< "pso", "visibility" or "given"
+  PlanStatus status = PlanStatus::kNotFound;
+  Path path;
+  double length = 0.0;
+  double seconds = 0.0;     ///< wall time spent on this robot (not deterministic)
+  std::optional<PsoPathResult> pso;  ///< the sweep over m, when PSO ran
+  std::optional<double> optimal_length;  ///< the visibility optimum, when it was computed
+};
+
+/// Plans each robot alone (the paper's Step 1). Robots with a given path keep it.
+std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
+                                  const Termination& termination = {});
+
+/// One robot, with an environment already built for its radius.
+RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const PlannerOptions& options,
+                     std::uint64_t seed, const Termination& termination = {});
+
+}  // namespace cpsm

@@ -1,0 +1,58 @@
+#pragma once
+// Global-best Particle Swarm Optimization (Kennedy & Eberhart 1995; inertia weight of Shi &
+// Eberhart 1998; default coefficients from Clerc & Kennedy 2002's constriction, w = 0.7298,
+// c1 = c2 = 1.49618). The optimizer sees only a fitness to minimise and box bounds (pagmo2's
+// problem / algorithm split); it never prints and returns its log.
+#include <cpsm/plan/termination.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+namespace cpsm {
+
+struct PsoParams {
+  int particles = 100;        ///< n: swarm size, >= 1
+  int iterations = 500;       ///< time_max: velocity updates after the initial swarm, >= 1
+  double inertia = 0.7298;    ///< w, in [0, 10]
+  double cognitive = 1.49618; ///< c1: pull towards the particle's own best, in [0, 10]
+  double social = 1.49618;    ///< c2: pull towards the swarm's best, in [0, 10]
+  /// Velocity limit per dimension as a fraction of that dimension's range (the paper's v_max),
+  /// in (0, 1].
+  double max_velocity_fraction = 0.5;
+  /// Converged: the best fitness improved by less than `stall_tolerance` (relative) over this
+  /// many consecutive iterations, >= 1.
+  int stall_iterations = 100;
+  double stall_tolerance = 1e-9;
+  std::uint64_t seed = 1;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+struct PsoBounds {
+  std::vector<double> lower;
+  std::vector<double> upper;  ///< lower[i] <= upper[i]
+};
+
+struct PsoResult {
+  std::vector<double> best;  ///< gBest
+  double best_fitness = 0;
+  int iterations = 0;              ///< velocity updates done
+  std::int64_t evaluations = 0;    ///< fitness calls
+  bool converged = false;          ///< stopped by the stall rule before the iteration limit
+  bool terminated = false;         ///< stopped by the Termination condition
+  std::vector<double> best_history;///< gBest fitness after the initial swarm and each iteration
+};
+
+using Fitness = std::function<double(std::span<const double>)>;
+
+/// Minimises `fitness` over the box. Deterministic for a given seed.
+/// `initial` optionally seeds the first particles' positions (clamped to the bounds).
+PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const PsoParams& params,
+                       const Termination& termination = {},
+                       std::span<const std::vector<double>> initial = {});
+
+/// SplitMix64: derives independent seeds for sub-problems from one user seed.
+std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream);
+
+}  // namespace cpsm

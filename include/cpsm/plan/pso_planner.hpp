@@ -1,0 +1,57 @@
+#pragma once
+// The single-robot path planner of the paper (Sections II and III.A), itself after its
+// reference [14]: in the frame S-X'Y' of eq. (2) (origin at the start S, X' towards the goal G),
+// SG is cut into m + 1 equal parts; a particle holds the lateral offsets y'_1..y'_m of the
+// waypoints on the m perpendicular lines; its fitness is the path length of eq. (5). m is swept
+// over [m_min, m_max] with an independent, seeded swarm per m, and the shortest path is kept.
+//
+// Feasibility (every waypoint and segment in free space) is handled by a penalty that keeps the
+// feasible always better than the infeasible: an infeasible particle scores
+//   upper_bound_on_any_path_length + its length + penalty_weight * (length of its segments that
+//   lies in obstacles),
+// so the swarm is pulled out of obstacles first and then shortened.
+// The encoding only represents paths that advance monotonically along S->G; paths that must
+// turn back (U-traps) are out of its reach and need the visibility planner.
+#include <cpsm/geometry/environment.hpp>
+#include <cpsm/plan/path.hpp>
+#include <cpsm/plan/pso.hpp>
+
+namespace cpsm {
+
+struct PsoPlannerParams {
+  PsoParams pso;          ///< n, time_max, coefficients, seed (see PsoParams)
+  int m_min = 2;          ///< smallest number of waypoints, >= 1
+  int m_max = 22;         ///< largest, in [m_min, 1000]
+  double penalty_weight = 10.0;  ///< per unit of blocked length, >= 0
+  bool parallel = true;   ///< run the m values on the TBB pool; results do not depend on it
+  void validate() const;
+};
+
+/// One swarm's outcome (one point of the paper's Fig. 2).
+struct PsoSweepPoint {
+  int m = 0;
+  bool feasible = false;
+  double length = 0.0;  ///< path length when feasible
+  int iterations = 0;
+  std::int64_t evaluations = 0;
+  bool converged = false;
+};
+
+struct PsoPathResult {
+  PlanStatus status = PlanStatus::kNotFound;
+  Path path;               ///< S, p_1..p_m, G of the best m
+  double length = 0.0;
+  int best_m = 0;
+  std::vector<PsoSweepPoint> sweep;  ///< one entry per m, in increasing m
+  std::int64_t evaluations = 0;
+};
+
+/// The swarm for one m; `seed` is that swarm's own.
+PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
+                             const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
+                             const Termination& termination = {});
+
+PsoPathResult plan_pso(const Environment& env, Vec2 start, Vec2 goal,
+                       const PsoPlannerParams& params, const Termination& termination = {});
+
+}  // namespace cpsm

@@ -1,0 +1,26 @@
+#pragma once
+// Time along a path: the fastest rest-to-rest motion under a speed limit and, where set, an
+// acceleration limit (trapezoidal or triangular speed profile), as knots of the plan format.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/path.hpp>
+
+#include <optional>
+
+namespace cpsm {
+
+struct MotionLimits {
+  double max_speed = 1.0;           ///< > 0
+  std::optional<double> max_accel;  ///< > 0, or none: speed may change at once
+};
+
+/// Shortest time to cover `distance` from rest to rest.
+double travel_time(double distance, const MotionLimits& limits);
+
+/// Knots for the path starting at rest at `start_time`. With an acceleration limit the ramps are
+/// cut into `ramp_slices` time slices each (>= 1), and every path vertex is a knot too: each
+/// piece moves at the average speed of the continuous profile over it, so the speed changes by
+/// max_accel * (mean of the two pieces' durations) between pieces, and the knot times are exact.
+Trajectory time_path(const Path& path, const MotionLimits& limits, double start_time = 0.0,
+                     int ramp_slices = 16);
+
+}  // namespace cpsm

@@ -1,0 +1,76 @@
+#pragma once
+// A scenario: the workspace, the robots and the settings, as read from the scenario format
+// (shared/spec/scenario-format.md). Plain data; the planners read it, never change it.
+#include <cpsm/geometry/workspace.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cpsm {
+
+struct Robot {
+  std::string name;
+  Vec2 start;
+  Vec2 goal;
+  double radius = 0.0;                   ///< disc radius, >= 0
+  double max_speed = 1.0;                ///< > 0
+  std::optional<double> max_accel;       ///< >= 0 (0 or absent: speed may change at once)
+  std::optional<std::vector<Vec2>> path; ///< given path: the robot is only scheduled
+};
+
+enum class PlannerMethod { kAuto, kPso, kVisibility };
+const char* to_string(PlannerMethod method);
+std::optional<PlannerMethod> planner_method_from_string(const std::string& text);
+
+/// The `planner:` section. Defaults are the paper's (Section III.A).
+struct PlannerSettings {
+  PlannerMethod method = PlannerMethod::kAuto;
+  int particles = 100;       ///< n, >= 1
+  int iterations = 500;      ///< time_max, >= 1
+  int m_min = 2;             ///< smallest waypoint count swept, >= 1
+  int m_max = 22;            ///< largest, >= m_min
+  std::uint64_t seed = 1;
+  double inertia = 0.7298;   ///< PSO inertia weight w
+  double cognitive = 1.49618;///< c1
+  double social = 1.49618;   ///< c2
+  int stall_iterations = 100;///< converged after this many iterations without improvement
+};
+
+struct ScheduleSettings {
+  std::optional<double> safe_time;  ///< the paper's ST
+};
+
+struct Scenario {
+  Workspace workspace;
+  std::vector<Robot> robots;
+  PlannerSettings planner;
+  ScheduleSettings schedule;
+  std::string source = "<scenario>";  ///< file name, for messages
+};
+
+/// Bad input: names the file, the field (`robots[2].start`) and the line (1-based, 0 unknown).
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, std::string field, int line, const std::string& message);
+  const std::string& file() const { return file_; }
+  const std::string& field() const { return field_; }
+  int line() const { return line_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string file_, field_, message_;
+  int line_;
+};
+
+/// Reads and validates a scenario file. Throws ScenarioError on any bad input.
+Scenario load_scenario(const std::string& path);
+/// The same from text; `source` names it in messages.
+Scenario parse_scenario(const std::string& text, const std::string& source);
+/// Checks the rules that need geometry (free starts, goals and given paths, overlaps) and the
+/// ranges of every field. Run by load/parse; exposed for scenarios built in code.
+void validate(const Scenario& scenario);
+
+}  // namespace cpsm

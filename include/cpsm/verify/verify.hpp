@@ -1,0 +1,60 @@
+#pragma once
+// The continuous-time check of a plan: analytic closest approach of piecewise-linear motions,
+// no sampling. It reads only the plan format and shares no code with the planners or the
+// scheduler (its geometry is Boost.Geometry's and its own), so it can judge them.
+#include <cpsm/io/plan_file.hpp>
+
+#include <string>
+#include <vector>
+
+namespace cpsm {
+
+enum class ViolationKind {
+  kMalformed,      ///< trajectory empty or time decreasing
+  kRobotOverlap,   ///< two discs overlap
+  kObstacle,       ///< a disc overlaps an obstacle
+  kBoundary,       ///< a disc leaves the boundary polygon
+  kBounds,         ///< a centre leaves the bounds
+  kSpeed,          ///< faster than max_speed
+  kAcceleration,   ///< speed changes faster than max_accel
+  kStart,          ///< the first knot is not the start
+  kGoal,           ///< the last knot is not the goal
+};
+const char* to_string(ViolationKind kind);
+
+struct Violation {
+  ViolationKind kind;
+  std::vector<std::string> robots;
+  double time = 0.0;  ///< when (the worst instant)
+  Vec2 where;         ///< where (a robot's centre then)
+  double amount = 0;  ///< by how much (overlap depth, excess speed, ...)
+  std::string message;
+};
+
+struct VerifyOptions {
+  /// Slack for rounding, relative to the workspace size (absolute = tolerance * max(1, size)).
+  double tolerance = 1e-9;
+  /// Also record the smallest gaps (costs nothing extra).
+  std::size_t max_violations = 1000;
+};
+
+struct PairGap {
+  std::size_t a = 0, b = 0;
+  double gap = 0.0;   ///< centre distance minus both radii (< 0: overlap)
+  double time = 0.0;
+};
+
+struct VerifyReport {
+  std::vector<Violation> violations;
+  bool ok() const { return violations.empty(); }
+  std::optional<PairGap> closest_pair;       ///< smallest gap over all pairs and times
+  double min_obstacle_clearance = 0.0;       ///< over robots and time; +inf with no obstacles
+  std::string min_obstacle_robot;
+  double min_boundary_clearance = 0.0;       ///< +inf without a boundary
+  std::vector<double> arrival;               ///< last-knot time per robot
+  double makespan = 0.0;
+};
+
+VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options = {});
+
+}  // namespace cpsm

@@ -1,0 +1,332 @@
+#include <cpsm/geometry/environment.hpp>
+
+// Boost.Geometry's buffer trips GCC 12's -Wmaybe-uninitialized inside its own headers.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <algorithm>
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/index/rtree.hpp>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace cpsm {
+
+namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
+
+namespace {
+
+using BPoint = bg::model::d2::point_xy<double>;
+using BPolygon = bg::model::polygon<BPoint>;  // clockwise, closed
+using BMulti = bg::model::multi_polygon<BPolygon>;
+using BBox = bg::model::box<BPoint>;
+using BoxEntry = std::pair<BBox, std::uint32_t>;
+using Tree = bgi::rtree<BoxEntry, bgi::rstar<16>>;
+
+BPolygon to_boost(const Ring& ring) {
+  BPolygon poly;
+  for (const Vec2& p : ring) poly.outer().emplace_back(p.x, p.y);
+  bg::correct(poly);
+  return poly;
+}
+
+Ring from_boost(const bg::model::ring<BPoint>& ring) {
+  Ring out;
+  for (const auto& p : ring) out.push_back({p.x(), p.y()});
+  return normalized_ccw(std::move(out));
+}
+
+Region make_region(Ring outer, std::vector<Ring> holes = {}) {
+  Region region{std::move(outer), std::move(holes), {}};
+  region.box = bounding_box(region.outer);
+  return region;
+}
+
+std::vector<Region> from_boost(const BMulti& multi) {
+  std::vector<Region> regions;
+  for (const BPolygon& poly : multi) {
+    std::vector<Ring> holes;
+    for (const auto& inner : poly.inners()) holes.push_back(from_boost(inner));
+    Ring outer = from_boost(poly.outer());
+    if (outer.size() >= 3) regions.push_back(make_region(std::move(outer), std::move(holes)));
+  }
+  return regions;
+}
+
+/// Offsets a polygon by `distance` (negative shrinks) with circumscribed round joins: the joins'
+/// chords are tangent to the circle of radius |distance| * cos(pi / n) = the true offset.
+BMulti offset(const Ring& ring, double radius, int segments) {
+  const double grown = radius / std::cos(std::numbers::pi / segments);
+  BMulti input{to_boost(ring)};
+  BMulti output;
+  bg::strategy::buffer::distance_symmetric<double> distance(grown);
+  bg::strategy::buffer::side_straight side;
+  bg::strategy::buffer::join_round join(segments);
+  bg::strategy::buffer::end_round end(segments);
+  bg::strategy::buffer::point_circle circle(segments);
+  bg::buffer(input, output, distance, side, join, end, circle);
+  return output;
+}
+
+BBox to_bbox(const Box& box) { return {{box.min.x, box.min.y}, {box.max.x, box.max.y}}; }
+
+BBox segment_bbox(Vec2 a, Vec2 b, double pad) {
+  return {{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad},
+          {std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad}};
+}
+
+struct Edge {
+  Vec2 a, b;
+};
+
+void add_corners(const Ring& ring, bool free_inside, std::vector<Corner>& out) {
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 prev = ring[(i + n - 1) % n], p = ring[i], next = ring[(i + 1) % n];
+    const double turn = cross(p - prev, next - p);  // > 0: left turn on a CCW ring = convex
+    if (free_inside ? turn < 0 : turn > 0) out.push_back({p, prev, next});
+  }
+}
+
+}  // namespace
+
+void InflationParams::validate() const {
+  if (segments_per_circle < 8 || segments_per_circle > 1024) {
+    throw std::invalid_argument("InflationParams.segments_per_circle must be in 8..1024");
+  }
+}
+
+struct Environment::Index {
+  std::vector<Edge> edges;
+  Tree edge_tree;
+  Tree obstacle_tree;
+};
+
+Environment::Environment(const Workspace& workspace, double radius, const InflationParams& params)
+    : radius_(radius), bounds_(workspace.bounds), index_(std::make_unique<Index>()) {
+  params.validate();
+  if (!(radius >= 0.0)) throw std::invalid_argument("Environment: radius must be >= 0");
+  const double scale = std::max({bounds_.width(), bounds_.height(), 1.0});
+  tolerance_ = 1e-9 * scale;
+  const int n = params.segments_per_circle;
+
+  for (const Shape& shape : workspace.obstacles) {
+    Ring ring = shape_ring(shape, n);
+    if (const auto* circle = std::get_if<CircleShape>(&shape)) {
+      // Inflating a circle is exact: a larger circle, again circumscribed.
+      ring = shape_ring(CircleShape{circle->center, circle->radius + radius}, n);
+      obstacles_.push_back(make_region(std::move(ring)));
+    } else if (radius == 0.0) {
+      obstacles_.push_back(make_region(std::move(ring)));
+    } else {
+      for (Region& r : from_boost(offset(ring, radius, n))) obstacles_.push_back(std::move(r));
+    }
+  }
+  if (workspace.boundary) {
+    has_boundary_ = true;
+    Ring ring = normalized_ccw(*workspace.boundary);
+    if (radius == 0.0) {
+      containers_.push_back(make_region(std::move(ring)));
+    } else {
+      containers_ = from_boost(offset(ring, -radius, n));
+    }
+  }
+
+  // Edges of every ring that separates free from blocked, plus the bounds box.
+  auto add_ring_edges = [&](const Ring& ring) {
+    for (std::size_t i = 0, m = ring.size(); i < m; ++i) {
+      index_->edges.push_back({ring[i], ring[(i + 1) % m]});
+    }
+  };
+  for (const Region& r : obstacles_) {
+    add_ring_edges(r.outer);
+    for (const Ring& h : r.holes) add_ring_edges(h);
+    add_corners(r.outer, /*free_inside=*/false, corners_);
+    for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/true, corners_);
+  }
+  const Ring box_ring{bounds_.min, {bounds_.max.x, bounds_.min.y}, bounds_.max,
+                      {bounds_.min.x, bounds_.max.y}};
+  add_ring_edges(box_ring);
+  for (const Region& r : containers_) {
+    add_ring_edges(r.outer);
+    for (const Ring& h : r.holes) add_ring_edges(h);
+    add_corners(r.outer, /*free_inside=*/true, corners_);
+    for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/false, corners_);
+  }
+  std::vector<BoxEntry> entries;
+  for (std::uint32_t i = 0; i < index_->edges.size(); ++i) {
+    const Edge& e = index_->edges[i];
+    entries.emplace_back(segment_bbox(e.a, e.b, tolerance_), i);
+  }
+  index_->edge_tree = Tree(entries.begin(), entries.end());  // packed (bulk-loaded)
+  entries.clear();
+  for (std::uint32_t i = 0; i < obstacles_.size(); ++i) {
+    entries.emplace_back(to_bbox(obstacles_[i].box), i);
+  }
+  index_->obstacle_tree = Tree(entries.begin(), entries.end());
+  // A corner is only useful where a centre may stand.
+  std::erase_if(corners_, [&](const Corner& c) { return !point_free(c.point); });
+}
+
+Environment::~Environment() = default;
+Environment::Environment(Environment&&) noexcept = default;
+Environment& Environment::operator=(Environment&&) noexcept = default;
+
+std::size_t Environment::edge_count() const { return index_->edges.size(); }
+
+namespace {
+bool in_region(Vec2 p, const Region& r, double tol, bool boundary_counts) {
+  const Side outer = locate(p, r.outer, tol);
+  if (outer == Side::kOutside) return false;
+  if (outer == Side::kBoundary) return boundary_counts;
+  for (const Ring& h : r.holes) {
+    const Side s = locate(p, h, tol);
+    if (s == Side::kInside) return false;
+    if (s == Side::kBoundary) return boundary_counts;
+  }
+  return true;
+}
+}  // namespace
+
+bool Environment::point_free(Vec2 p) const {
+  const double tol = tolerance_;
+  if (p.x < bounds_.min.x - tol || p.x > bounds_.max.x + tol || p.y < bounds_.min.y - tol ||
+      p.y > bounds_.max.y + tol) {
+    return false;
+  }
+  if (has_boundary_) {
+    const bool inside = std::any_of(containers_.begin(), containers_.end(), [&](const Region& r) {
+      return in_region(p, r, tol, /*boundary_counts=*/true);
+    });
+    if (!inside) return false;
+  }
+  const BBox query{{p.x, p.y}, {p.x, p.y}};
+  for (auto it = index_->obstacle_tree.qbegin(bgi::intersects(query));
+       it != index_->obstacle_tree.qend(); ++it) {
+    if (in_region(p, obstacles_[it->second], tol, /*boundary_counts=*/false)) return false;
+  }
+  return true;
+}
+
+double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
+  const Vec2 r = b - a;
+  const double len2 = dot(r, r);
+  const double len = std::sqrt(len2);
+  if (len <= tolerance_) return point_free(a) ? 0.0 : len;
+
+  // Parameters where the segment meets a free-space boundary; between two consecutive ones the
+  // segment is either wholly free or wholly blocked, decided by the midpoint.
+  thread_local std::vector<double> cuts;
+  cuts.clear();
+  cuts.push_back(0.0);
+  cuts.push_back(1.0);
+  const double tol = tolerance_;
+  const BBox query = segment_bbox(a, b, tol);
+  for (auto it = index_->edge_tree.qbegin(bgi::intersects(query)); it != index_->edge_tree.qend();
+       ++it) {
+    const Edge& e = index_->edges[it->second];
+    const Vec2 s = e.b - e.a;
+    const Vec2 q = e.a - a;
+    const double denom = cross(r, s);
+    const double slen = norm(s);
+    if (std::abs(denom) > 1e-12 * len * slen) {
+      const double t = cross(q, s) / denom;
+      const double u = cross(q, r) / denom;
+      const double et = tol / len, eu = tol / std::max(slen, tol);
+      if (t >= -et && t <= 1.0 + et && u >= -eu && u <= 1.0 + eu) {
+        cuts.push_back(std::clamp(t, 0.0, 1.0));
+      }
+    } else if (std::abs(cross(q, r)) <= tol * len) {
+      // Collinear: the overlap's ends are cuts.
+      const double t0 = dot(q, r) / len2, t1 = dot(e.b - a, r) / len2;
+      const double lo = std::max(0.0, std::min(t0, t1)), hi = std::min(1.0, std::max(t0, t1));
+      if (lo <= hi) {
+        cuts.push_back(lo);
+        cuts.push_back(hi);
+      }
+    }
+  }
+  if (cuts.size() == 2) return point_free(lerp(a, b, 0.5)) ? 0.0 : len;
+  std::sort(cuts.begin(), cuts.end());
+  double blocked = 0.0;
+  const double min_gap = tol / len;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double t0 = cuts[i], t1 = cuts[i + 1];
+    if (t1 - t0 <= min_gap) continue;
+    if (!point_free(lerp(a, b, 0.5 * (t0 + t1)))) {
+      blocked += (t1 - t0) * len;
+      if (stop_at_first) return blocked;
+    }
+  }
+  return blocked;
+}
+
+bool Environment::segment_free(Vec2 a, Vec2 b) const { return sweep(a, b, true) == 0.0; }
+
+double Environment::blocked_length(Vec2 a, Vec2 b) const { return sweep(a, b, false); }
+
+std::optional<std::pair<double, double>> Environment::extent_along(Vec2 a, Vec2 b, double t0,
+                                                                   double t1) const {
+  // Clip against the bounds box (Liang-Barsky), then against the boundary pieces.
+  const Vec2 d = b - a;
+  double lo = t0, hi = t1;
+  const double p[4] = {-d.x, d.x, -d.y, d.y};
+  const double q[4] = {a.x - bounds_.min.x, bounds_.max.x - a.x, a.y - bounds_.min.y,
+                       bounds_.max.y - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return std::nullopt;
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0.0) lo = std::max(lo, t);
+      else hi = std::min(hi, t);
+    }
+  }
+  if (lo > hi) return std::nullopt;
+  if (!has_boundary_) return std::pair{lo, hi};
+  // Inside the boundary: the hull of the parts of [lo, hi] inside some piece.
+  std::vector<double> cuts{lo, hi};
+  const double len2 = dot(d, d);
+  for (const Region& region : containers_) {
+    auto add = [&](const Ring& ring) {
+      for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+        const Vec2 e0 = ring[i], s = ring[(i + 1) % n] - e0;
+        const double denom = cross(d, s);
+        if (denom == 0.0) {
+          if (cross(e0 - a, d) == 0.0 && len2 > 0) {
+            cuts.push_back(dot(e0 - a, d) / len2);
+            cuts.push_back(dot(e0 + s - a, d) / len2);
+          }
+          continue;
+        }
+        const double t = cross(e0 - a, s) / denom, u = cross(e0 - a, d) / denom;
+        if (u >= 0.0 && u <= 1.0) cuts.push_back(t);
+      }
+    };
+    add(region.outer);
+    for (const Ring& h : region.holes) add(h);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  double first = 0, last = 0;
+  bool found = false;
+  auto inside = [&](double t) {
+    const Vec2 p = lerp(a, b, t);
+    return std::any_of(containers_.begin(), containers_.end(), [&](const Region& r) {
+      return in_region(p, r, tolerance_, true);
+    });
+  };
+  for (std::size_t i = 0; i < cuts.size(); ++i) {
+    const double t = cuts[i];
+    if (t < lo || t > hi) continue;
+    if (inside(t)) {
+      if (!found) first = t;
+      last = t;
+      found = true;
+    }
+  }
+  if (!found) return std::nullopt;
+  return std::pair{first, last};
+}
+
+}  // namespace cpsm

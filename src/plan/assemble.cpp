@@ -1,0 +1,58 @@
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/timing.hpp>
+
+#include <stdexcept>
+
+namespace cpsm {
+
+PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths) {
+  if (paths.size() != scenario.robots.size()) throw std::invalid_argument("plan_skeleton: sizes");
+  PlanFile plan;
+  plan.workspace = scenario.workspace;
+  plan.seed = scenario.planner.seed;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const Robot& r = scenario.robots[i];
+    const RobotPath& p = paths[i];
+    if (!has_path(p.status)) throw std::invalid_argument("plan_skeleton: robot without a path");
+    PlanRobot out;
+    out.name = r.name;
+    out.radius = r.radius;
+    out.max_speed = r.max_speed;
+    out.max_accel = r.max_accel;
+    out.start = r.start;
+    out.goal = r.goal;
+    out.path = p.path;
+    out.planner = p.method;
+    out.status = to_string(p.status);
+    out.length = p.length;
+    if (p.pso) {
+      out.best_m = p.pso->best_m;
+      for (const PsoSweepPoint& s : p.pso->sweep) {
+        if (s.feasible) out.pso_sweep.emplace_back(s.m, s.length);
+      }
+    }
+    plan.robots.push_back(std::move(out));
+  }
+  return plan;
+}
+
+PlanFile sequential_plan(const Scenario& scenario, const std::vector<RobotPath>& paths) {
+  PlanFile plan = plan_skeleton(scenario, paths);
+  double clock = 0.0;
+  for (std::size_t i = 0; i < plan.robots.size(); ++i) {
+    PlanRobot& r = plan.robots[i];
+    r.trajectory = time_path(r.path, {r.max_speed, r.max_accel}, clock);
+    // Waiting at the start until its turn: the first knot is at `clock` (the format's "waits at
+    // its first knot before the first time").
+    clock = r.trajectory.back().t;
+    plan.makespan = std::max(plan.makespan, clock);
+  }
+  plan.schedule = plan.robots.size() > 1 ? "sequential" : "single";
+  plan.schedule_note = plan.robots.size() > 1
+                           ? "robots move one after another in scenario order, each leaving when "
+                             "the previous one has arrived"
+                           : "one robot at full speed";
+  return plan;
+}
+
+}  // namespace cpsm

@@ -1,0 +1,97 @@
+#include <cpsm/plan/planner.hpp>
+
+#include <chrono>
+#include <map>
+#include <stdexcept>
+#include <tbb/parallel_for.h>
+
+namespace cpsm {
+
+void PlannerOptions::validate() const {
+  pso.validate();
+  inflation.validate();
+  if (!(visibility_budget_seconds > 0)) {
+    throw std::invalid_argument("PlannerOptions.visibility_budget_seconds must be > 0");
+  }
+}
+
+PlannerOptions planner_options(const PlannerSettings& s) {
+  PlannerOptions o;
+  o.method = s.method;
+  o.pso.pso.particles = s.particles;
+  o.pso.pso.iterations = s.iterations;
+  o.pso.pso.inertia = s.inertia;
+  o.pso.pso.cognitive = s.cognitive;
+  o.pso.pso.social = s.social;
+  o.pso.pso.stall_iterations = s.stall_iterations;
+  o.pso.pso.seed = s.seed;
+  o.pso.m_min = s.m_min;
+  o.pso.m_max = s.m_max;
+  return o;
+}
+
+RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const PlannerOptions& options,
+                     std::uint64_t seed, const Termination& termination) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RobotPath out;
+  auto run_pso = [&] {
+    PsoPlannerParams params = options.pso;
+    params.pso.seed = seed;
+    PsoPathResult r = plan_pso(env, start, goal, params, termination);
+    out.method = "pso";
+    out.status = r.status;
+    out.path = r.path;
+    out.length = r.length;
+    out.pso = std::move(r);
+  };
+  auto run_visibility = [&](const Termination& t) {
+    VisibilityResult r = plan_visibility(env, start, goal, t);
+    out.method = "visibility";
+    out.status = r.status;
+    out.path = std::move(r.path);
+    out.length = r.length;
+    if (r.status == PlanStatus::kOptimal) out.optimal_length = r.length;
+  };
+  switch (options.method) {
+    case PlannerMethod::kPso: run_pso(); break;
+    case PlannerMethod::kVisibility: run_visibility(termination); break;
+    case PlannerMethod::kAuto: {
+      // The exact planner first: on the maps cpsm targets it is both faster and shorter than PSO.
+      // PSO stands in only where the visibility search runs out of its budget.
+      Termination budget = Termination::after_seconds(options.visibility_budget_seconds);
+      run_visibility(budget);
+      if (out.status == PlanStatus::kTimeout && !termination.should_stop()) run_pso();
+      break;
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
+                                  const Termination& termination) {
+  options.validate();
+  // One environment per distinct radius, built once and shared read-only.
+  std::map<double, Environment> environments;
+  for (const Robot& r : scenario.robots) {
+    if (!environments.contains(r.radius)) {
+      environments.emplace(r.radius, Environment(scenario.workspace, r.radius, options.inflation));
+    }
+  }
+  std::vector<RobotPath> paths(scenario.robots.size());
+  tbb::parallel_for(std::size_t{0}, scenario.robots.size(), [&](std::size_t i) {
+    const Robot& robot = scenario.robots[i];
+    if (robot.path) {
+      paths[i].method = "given";
+      paths[i].status = PlanStatus::kGiven;
+      paths[i].path = *robot.path;
+      paths[i].length = path_length(*robot.path);
+      return;
+    }
+    paths[i] = plan_robot(environments.at(robot.radius), robot.start, robot.goal, options,
+                          mix_seed(options.pso.pso.seed, i), termination);
+  });
+  return paths;
+}
+
+}  // namespace cpsm

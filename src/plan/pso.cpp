@@ -1,0 +1,131 @@
+#include <cpsm/plan/pso.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace cpsm {
+
+void PsoParams::validate() const {
+  auto fail = [](const char* what) { throw std::invalid_argument(std::string("PsoParams.") + what); };
+  if (particles < 1) fail("particles must be >= 1");
+  if (iterations < 1) fail("iterations must be >= 1");
+  if (!(inertia >= 0 && inertia <= 10)) fail("inertia must be in [0, 10]");
+  if (!(cognitive >= 0 && cognitive <= 10)) fail("cognitive must be in [0, 10]");
+  if (!(social >= 0 && social <= 10)) fail("social must be in [0, 10]");
+  if (!(max_velocity_fraction > 0 && max_velocity_fraction <= 1)) {
+    fail("max_velocity_fraction must be in (0, 1]");
+  }
+  if (stall_iterations < 1) fail("stall_iterations must be >= 1");
+  if (!(stall_tolerance >= 0)) fail("stall_tolerance must be >= 0");
+}
+
+std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+namespace {
+/// Uniform in [0, 1) from the top 53 bits: the same numbers on every platform and library.
+class Uniform {
+ public:
+  explicit Uniform(std::uint64_t seed) : engine_(seed) {}
+  double operator()() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+
+ private:
+  std::mt19937_64 engine_;
+};
+}  // namespace
+
+PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const PsoParams& params,
+                       const Termination& termination,
+                       std::span<const std::vector<double>> initial) {
+  params.validate();
+  const std::size_t dim = bounds.lower.size();
+  if (bounds.upper.size() != dim) throw std::invalid_argument("PsoBounds: sizes differ");
+  for (std::size_t d = 0; d < dim; ++d) {
+    if (!(bounds.lower[d] <= bounds.upper[d])) throw std::invalid_argument("PsoBounds: lower > upper");
+  }
+  const std::size_t n = static_cast<std::size_t>(params.particles);
+  Uniform uniform(params.seed);
+  std::vector<double> vmax(dim);
+  for (std::size_t d = 0; d < dim; ++d) {
+    vmax[d] = params.max_velocity_fraction * (bounds.upper[d] - bounds.lower[d]);
+  }
+
+  std::vector<std::vector<double>> x(n, std::vector<double>(dim)), v = x, pbest;
+  std::vector<double> pbest_f(n);
+  PsoResult result;
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t d = 0; d < dim; ++d) {
+      const double lo = bounds.lower[d], hi = bounds.upper[d];
+      x[k][d] = k < initial.size() && d < initial[k].size()
+                    ? std::clamp(initial[k][d], lo, hi)
+                    : lo + (hi - lo) * uniform();
+      v[k][d] = (2.0 * uniform() - 1.0) * vmax[d];
+    }
+  }
+  pbest = x;
+  std::size_t g = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    pbest_f[k] = fitness(x[k]);
+    ++result.evaluations;
+    if (pbest_f[k] < pbest_f[g]) g = k;
+  }
+  result.best_history.push_back(pbest_f[g]);
+
+  double reference = pbest_f[g];
+  int stalled = 0;
+  for (int it = 0; it < params.iterations; ++it) {
+    if (termination.should_stop()) {
+      result.terminated = true;
+      break;
+    }
+    const std::vector<double> gbest = pbest[g];
+    for (std::size_t k = 0; k < n; ++k) {
+      for (std::size_t d = 0; d < dim; ++d) {
+        const double r1 = uniform(), r2 = uniform();
+        double vel = params.inertia * v[k][d] + params.cognitive * r1 * (pbest[k][d] - x[k][d]) +
+                     params.social * r2 * (gbest[d] - x[k][d]);
+        vel = std::clamp(vel, -vmax[d], vmax[d]);
+        double pos = x[k][d] + vel;
+        // Absorbing walls: stop at the bound and lose the velocity component.
+        if (pos < bounds.lower[d]) {
+          pos = bounds.lower[d];
+          vel = 0;
+        } else if (pos > bounds.upper[d]) {
+          pos = bounds.upper[d];
+          vel = 0;
+        }
+        v[k][d] = vel;
+        x[k][d] = pos;
+      }
+      const double f = fitness(x[k]);
+      ++result.evaluations;
+      if (f < pbest_f[k]) {
+        pbest_f[k] = f;
+        pbest[k] = x[k];
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (pbest_f[k] < pbest_f[g]) g = k;
+    }
+    ++result.iterations;
+    result.best_history.push_back(pbest_f[g]);
+    if (reference - pbest_f[g] > params.stall_tolerance * std::max(1.0, std::abs(reference))) {
+      reference = pbest_f[g];
+      stalled = 0;
+    } else if (++stalled >= params.stall_iterations) {
+      result.converged = true;
+      break;
+    }
+  }
+  result.best = pbest[g];
+  result.best_fitness = pbest_f[g];
+  return result;
+}
+
+}  // namespace cpsm

@@ -1,0 +1,130 @@
+#include <cpsm/plan/pso_planner.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <tbb/parallel_for.h>
+
+namespace cpsm {
+
+void PsoPlannerParams::validate() const {
+  pso.validate();
+  if (m_min < 1 || m_max < m_min || m_max > 1000) {
+    throw std::invalid_argument("PsoPlannerParams: need 1 <= m_min <= m_max <= 1000");
+  }
+  if (!(penalty_weight >= 0)) throw std::invalid_argument("PsoPlannerParams.penalty_weight < 0");
+}
+
+namespace {
+
+/// The S-X'Y' frame of eq. (2): x' along S->G, y' to its left.
+struct Frame {
+  Vec2 origin, along, lateral;
+  double length;
+  Vec2 to_world(double x, double y) const { return origin + along * x + lateral * y; }
+};
+
+Frame make_frame(Vec2 start, Vec2 goal) {
+  const double length = distance(start, goal);
+  const Vec2 along = length > 0 ? (goal - start) / length : Vec2{1, 0};
+  return {start, along, perp(along), length};
+}
+
+}  // namespace
+
+PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
+                             const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
+                             const Termination& termination) {
+  PsoSweepPoint point;
+  point.m = m;
+  const Frame frame = make_frame(start, goal);
+  const double d = frame.length / (m + 1);  // d_1 of eq. (5)
+  // y'min / y'max of each line: where the perpendicular line is inside bounds and boundary.
+  const Box& b = env.bounds();
+  const double reach = std::hypot(b.width(), b.height()) + frame.length;
+  PsoBounds bounds;
+  double widest = 0.0;
+  for (int j = 1; j <= m; ++j) {
+    const Vec2 centre = frame.to_world(j * d, 0.0);
+    const auto extent = env.extent_along(centre - frame.lateral * reach,
+                                         centre + frame.lateral * reach, 0.0, 1.0);
+    if (!extent) return point;  // a line outside the space: no path for this m
+    const double lo = (extent->first - 0.5) * 2.0 * reach;
+    const double hi = (extent->second - 0.5) * 2.0 * reach;
+    bounds.lower.push_back(lo);
+    bounds.upper.push_back(hi);
+    widest = std::max({widest, std::abs(lo), std::abs(hi)});
+  }
+  // No feasible path is longer than this, so every infeasible particle scores worse.
+  const double upper = (m + 1) * std::hypot(d, 2.0 * widest) + 1.0;
+
+  auto waypoint = [&](std::span<const double> y, int j) {
+    if (j == 0) return start;
+    if (j == m + 1) return goal;
+    return frame.to_world(j * d, y[j - 1]);
+  };
+  const Fitness fitness = [&](std::span<const double> y) {
+    double length = 0.0, blocked = 0.0;
+    double previous = 0.0;
+    for (int j = 0; j <= m; ++j) {
+      const double next = j < m ? y[j] : 0.0;
+      length += std::sqrt(d * d + (next - previous) * (next - previous));  // eq. (5)
+      previous = next;
+      blocked += env.blocked_length(waypoint(y, j), waypoint(y, j + 1));
+    }
+    return blocked == 0.0 ? length : upper + length + params.penalty_weight * blocked;
+  };
+
+  PsoParams pso = params.pso;
+  pso.seed = seed;
+  const PsoResult result = minimize_pso(fitness, bounds, pso, termination);
+  point.iterations = result.iterations;
+  point.evaluations = result.evaluations;
+  point.converged = result.converged;
+  point.feasible = result.best_fitness < upper;
+  if (point.feasible) {
+    point.length = result.best_fitness;
+    if (best_path) {
+      best_path->clear();
+      for (int j = 0; j <= m + 1; ++j) best_path->push_back(waypoint(result.best, j));
+    }
+  }
+  return point;
+}
+
+PsoPathResult plan_pso(const Environment& env, Vec2 start, Vec2 goal,
+                       const PsoPlannerParams& params, const Termination& termination) {
+  params.validate();
+  PsoPathResult result;
+  const int count = params.m_max - params.m_min + 1;
+  std::vector<PsoSweepPoint> sweep(count);
+  std::vector<Path> paths(count);
+  auto run = [&](int i) {
+    const int m = params.m_min + i;
+    sweep[i] = plan_pso_for_m(env, start, goal, m, params, mix_seed(params.pso.seed, m), &paths[i],
+                              termination);
+  };
+  if (params.parallel) {
+    tbb::parallel_for(0, count, run);
+  } else {
+    for (int i = 0; i < count; ++i) run(i);
+  }
+  int best = -1;
+  for (int i = 0; i < count; ++i) {
+    result.evaluations += sweep[i].evaluations;
+    if (sweep[i].feasible && (best < 0 || sweep[i].length < sweep[best].length)) best = i;
+  }
+  result.sweep = std::move(sweep);
+  if (best >= 0) {
+    result.status = PlanStatus::kFeasible;
+    result.path = std::move(paths[best]);
+    result.length = path_length(result.path);
+    result.best_m = result.sweep[best].m;
+  } else {
+    result.status = termination.should_stop() ? PlanStatus::kTimeout : PlanStatus::kNotFound;
+  }
+  return result;
+}
+
+}  // namespace cpsm

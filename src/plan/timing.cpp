@@ -1,0 +1,92 @@
+#include <cpsm/plan/timing.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace cpsm {
+
+double travel_time(double distance, const MotionLimits& limits) {
+  const double v = limits.max_speed;
+  if (!limits.max_accel) return distance / v;
+  const double a = *limits.max_accel;
+  if (distance >= v * v / a) return distance / v + v / a;  // trapezoid
+  return 2.0 * std::sqrt(distance / a);                    // triangle
+}
+
+namespace {
+
+/// Time at which the rest-to-rest profile over `total` reaches arc length s.
+struct Profile {
+  double total, v, a, peak, ramp_time, ramp_distance, cruise_time;
+  Profile(double total_, const MotionLimits& limits) : total(total_), v(limits.max_speed) {
+    a = *limits.max_accel;
+    peak = std::min(v, std::sqrt(a * total));
+    ramp_time = peak / a;
+    ramp_distance = 0.5 * peak * ramp_time;
+    cruise_time = (total - 2.0 * ramp_distance) / peak;
+  }
+  double time_at(double s) const {
+    if (s <= ramp_distance) return std::sqrt(2.0 * s / a);
+    if (s <= total - ramp_distance) return ramp_time + (s - ramp_distance) / peak;
+    const double rest = std::max(0.0, total - s);
+    return 2.0 * ramp_time + cruise_time - std::sqrt(2.0 * rest / a);
+  }
+  double distance_at(double t) const {  // inverse of time_at, used for the ramp slices
+    if (t <= ramp_time) return 0.5 * a * t * t;
+    if (t <= ramp_time + cruise_time) return ramp_distance + peak * (t - ramp_time);
+    const double left = std::max(0.0, 2.0 * ramp_time + cruise_time - t);
+    return total - 0.5 * a * left * left;
+  }
+};
+
+}  // namespace
+
+Trajectory time_path(const Path& path, const MotionLimits& limits, double start_time,
+                     int ramp_slices) {
+  if (path.empty()) throw std::invalid_argument("time_path: empty path");
+  if (!(limits.max_speed > 0)) throw std::invalid_argument("time_path: max_speed must be > 0");
+  if (ramp_slices < 1) throw std::invalid_argument("time_path: ramp_slices must be >= 1");
+  std::vector<double> arc{0.0};
+  for (std::size_t i = 1; i < path.size(); ++i) arc.push_back(arc.back() + distance(path[i - 1], path[i]));
+  const double total = arc.back();
+  Trajectory out;
+  if (total == 0.0) {
+    out.push_back({start_time, path.front()});
+    return out;
+  }
+  if (!limits.max_accel) {
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (i > 0 && arc[i] == arc[i - 1]) continue;  // repeated point
+      out.push_back({start_time + arc[i] / limits.max_speed, path[i]});
+    }
+    return out;
+  }
+  const Profile profile(total, limits);
+  // Arc lengths of all knots: path vertices and ramp slice ends.
+  std::vector<double> cuts(arc.begin(), arc.end());
+  for (int k = 1; k <= ramp_slices; ++k) {
+    const double t = profile.ramp_time * k / ramp_slices;
+    cuts.push_back(profile.distance_at(t));
+    cuts.push_back(total - profile.distance_at(t));
+  }
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                         [&](double x, double y) { return y - x <= 1e-12 * total; }),
+             cuts.end());
+  cuts.front() = 0.0;
+  cuts.back() = total;
+  std::size_t seg = 0;
+  for (const double s : cuts) {
+    while (seg + 2 < arc.size() && arc[seg + 1] < s) ++seg;
+    const double len = arc[seg + 1] - arc[seg];
+    const double u = len > 0 ? std::clamp((s - arc[seg]) / len, 0.0, 1.0) : 0.0;
+    // Vertices exactly (a lerp to u = 1 may be off by an ulp).
+    const Vec2 p = u == 0.0 ? path[seg] : (u == 1.0 ? path[seg + 1] : lerp(path[seg], path[seg + 1], u));
+    out.push_back({start_time + profile.time_at(s), p});
+  }
+  out.back().p = path.back();
+  return out;
+}
+
+}  // namespace cpsm

@@ -1,0 +1,424 @@
+#include <cpsm/geometry/environment.hpp>
+#include <cpsm/scenario/scenario.hpp>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <yaml-cpp/yaml.h>
+
+namespace cpsm {
+
+ScenarioError::ScenarioError(std::string file, std::string field, int line,
+                             const std::string& message)
+    : std::runtime_error(fmt::format("{}{}: {}{}", file, line > 0 ? fmt::format(":{}", line) : "",
+                                     field.empty() ? "" : field + ": ", message)),
+      file_(std::move(file)),
+      field_(std::move(field)),
+      message_(message),
+      line_(line) {}
+
+const char* to_string(PlannerMethod method) {
+  switch (method) {
+    case PlannerMethod::kAuto: return "auto";
+    case PlannerMethod::kPso: return "pso";
+    case PlannerMethod::kVisibility: return "visibility";
+  }
+  return "?";
+}
+
+std::optional<PlannerMethod> planner_method_from_string(const std::string& text) {
+  if (text == "auto") return PlannerMethod::kAuto;
+  if (text == "pso") return PlannerMethod::kPso;
+  if (text == "visibility") return PlannerMethod::kVisibility;
+  return std::nullopt;
+}
+
+namespace {
+
+/// Lines of the fields read, so that checks made after parsing can still name a line.
+using LineMap = std::map<std::string, int>;
+
+class Reader {
+ public:
+  Reader(std::string source, LineMap& lines) : source_(std::move(source)), lines_(lines) {}
+
+  [[noreturn]] void fail(const std::string& field, const YAML::Node& node,
+                         const std::string& message) const {
+    throw ScenarioError(source_, field, line_of(node), message);
+  }
+  static int line_of(const YAML::Node& node) {
+    if (!node.IsDefined()) return 0;
+    const YAML::Mark mark = node.Mark();
+    return mark.line >= 0 ? mark.line + 1 : 0;
+  }
+  void remember(const std::string& field, const YAML::Node& node) {
+    lines_[field] = line_of(node);
+  }
+
+  void require_map(const std::string& field, const YAML::Node& node) const {
+    if (!node.IsMap()) fail(field, node, "expected a mapping");
+  }
+  void reject_unknown(const std::string& field, const YAML::Node& node,
+                      std::initializer_list<const char*> known) const {
+    for (const auto& item : node) {
+      const std::string key = item.first.as<std::string>();
+      bool ok = false;
+      for (const char* k : known) ok = ok || key == k;
+      if (!ok) {
+        fail(field.empty() ? key : field + "." + key, item.first, "unknown field");
+      }
+    }
+  }
+
+  double number(const std::string& field, const YAML::Node& node) {
+    remember(field, node);
+    if (!node.IsScalar()) fail(field, node, "expected a number");
+    double value;
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(field, node, fmt::format("expected a number, got '{}'", node.Scalar()));
+    }
+    if (!std::isfinite(value)) fail(field, node, "expected a finite number");
+    return value;
+  }
+  long long integer(const std::string& field, const YAML::Node& node) {
+    const double value = number(field, node);
+    if (value != std::floor(value) || std::abs(value) > 9e15) {
+      fail(field, node, "expected a whole number");
+    }
+    return static_cast<long long>(value);
+  }
+  Vec2 point(const std::string& field, const YAML::Node& node) {
+    remember(field, node);
+    if (!node.IsSequence() || node.size() != 2) {
+      fail(field, node, "expected a point [x, y] of two finite numbers");
+    }
+    return {number(field + "[0]", node[0]), number(field + "[1]", node[1])};
+  }
+  Ring ring(const std::string& field, const YAML::Node& node) {
+    remember(field, node);
+    if (!node.IsSequence()) fail(field, node, "expected a list of points");
+    Ring out;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      out.push_back(point(fmt::format("{}[{}]", field, i), node[i]));
+    }
+    if (out.size() < 3) fail(field, node, "a polygon needs at least three points");
+    if (!is_simple(out)) {
+      fail(field, node, "the polygon is not simple (it intersects itself or has repeated points)");
+    }
+    return out;
+  }
+  std::string string(const std::string& field, const YAML::Node& node) {
+    remember(field, node);
+    if (!node.IsScalar()) fail(field, node, "expected a string");
+    return node.Scalar();
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  LineMap& lines_;
+};
+
+Shape read_obstacle(Reader& in, const std::string& field, const YAML::Node& node) {
+  in.require_map(field, node);
+  in.remember(field, node);
+  if (node.size() != 1) {
+    in.fail(field, node, "expected exactly one of polygon, circle, rectangle");
+  }
+  if (node["polygon"]) return PolygonShape{in.ring(field + ".polygon", node["polygon"])};
+  if (const YAML::Node c = node["circle"]) {
+    const std::string f = field + ".circle";
+    in.require_map(f, c);
+    in.reject_unknown(f, c, {"center", "radius"});
+    if (!c["center"]) in.fail(f + ".center", c, "missing field");
+    if (!c["radius"]) in.fail(f + ".radius", c, "missing field");
+    CircleShape circle{in.point(f + ".center", c["center"]), in.number(f + ".radius", c["radius"])};
+    if (circle.radius <= 0) in.fail(f + ".radius", c["radius"], "the radius must be > 0");
+    return circle;
+  }
+  if (const YAML::Node r = node["rectangle"]) {
+    const std::string f = field + ".rectangle";
+    in.require_map(f, r);
+    in.reject_unknown(f, r, {"min", "max"});
+    if (!r["min"]) in.fail(f + ".min", r, "missing field");
+    if (!r["max"]) in.fail(f + ".max", r, "missing field");
+    RectangleShape rect{in.point(f + ".min", r["min"]), in.point(f + ".max", r["max"])};
+    if (!(rect.min.x < rect.max.x && rect.min.y < rect.max.y)) {
+      in.fail(f, r, "min must be below and left of max");
+    }
+    return rect;
+  }
+  in.fail(field, node, "expected exactly one of polygon, circle, rectangle");
+}
+
+Robot read_robot(Reader& in, const std::string& field, const YAML::Node& node, std::size_t index) {
+  in.require_map(field, node);
+  in.remember(field, node);
+  in.reject_unknown(field, node,
+                    {"name", "start", "goal", "radius", "max_speed", "max_accel", "path"});
+  Robot robot;
+  robot.name = node["name"] ? in.string(field + ".name", node["name"])
+                            : fmt::format("r{}", index + 1);
+  if (robot.name.empty()) in.fail(field + ".name", node["name"], "the name is empty");
+  if (!node["start"]) in.fail(field + ".start", node, "missing field");
+  if (!node["goal"]) in.fail(field + ".goal", node, "missing field");
+  robot.start = in.point(field + ".start", node["start"]);
+  robot.goal = in.point(field + ".goal", node["goal"]);
+  if (node["radius"]) {
+    robot.radius = in.number(field + ".radius", node["radius"]);
+    if (robot.radius < 0) in.fail(field + ".radius", node["radius"], "the radius must be >= 0");
+  }
+  if (node["max_speed"]) {
+    robot.max_speed = in.number(field + ".max_speed", node["max_speed"]);
+    if (!(robot.max_speed > 0)) {
+      in.fail(field + ".max_speed", node["max_speed"], "the speed must be > 0");
+    }
+  }
+  if (node["max_accel"] && !node["max_accel"].IsNull()) {
+    const double a = in.number(field + ".max_accel", node["max_accel"]);
+    if (a < 0) in.fail(field + ".max_accel", node["max_accel"], "the acceleration must be >= 0");
+    if (a > 0) robot.max_accel = a;
+  }
+  if (node["path"]) {
+    const std::string f = field + ".path";
+    const YAML::Node p = node["path"];
+    in.remember(f, p);
+    if (!p.IsSequence() || p.size() < 2) in.fail(f, p, "expected a list of at least two points");
+    std::vector<Vec2> path;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      path.push_back(in.point(fmt::format("{}[{}]", f, i), p[i]));
+    }
+    robot.path = std::move(path);
+  }
+  return robot;
+}
+
+void read_planner(Reader& in, const YAML::Node& node, PlannerSettings& planner) {
+  in.require_map("planner", node);
+  in.reject_unknown("planner", node,
+                    {"method", "particles", "iterations", "m", "seed", "inertia", "cognitive",
+                     "social", "stall_iterations"});
+  if (node["method"]) {
+    const auto method = planner_method_from_string(in.string("planner.method", node["method"]));
+    if (!method) in.fail("planner.method", node["method"], "expected auto, pso or visibility");
+    planner.method = *method;
+  }
+  auto positive_int = [&](const char* key, int& out, long long min) {
+    if (!node[key]) return;
+    const std::string f = std::string("planner.") + key;
+    const long long v = in.integer(f, node[key]);
+    if (v < min || v > 100'000'000) {
+      in.fail(f, node[key], fmt::format("must be a whole number >= {}", min));
+    }
+    out = static_cast<int>(v);
+  };
+  positive_int("particles", planner.particles, 1);
+  positive_int("iterations", planner.iterations, 1);
+  positive_int("stall_iterations", planner.stall_iterations, 1);
+  if (const YAML::Node m = node["m"]) {
+    in.remember("planner.m", m);
+    if (!m.IsSequence() || m.size() != 2) in.fail("planner.m", m, "expected [m_min, m_max]");
+    const long long lo = in.integer("planner.m[0]", m[0]), hi = in.integer("planner.m[1]", m[1]);
+    if (lo < 1 || hi > 1000 || lo > hi) {
+      in.fail("planner.m", m, "expected 1 <= m_min <= m_max <= 1000 (the range is empty)");
+    }
+    planner.m_min = static_cast<int>(lo);
+    planner.m_max = static_cast<int>(hi);
+  }
+  if (node["seed"]) {
+    const long long seed = in.integer("planner.seed", node["seed"]);
+    if (seed < 0) in.fail("planner.seed", node["seed"], "the seed must be >= 0");
+    planner.seed = static_cast<std::uint64_t>(seed);
+  }
+  auto coefficient = [&](const char* key, double& out) {
+    if (!node[key]) return;
+    const std::string f = std::string("planner.") + key;
+    out = in.number(f, node[key]);
+    if (out < 0 || out > 10) in.fail(f, node[key], "must be in [0, 10]");
+  };
+  coefficient("inertia", planner.inertia);
+  coefficient("cognitive", planner.cognitive);
+  coefficient("social", planner.social);
+}
+
+struct Located {
+  std::string field;
+  const LineMap* lines;
+  int line() const {
+    if (!lines) return 0;
+    auto it = lines->find(field);
+    return it == lines->end() ? 0 : it->second;
+  }
+};
+
+void validate_with(const Scenario& s, const LineMap* lines) {
+  auto fail = [&](const std::string& field, const std::string& message) {
+    throw ScenarioError(s.source, field, Located{field, lines}.line(), message);
+  };
+  const Box& b = s.workspace.bounds;
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y)) {
+    fail("bounds", "inverted or empty bounds: expected xmin < xmax and ymin < ymax");
+  }
+  if (s.robots.empty()) fail("robots", "no robots");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    if (!names.insert(s.robots[i].name).second) {
+      fail(fmt::format("robots[{}].name", i),
+           fmt::format("two robots are named '{}'", s.robots[i].name));
+    }
+  }
+  const PlannerSettings& p = s.planner;
+  if (p.particles < 1) fail("planner.particles", "no particles: must be >= 1");
+  if (p.iterations < 1) fail("planner.iterations", "must be >= 1");
+  if (p.m_min < 1 || p.m_min > p.m_max) fail("planner.m", "the m range is empty");
+  if (s.schedule.safe_time && *s.schedule.safe_time < 0) {
+    fail("schedule.safe_time", "must be >= 0");
+  }
+
+  std::map<double, Environment> environments;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const Robot& r = s.robots[i];
+    const std::string f = fmt::format("robots[{}]", i);
+    if (!(r.radius >= 0)) fail(f + ".radius", "the radius must be >= 0");
+    if (!(r.max_speed > 0)) fail(f + ".max_speed", "the speed must be > 0");
+    if (r.max_accel && *r.max_accel < 0) fail(f + ".max_accel", "must be >= 0");
+    auto [it, fresh] = environments.try_emplace(r.radius, s.workspace, r.radius);
+    const Environment& env = it->second;
+    for (const auto& [which, point] : {std::pair{"start", r.start}, std::pair{"goal", r.goal}}) {
+      if (!b.contains(point)) fail(f + "." + which, "the centre is outside the bounds");
+      if (s.workspace.boundary &&
+          locate(point, *s.workspace.boundary, env.tolerance()) == Side::kOutside) {
+        fail(f + "." + which, "the centre is outside the boundary");
+      }
+      if (!env.point_free(point)) {
+        fail(f + "." + which,
+             r.radius > 0 ? fmt::format("the disc (radius {}) overlaps an obstacle or the boundary",
+                                        r.radius)
+                          : "the point is inside an obstacle");
+      }
+    }
+    if (r.path) {
+      const auto& path = *r.path;
+      if (!(path.front() == r.start)) fail(f + ".path[0]", "the path must begin at start");
+      if (!(path.back() == r.goal)) {
+        fail(fmt::format("{}.path[{}]", f, path.size() - 1), "the path must end at goal");
+      }
+      for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+        if (!env.segment_free(path[k], path[k + 1])) {
+          fail(fmt::format("{}.path[{}]", f, k + 1),
+               fmt::format("the path from point {} to point {} leaves the free space for radius {}",
+                           k, k + 1, r.radius));
+        }
+      }
+    }
+  }
+  // Discs may touch but not overlap at their starts, nor at their goals.
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.robots.size(); ++j) {
+      const Robot &a = s.robots[i], &c = s.robots[j];
+      const double need = a.radius + c.radius;
+      const double tol = 1e-9 * std::max(1.0, need);
+      if (distance(a.start, c.start) < need - tol || (need == 0 && a.start == c.start)) {
+        fail(fmt::format("robots[{}].start", j),
+             fmt::format("overlaps the start of {} ('{}')", fmt::format("robots[{}]", i), a.name));
+      }
+      if (distance(a.goal, c.goal) < need - tol || (need == 0 && a.goal == c.goal)) {
+        fail(fmt::format("robots[{}].goal", j),
+             fmt::format("overlaps the goal of {} ('{}')", fmt::format("robots[{}]", i), a.name));
+      }
+    }
+  }
+}
+
+Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& lines) {
+  Reader in(source, lines);
+  if (!root.IsDefined() || root.IsNull()) throw ScenarioError(source, "", 0, "the file is empty");
+  if (!root.IsMap()) in.fail("", root, "expected a mapping with bounds, obstacles and robots");
+  in.reject_unknown("", root, {"bounds", "boundary", "obstacles", "robots", "planner", "schedule"});
+  Scenario s;
+  s.source = source;
+  if (root["boundary"]) s.workspace.boundary = in.ring("boundary", root["boundary"]);
+  if (const YAML::Node b = root["bounds"]) {
+    in.remember("bounds", b);
+    if (!b.IsSequence() || b.size() != 4) in.fail("bounds", b, "expected [xmin, ymin, xmax, ymax]");
+    s.workspace.bounds = {{in.number("bounds[0]", b[0]), in.number("bounds[1]", b[1])},
+                          {in.number("bounds[2]", b[2]), in.number("bounds[3]", b[3])}};
+    if (!(s.workspace.bounds.min.x < s.workspace.bounds.max.x &&
+          s.workspace.bounds.min.y < s.workspace.bounds.max.y)) {
+      in.fail("bounds", b, "inverted or empty bounds: expected xmin < xmax and ymin < ymax");
+    }
+  } else if (s.workspace.boundary) {
+    s.workspace.bounds = bounding_box(*s.workspace.boundary);
+  } else {
+    in.fail("bounds", root, "missing field (needed where there is no boundary)");
+  }
+  if (const YAML::Node obstacles = root["obstacles"]) {
+    if (!obstacles.IsNull()) {
+      if (!obstacles.IsSequence()) in.fail("obstacles", obstacles, "expected a list");
+      for (std::size_t i = 0; i < obstacles.size(); ++i) {
+        s.workspace.obstacles.push_back(
+            read_obstacle(in, fmt::format("obstacles[{}]", i), obstacles[i]));
+      }
+    }
+  }
+  const YAML::Node robots = root["robots"];
+  if (!robots) in.fail("robots", root, "missing field");
+  in.remember("robots", robots);
+  if (!robots.IsSequence() || robots.size() == 0) in.fail("robots", robots, "no robots");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    s.robots.push_back(read_robot(in, fmt::format("robots[{}]", i), robots[i], i));
+  }
+  if (const YAML::Node planner = root["planner"]) read_planner(in, planner, s.planner);
+  if (const YAML::Node schedule = root["schedule"]) {
+    in.require_map("schedule", schedule);
+    in.reject_unknown("schedule", schedule, {"safe_time"});
+    if (schedule["safe_time"] && !schedule["safe_time"].IsNull()) {
+      const double st = in.number("schedule.safe_time", schedule["safe_time"]);
+      if (st < 0) in.fail("schedule.safe_time", schedule["safe_time"], "must be >= 0");
+      s.schedule.safe_time = st;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                        "YAML syntax error: " + e.msg);
+  }
+  LineMap lines;
+  Scenario s;
+  try {
+    s = parse_yaml(root, source, lines);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
+  }
+  validate_with(s, &lines);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw ScenarioError(path, "", 0, "cannot open the file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw ScenarioError(path, "", 0, "the file is empty");
+  }
+  return parse_scenario(text.str(), path);
+}
+
+void validate(const Scenario& scenario) { validate_with(scenario, nullptr); }
+
+}  // namespace cpsm
