@@ -1,1 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(cpsm_scenes STATIC support/scenes.cpp)
+target_include_directories(cpsm_scenes PUBLIC support)
+target_link_libraries(cpsm_scenes PUBLIC cpsm)
+
+file(GLOB CPSM_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp)
+add_executable(cpsm_tests ${CPSM_TEST_SOURCES})
+target_link_libraries(cpsm_tests PRIVATE cpsm cpsm_scenes GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(cpsm_tests PRIVATE
+  CPSM_BINARY="$<TARGET_FILE:cpsm_cli>"
+  CPSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cpsm_tests cpsm_cli)
+gtest_discover_tests(cpsm_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -5,24 +5,20 @@
 #include <algorithm>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
-#include <boost/geometry/index/rtree.hpp>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
 namespace cpsm {
 
 namespace bg = boost::geometry;
-namespace bgi = boost::geometry::index;
 
 namespace {
 
 using BPoint = bg::model::d2::point_xy<double>;
 using BPolygon = bg::model::polygon<BPoint>;  // clockwise, closed
 using BMulti = bg::model::multi_polygon<BPolygon>;
-using BBox = bg::model::box<BPoint>;
-using BoxEntry = std::pair<BBox, std::uint32_t>;
-using Tree = bgi::rtree<BoxEntry, bgi::rstar<16>>;
 
 BPolygon to_boost(const Ring& ring) {
   BPolygon poly;
@@ -69,15 +65,9 @@ BMulti offset(const Ring& ring, double radius, int segments) {
   return output;
 }
 
-BBox to_bbox(const Box& box) { return {{box.min.x, box.min.y}, {box.max.x, box.max.y}}; }
-
-BBox segment_bbox(Vec2 a, Vec2 b, double pad) {
-  return {{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad},
-          {std::max(a.x, b.x) + pad, std::max(a.y, b.y) + pad}};
-}
-
 struct Edge {
   Vec2 a, b;
+  double length;
 };
 
 void add_corners(const Ring& ring, bool free_inside, std::vector<Corner>& out) {
@@ -97,10 +87,44 @@ void InflationParams::validate() const {
   }
 }
 
+/// A uniform grid over the bounds: each cell lists the edges and the obstacle regions whose
+/// (padded) boxes meet it. Segments walk the cells they cross (Amanatides & Woo 1987), which on
+/// these maps is several times faster than R-tree queries and needs no allocation.
 struct Environment::Index {
   std::vector<Edge> edges;
-  Tree edge_tree;
-  Tree obstacle_tree;
+  Box domain;
+  int nx = 1, ny = 1;
+  double cell = 1.0;
+  std::vector<std::uint32_t> edge_start, edge_items;      // CSR: cell -> edges
+  std::vector<std::uint32_t> region_start, region_items;  // CSR: cell -> regions
+
+  int cx(double x) const { return std::clamp(static_cast<int>((x - domain.min.x) / cell), 0, nx - 1); }
+  int cy(double y) const { return std::clamp(static_cast<int>((y - domain.min.y) / cell), 0, ny - 1); }
+
+  template <typename BoxOf>
+  static void fill(const Index& g, std::size_t count, BoxOf box_of, std::vector<std::uint32_t>& start,
+                   std::vector<std::uint32_t>& items) {
+    const std::size_t cells = static_cast<std::size_t>(g.nx) * g.ny;
+    std::vector<std::uint32_t> counts(cells + 1, 0);
+    auto each_cell = [&](std::size_t i, auto&& f) {
+      const Box b = box_of(i);
+      if (b.max.x < g.domain.min.x || b.min.x > g.domain.max.x || b.max.y < g.domain.min.y ||
+          b.min.y > g.domain.max.y) {
+        return;
+      }
+      for (int y = g.cy(b.min.y); y <= g.cy(b.max.y); ++y) {
+        for (int x = g.cx(b.min.x); x <= g.cx(b.max.x); ++x) f(static_cast<std::size_t>(y) * g.nx + x);
+      }
+    };
+    for (std::size_t i = 0; i < count; ++i) each_cell(i, [&](std::size_t c) { ++counts[c + 1]; });
+    for (std::size_t c = 0; c < cells; ++c) counts[c + 1] += counts[c];
+    start = counts;
+    items.assign(counts.back(), 0);
+    std::vector<std::uint32_t> cursor(counts.begin(), counts.end() - 1);
+    for (std::size_t i = 0; i < count; ++i) {
+      each_cell(i, [&](std::size_t c) { items[cursor[c]++] = static_cast<std::uint32_t>(i); });
+    }
+  }
 };
 
 Environment::Environment(const Workspace& workspace, double radius, const InflationParams& params)
@@ -136,7 +160,7 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   // Edges of every ring that separates free from blocked, plus the bounds box.
   auto add_ring_edges = [&](const Ring& ring) {
     for (std::size_t i = 0, m = ring.size(); i < m; ++i) {
-      index_->edges.push_back({ring[i], ring[(i + 1) % m]});
+      index_->edges.push_back({ring[i], ring[(i + 1) % m], distance(ring[i], ring[(i + 1) % m])});
     }
   };
   for (const Region& r : obstacles_) {
@@ -154,17 +178,24 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     add_corners(r.outer, /*free_inside=*/true, corners_);
     for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/false, corners_);
   }
-  std::vector<BoxEntry> entries;
-  for (std::uint32_t i = 0; i < index_->edges.size(); ++i) {
-    const Edge& e = index_->edges[i];
-    entries.emplace_back(segment_bbox(e.a, e.b, tolerance_), i);
-  }
-  index_->edge_tree = Tree(entries.begin(), entries.end());  // packed (bulk-loaded)
-  entries.clear();
-  for (std::uint32_t i = 0; i < obstacles_.size(); ++i) {
-    entries.emplace_back(to_bbox(obstacles_[i].box), i);
-  }
-  index_->obstacle_tree = Tree(entries.begin(), entries.end());
+  Index& g = *index_;
+  const double pad = std::max(tolerance_ * 16, 1e-6 * scale);
+  g.domain = {{bounds_.min.x - pad, bounds_.min.y - pad}, {bounds_.max.x + pad, bounds_.max.y + pad}};
+  // About two cells per edge, square cells.
+  const double area = g.domain.width() * g.domain.height();
+  const double cells = std::clamp(2.0 * static_cast<double>(g.edges.size()), 16.0, 4.0e6);
+  g.cell = std::sqrt(area / cells);
+  g.nx = std::max(1, static_cast<int>(std::ceil(g.domain.width() / g.cell)));
+  g.ny = std::max(1, static_cast<int>(std::ceil(g.domain.height() / g.cell)));
+  Index::fill(g, g.edges.size(), [&](std::size_t i) {
+    const Edge& e = g.edges[i];
+    return Box{{std::min(e.a.x, e.b.x) - pad, std::min(e.a.y, e.b.y) - pad},
+               {std::max(e.a.x, e.b.x) + pad, std::max(e.a.y, e.b.y) + pad}};
+  }, g.edge_start, g.edge_items);
+  Index::fill(g, obstacles_.size(), [&](std::size_t i) {
+    const Box& b = obstacles_[i].box;
+    return Box{{b.min.x - pad, b.min.y - pad}, {b.max.x + pad, b.max.y + pad}};
+  }, g.region_start, g.region_items);
   // A corner is only useful where a centre may stand.
   std::erase_if(corners_, [&](const Corner& c) { return !point_free(c.point); });
 }
@@ -176,6 +207,54 @@ Environment& Environment::operator=(Environment&&) noexcept = default;
 std::size_t Environment::edge_count() const { return index_->edges.size(); }
 
 namespace {
+/// Calls f(cell) for every grid cell the segment [a, b] passes through (clipped to the domain).
+template <typename Grid, typename F>
+void visit_cells(const Grid& g, Vec2 a, Vec2 b, F&& f) {
+  // Clip to the domain (Liang-Barsky); outside it there are no cells.
+  const Vec2 d = b - a;
+  double lo = 0.0, hi = 1.0;
+  const double p[4] = {-d.x, d.x, -d.y, d.y};
+  const double q[4] = {a.x - g.domain.min.x, g.domain.max.x - a.x, a.y - g.domain.min.y,
+                       g.domain.max.y - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return;
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0.0) lo = std::max(lo, t);
+      else hi = std::min(hi, t);
+    }
+  }
+  if (lo > hi) return;
+  const Vec2 s = a + d * lo, e = a + d * hi;
+  int x = g.cx(s.x), y = g.cy(s.y);
+  const int x_end = g.cx(e.x), y_end = g.cy(e.y);
+  const int step_x = d.x > 0 ? 1 : -1, step_y = d.y > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double dx = std::abs(e.x - s.x), dy = std::abs(e.y - s.y);
+  const double delta_x = dx > 0 ? g.cell / dx : inf, delta_y = dy > 0 ? g.cell / dy : inf;
+  auto boundary_t = [&](double pos, double origin, int cellidx, int step, double span) {
+    if (span <= 0) return inf;
+    const double edge = origin + (cellidx + (step > 0 ? 1 : 0)) * g.cell;
+    return std::abs(edge - pos) / span;
+  };
+  double t_x = boundary_t(s.x, g.domain.min.x, x, step_x, dx);
+  double t_y = boundary_t(s.y, g.domain.min.y, y, step_y, dy);
+  const int max_steps = g.nx + g.ny + 2;
+  for (int steps = 0; steps <= max_steps; ++steps) {
+    f(static_cast<std::size_t>(y) * g.nx + x);
+    if (x == x_end && y == y_end) break;
+    if (t_x < t_y) {
+      x += step_x;
+      t_x += delta_x;
+    } else {
+      y += step_y;
+      t_y += delta_y;
+    }
+    if (x < 0 || x >= g.nx || y < 0 || y >= g.ny) break;
+  }
+}
+
 bool in_region(Vec2 p, const Region& r, double tol, bool boundary_counts) {
   const Side outer = locate(p, r.outer, tol);
   if (outer == Side::kOutside) return false;
@@ -201,10 +280,15 @@ bool Environment::point_free(Vec2 p) const {
     });
     if (!inside) return false;
   }
-  const BBox query{{p.x, p.y}, {p.x, p.y}};
-  for (auto it = index_->obstacle_tree.qbegin(bgi::intersects(query));
-       it != index_->obstacle_tree.qend(); ++it) {
-    if (in_region(p, obstacles_[it->second], tol, /*boundary_counts=*/false)) return false;
+  const Index& g = *index_;
+  const std::size_t c = static_cast<std::size_t>(g.cy(p.y)) * g.nx + g.cx(p.x);
+  for (std::uint32_t k = g.region_start[c]; k < g.region_start[c + 1]; ++k) {
+    const Region& r = obstacles_[g.region_items[k]];
+    if (p.x < r.box.min.x - tol || p.x > r.box.max.x + tol || p.y < r.box.min.y - tol ||
+        p.y > r.box.max.y + tol) {
+      continue;
+    }
+    if (in_region(p, r, tol, /*boundary_counts=*/false)) return false;
   }
   return true;
 }
@@ -222,14 +306,23 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
   cuts.push_back(0.0);
   cuts.push_back(1.0);
   const double tol = tolerance_;
-  const BBox query = segment_bbox(a, b, tol);
-  for (auto it = index_->edge_tree.qbegin(bgi::intersects(query)); it != index_->edge_tree.qend();
-       ++it) {
-    const Edge& e = index_->edges[it->second];
+  const Index& g = *index_;
+  // Edges seen in this sweep already (an edge may be listed in several cells).
+  thread_local std::vector<std::uint32_t> seen;
+  thread_local std::uint32_t stamp = 0;
+  if (seen.size() < g.edges.size()) seen.assign(g.edges.size(), 0);
+  if (++stamp == 0) {
+    std::fill(seen.begin(), seen.end(), 0);
+    stamp = 1;
+  }
+  auto test_edge = [&](std::uint32_t index) {
+    if (seen[index] == stamp) return;
+    seen[index] = stamp;
+    const Edge& e = g.edges[index];
     const Vec2 s = e.b - e.a;
     const Vec2 q = e.a - a;
     const double denom = cross(r, s);
-    const double slen = norm(s);
+    const double slen = e.length;
     if (std::abs(denom) > 1e-12 * len * slen) {
       const double t = cross(q, s) / denom;
       const double u = cross(q, r) / denom;
@@ -246,7 +339,10 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
         cuts.push_back(hi);
       }
     }
-  }
+  };
+  visit_cells(g, a, b, [&](std::size_t c) {
+    for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
+  });
   if (cuts.size() == 2) return point_free(lerp(a, b, 0.5)) ? 0.0 : len;
   std::sort(cuts.begin(), cuts.end());
   double blocked = 0.0;

@@ -76,7 +76,9 @@ Side locate(Vec2 p, const Ring& ring, double tolerance) {
   bool inside = false;
   for (std::size_t i = 0, n = ring.size(), j = n - 1; i < n; j = i++) {
     const Vec2 a = ring[j], b = ring[i];
-    if (point_segment_distance(p, a, b) <= tolerance) return Side::kBoundary;
+    const bool near = p.x >= std::min(a.x, b.x) - tolerance && p.x <= std::max(a.x, b.x) + tolerance &&
+                      p.y >= std::min(a.y, b.y) - tolerance && p.y <= std::max(a.y, b.y) + tolerance;
+    if (near && point_segment_distance(p, a, b) <= tolerance) return Side::kBoundary;
     if ((a.y > p.y) != (b.y > p.y)) {
       const double x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
       if (p.x < x) inside = !inside;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -18,6 +19,9 @@ void PsoParams::validate() const {
     fail("max_velocity_fraction must be in (0, 1]");
   }
   if (stall_iterations < 1) fail("stall_iterations must be >= 1");
+  if (restart_stall_iterations < 0) fail("restart_stall_iterations must be >= 0");
+  if (!(restart_tolerance >= 0)) fail("restart_tolerance must be >= 0");
+  if (!(sampled_fraction >= 0 && sampled_fraction <= 1)) fail("sampled_fraction must be in [0, 1]");
   if (!(stall_tolerance >= 0)) fail("stall_tolerance must be >= 0");
 }
 
@@ -42,7 +46,7 @@ class Uniform {
 
 PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const PsoParams& params,
                        const Termination& termination,
-                       std::span<const std::vector<double>> initial) {
+                       std::span<const std::vector<double>> initial, const Sampler& sampler) {
   params.validate();
   const std::size_t dim = bounds.lower.size();
   if (bounds.upper.size() != dim) throw std::invalid_argument("PsoBounds: sizes differ");
@@ -59,36 +63,67 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
   std::vector<std::vector<double>> x(n, std::vector<double>(dim)), v = x, pbest;
   std::vector<double> pbest_f(n);
   PsoResult result;
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t d = 0; d < dim; ++d) {
-      const double lo = bounds.lower[d], hi = bounds.upper[d];
-      x[k][d] = k < initial.size() && d < initial[k].size()
-                    ? std::clamp(initial[k][d], lo, hi)
-                    : lo + (hi - lo) * uniform();
-      v[k][d] = (2.0 * uniform() - 1.0) * vmax[d];
-    }
-  }
-  pbest = x;
+  std::vector<double> best_ever;
+  double best_ever_f = std::numeric_limits<double>::infinity();
   std::size_t g = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    pbest_f[k] = fitness(x[k]);
-    ++result.evaluations;
-    if (pbest_f[k] < pbest_f[g]) g = k;
-  }
-  result.best_history.push_back(pbest_f[g]);
+  const std::size_t sampled =
+      sampler ? static_cast<std::size_t>(std::lround(params.sampled_fraction * n)) : 0;
+  const std::function<double()> draw = [&] { return uniform(); };
+  auto scatter = [&](bool first) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool given = first && k < initial.size();
+      if (!given && k < sampled) {
+        sampler(x[k], draw);
+        for (std::size_t d = 0; d < dim; ++d) {
+          x[k][d] = std::clamp(x[k][d], bounds.lower[d], bounds.upper[d]);
+          v[k][d] = (2.0 * uniform() - 1.0) * vmax[d];
+        }
+        continue;
+      }
+      for (std::size_t d = 0; d < dim; ++d) {
+        const double lo = bounds.lower[d], hi = bounds.upper[d];
+        x[k][d] = first && k < initial.size() && d < initial[k].size()
+                      ? std::clamp(initial[k][d], lo, hi)
+                      : lo + (hi - lo) * uniform();
+        v[k][d] = (2.0 * uniform() - 1.0) * vmax[d];
+      }
+    }
+    pbest = x;
+    g = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      pbest_f[k] = fitness(x[k]);
+      ++result.evaluations;
+      if (pbest_f[k] < pbest_f[g]) g = k;
+    }
+  };
+  auto remember_best = [&] {
+    if (pbest_f[g] < best_ever_f) {
+      best_ever_f = pbest_f[g];
+      best_ever = pbest[g];
+    }
+  };
+  scatter(true);
+  remember_best();
+  result.best_history.push_back(best_ever_f);
 
   double reference = pbest_f[g];
   int stalled = 0;
+  double restart_reference = pbest_f[g];
+  int restart_stalled = 0;
   for (int it = 0; it < params.iterations; ++it) {
     if (termination.should_stop()) {
       result.terminated = true;
       break;
     }
     const std::vector<double> gbest = pbest[g];
+    const double w = params.inertia_end < 0
+                         ? params.inertia
+                         : params.inertia + (params.inertia_end - params.inertia) * it /
+                                                std::max(1, params.iterations - 1);
     for (std::size_t k = 0; k < n; ++k) {
       for (std::size_t d = 0; d < dim; ++d) {
         const double r1 = uniform(), r2 = uniform();
-        double vel = params.inertia * v[k][d] + params.cognitive * r1 * (pbest[k][d] - x[k][d]) +
+        double vel = w * v[k][d] + params.cognitive * r1 * (pbest[k][d] - x[k][d]) +
                      params.social * r2 * (gbest[d] - x[k][d]);
         vel = std::clamp(vel, -vmax[d], vmax[d]);
         double pos = x[k][d] + vel;
@@ -114,7 +149,22 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
       if (pbest_f[k] < pbest_f[g]) g = k;
     }
     ++result.iterations;
-    result.best_history.push_back(pbest_f[g]);
+    remember_best();
+    result.best_history.push_back(best_ever_f);
+    if (params.restart_stall_iterations > 0) {
+      if (restart_reference - pbest_f[g] >
+          params.restart_tolerance * std::max(1.0, std::abs(restart_reference))) {
+        restart_reference = pbest_f[g];
+        restart_stalled = 0;
+      } else if (++restart_stalled >= params.restart_stall_iterations &&
+                 it + 1 < params.iterations) {
+        scatter(false);
+        ++result.restarts;
+        restart_reference = pbest_f[g];
+        restart_stalled = 0;
+      }
+      continue;
+    }
     if (reference - pbest_f[g] > params.stall_tolerance * std::max(1.0, std::abs(reference))) {
       reference = pbest_f[g];
       stalled = 0;
@@ -123,8 +173,8 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
       break;
     }
   }
-  result.best = pbest[g];
-  result.best_fitness = pbest_f[g];
+  result.best = best_ever;
+  result.best_fitness = best_ever_f;
   return result;
 }
 

@@ -78,7 +78,38 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
 
   PsoParams pso = params.pso;
   pso.seed = seed;
-  const PsoResult result = minimize_pso(fitness, bounds, pso, termination);
+  // Plausible starting paths: S -> one or two random via points -> G, read off on the lines.
+  // Shortest paths among polygons are such few-segment polylines far more often than the
+  // zig-zags that uniform sampling produces, so this seeds the swarm in many homotopy classes.
+  double y_lo = 0, y_hi = 0;
+  for (int j = 0; j < m; ++j) {
+    y_lo = std::min(y_lo, bounds.lower[j]);
+    y_hi = std::max(y_hi, bounds.upper[j]);
+  }
+  const Sampler sampler = [&](std::span<double> out, const std::function<double()>& u) {
+    const int vias = u() < 0.5 ? 1 : 2;
+    double vx[4] = {0, 0, 0, frame.length}, vy[4] = {0, 0, 0, 0};
+    for (int k = 1; k <= vias; ++k) {
+      vx[k] = u() * frame.length;
+      vy[k] = y_lo + (y_hi - y_lo) * u();
+    }
+    if (vias == 2 && vx[1] > vx[2]) {
+      std::swap(vx[1], vx[2]);
+      std::swap(vy[1], vy[2]);
+    }
+    const int last = vias + 1;
+    vx[last] = frame.length;
+    vy[last] = 0;
+    for (int j = 1; j <= m; ++j) {
+      const double xj = j * d;
+      int k = 0;
+      while (k + 1 < last && vx[k + 1] < xj) ++k;
+      const double span = vx[k + 1] - vx[k];
+      const double t = span > 0 ? (xj - vx[k]) / span : 0.0;
+      out[j - 1] = vy[k] + (vy[k + 1] - vy[k]) * t;
+    }
+  };
+  const PsoResult result = minimize_pso(fitness, bounds, pso, termination, {}, sampler);
   point.iterations = result.iterations;
   point.evaluations = result.evaluations;
   point.converged = result.converged;
@@ -104,21 +135,36 @@ PsoPathResult plan_pso(const Environment& env, Vec2 start, Vec2 goal,
     const int m = params.m_min + i;
     sweep[i] = plan_pso_for_m(env, start, goal, m, params, mix_seed(params.pso.seed, m), &paths[i],
                               termination);
+    sweep[i].polished_length = sweep[i].length;
   };
   if (params.parallel) {
     tbb::parallel_for(0, count, run);
   } else {
     for (int i = 0; i < count; ++i) run(i);
   }
+  std::vector<Path> polished(count);
+  auto polish = [&](int i) {
+    if (!sweep[i].feasible) return;
+    polished[i] = params.polish ? shorten_path(env, paths[i]) : paths[i];
+    sweep[i].polished_length = path_length(polished[i]);
+  };
+  if (params.parallel) {
+    tbb::parallel_for(0, count, polish);
+  } else {
+    for (int i = 0; i < count; ++i) polish(i);
+  }
   int best = -1;
   for (int i = 0; i < count; ++i) {
     result.evaluations += sweep[i].evaluations;
-    if (sweep[i].feasible && (best < 0 || sweep[i].length < sweep[best].length)) best = i;
+    if (sweep[i].feasible && (best < 0 || sweep[i].polished_length < sweep[best].polished_length)) {
+      best = i;
+    }
   }
   result.sweep = std::move(sweep);
   if (best >= 0) {
     result.status = PlanStatus::kFeasible;
-    result.path = std::move(paths[best]);
+    result.raw_path = std::move(paths[best]);
+    result.path = std::move(polished[best]);
     result.length = path_length(result.path);
     result.best_m = result.sweep[best].m;
   } else {

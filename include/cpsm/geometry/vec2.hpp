@@ -25,7 +25,9 @@ constexpr Vec2 operator*(double s, Vec2 v) { return v * s; }
 constexpr double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 /// z-component of the 3D cross product: > 0 when b is counter-clockwise of a.
 constexpr double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+// sqrt of the dot product rather than std::hypot: hypot's overflow care costs 5x in hot loops
+// and cpsm's coordinates are far from overflow.
+inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 inline double distance(Vec2 a, Vec2 b) { return norm(a - b); }
 constexpr Vec2 perp(Vec2 a) { return {-a.y, a.x}; }
 constexpr Vec2 lerp(Vec2 a, Vec2 b, double t) { return a + (b - a) * t; }

@@ -15,7 +15,10 @@ namespace cpsm {
 struct PsoParams {
   int particles = 100;        ///< n: swarm size, >= 1
   int iterations = 500;       ///< time_max: velocity updates after the initial swarm, >= 1
-  double inertia = 0.7298;    ///< w, in [0, 10]
+  double inertia = 0.7298;    ///< w at the first iteration, in [0, 10]
+  /// w at the last iteration: w falls linearly from `inertia` to this (Shi & Eberhart 1998).
+  /// Negative: constant `inertia`.
+  double inertia_end = -1.0;
   double cognitive = 1.49618; ///< c1: pull towards the particle's own best, in [0, 10]
   double social = 1.49618;    ///< c2: pull towards the swarm's best, in [0, 10]
   /// Velocity limit per dimension as a fraction of that dimension's range (the paper's v_max),
@@ -25,6 +28,14 @@ struct PsoParams {
   /// many consecutive iterations, >= 1.
   int stall_iterations = 100;
   double stall_tolerance = 1e-9;
+  /// Restart: when the swarm's best has improved by less than `restart_tolerance` (relative)
+  /// over this many iterations, scatter the swarm anew and keep only the best-ever point (which
+  /// the result returns). Spends the iteration budget on other basins instead of polishing one.
+  /// 0: never restart (then the stall rule ends the run).
+  int restart_stall_iterations = 30;
+  double restart_tolerance = 1e-3;
+  /// Share of each (re)started swarm placed by the problem's sampler, when it has one, [0, 1].
+  double sampled_fraction = 1.0;
   std::uint64_t seed = 1;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -40,17 +51,24 @@ struct PsoResult {
   int iterations = 0;              ///< velocity updates done
   std::int64_t evaluations = 0;    ///< fitness calls
   bool converged = false;          ///< stopped by the stall rule before the iteration limit
+  int restarts = 0;
   bool terminated = false;         ///< stopped by the Termination condition
   std::vector<double> best_history;///< gBest fitness after the initial swarm and each iteration
 };
 
 using Fitness = std::function<double(std::span<const double>)>;
+/// Draws a starting position into `out` (same size as the bounds) from uniform [0, 1) numbers
+/// given by `uniform`: the problem's own idea of a plausible point.
+using Sampler = std::function<void(std::span<double> out, const std::function<double()>& uniform)>;
 
 /// Minimises `fitness` over the box. Deterministic for a given seed.
 /// `initial` optionally seeds the first particles' positions (clamped to the bounds).
+/// `sampler`, when given, places `sampled_fraction` of the particles of every (re)start; the
+/// others are uniform in the box.
 PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const PsoParams& params,
                        const Termination& termination = {},
-                       std::span<const std::vector<double>> initial = {});
+                       std::span<const std::vector<double>> initial = {},
+                       const Sampler& sampler = {});
 
 /// SplitMix64: derives independent seeds for sub-problems from one user seed.
 std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream);

@@ -10,11 +10,17 @@
 //   upper_bound_on_any_path_length + its length + penalty_weight * (length of its segments that
 //   lies in obstacles),
 // so the swarm is pulled out of obstacles first and then shortened.
+//
+// Beyond the paper (each documented where it is set): the swarm starts from, and restarts to,
+// sampled few-segment paths (PsoParams.sampled_fraction, restart_stall_iterations), and each
+// m's best path is polished by shorten_path before the m values are compared (`polish`). The
+// sweep keeps every m's raw eq. (5) length, the data of the paper's Fig. 2.
 // The encoding only represents paths that advance monotonically along S->G; paths that must
 // turn back (U-traps) are out of its reach and need the visibility planner.
 #include <cpsm/geometry/environment.hpp>
 #include <cpsm/plan/path.hpp>
 #include <cpsm/plan/pso.hpp>
+#include <cpsm/plan/shorten.hpp>
 
 namespace cpsm {
 
@@ -24,6 +30,9 @@ struct PsoPlannerParams {
   int m_max = 22;         ///< largest, in [m_min, 1000]
   double penalty_weight = 10.0;  ///< per unit of blocked length, >= 0
   bool parallel = true;   ///< run the m values on the TBB pool; results do not depend on it
+  /// Shorten each m's best path (shorten.hpp) before the m are compared. Off: the paper's raw
+  /// waypoints on the perpendicular lines.
+  bool polish = true;
   void validate() const;
 };
 
@@ -31,7 +40,8 @@ struct PsoPlannerParams {
 struct PsoSweepPoint {
   int m = 0;
   bool feasible = false;
-  double length = 0.0;  ///< path length when feasible
+  double length = 0.0;  ///< eq. (5) length of the swarm's best when feasible (Fig. 2)
+  double polished_length = 0.0;  ///< after polishing (= length without it)
   int iterations = 0;
   std::int64_t evaluations = 0;
   bool converged = false;
@@ -39,7 +49,8 @@ struct PsoSweepPoint {
 
 struct PsoPathResult {
   PlanStatus status = PlanStatus::kNotFound;
-  Path path;               ///< S, p_1..p_m, G of the best m
+  Path path;               ///< the best m's path (polished unless switched off)
+  Path raw_path;           ///< S, p_1..p_m, G of that m, as the swarm left it
   double length = 0.0;
   int best_m = 0;
   std::vector<PsoSweepPoint> sweep;  ///< one entry per m, in increasing m

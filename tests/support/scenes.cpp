@@ -1,0 +1,140 @@
+#include "scenes.hpp"
+
+#include <cpsm/geometry/environment.hpp>
+#include <cpsm/plan/visibility_planner.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace cpsm::scenes {
+
+namespace {
+
+/// Portable uniform doubles (std distributions differ between standard libraries).
+struct Rng {
+  std::mt19937_64 engine;
+  explicit Rng(std::uint64_t seed) : engine(seed) {}
+  double uniform(double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(engine() >> 11) * 0x1.0p-53);
+  }
+  int integer(int lo, int hi) {
+    return lo + static_cast<int>(engine() % static_cast<std::uint64_t>(hi - lo + 1));
+  }
+};
+
+Ring random_convex(Rng& rng, Vec2 centre, double size, int sides) {
+  std::vector<double> angles;  // sorted angles on a circle make a convex polygon
+  for (int i = 0; i < sides; ++i) angles.push_back(rng.uniform(0, 2 * std::numbers::pi));
+  std::sort(angles.begin(), angles.end());
+  Ring ring;
+  for (double a : angles) ring.push_back(centre + Vec2{std::cos(a), std::sin(a)} * size);
+  return normalized_ccw(ring);
+}
+
+bool ring_ok(const Ring& ring) {
+  if (ring.size() < 3 || !is_simple(ring)) return false;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    if (distance(ring[i], ring[(i + 1) % ring.size()]) < 1.0) return false;
+  }
+  return std::abs(signed_area2(ring)) > 20.0;
+}
+
+void add_clutter(Rng& rng, const ClutterParams& p, int count, Workspace& ws) {
+  int made = 0;
+  while (made < count) {
+    const Ring ring = random_convex(rng, {rng.uniform(25, p.width - 25), rng.uniform(10, p.height - 10)},
+                                    rng.uniform(p.min_size, p.max_size), rng.integer(p.min_sides, p.max_sides));
+    if (!ring_ok(ring)) continue;
+    ws.obstacles.push_back(PolygonShape{ring});
+    ++made;
+  }
+}
+
+}  // namespace
+
+Reference reference_path(const Scenario& scenario, std::size_t robot) {
+  const Robot& r = scenario.robots.at(robot);
+  const Environment env(scenario.workspace, r.radius);
+  const VisibilityResult v = plan_visibility(env, r.start, r.goal);
+  Reference ref;
+  if (v.status != PlanStatus::kOptimal) return ref;
+  ref.length = v.length;
+  ref.path = v.path;
+  const Vec2 axis = r.goal - r.start;
+  ref.monotone = true;
+  for (std::size_t i = 1; i < v.path.size(); ++i) {
+    if (dot(v.path[i] - v.path[i - 1], axis) < 0) ref.monotone = false;
+  }
+  return ref;
+}
+
+Scenario random_cluttered_scene(std::uint64_t seed, const ClutterParams& p) {
+  Rng rng(seed);
+  for (int attempt = 0; attempt < p.max_attempts; ++attempt) {
+    Scenario s;
+    s.source = "random_cluttered_scene";
+    s.workspace.bounds = {{0, 0}, {p.width, p.height}};
+    add_clutter(rng, p, rng.integer(p.min_polygons, p.max_polygons), s.workspace);
+    Robot r;
+    r.name = "r1";
+    r.radius = p.robot_radius;
+    r.start = {0, rng.uniform(0.1 * p.height, 0.9 * p.height)};
+    r.goal = {p.width, rng.uniform(0.1 * p.height, 0.9 * p.height)};
+    s.robots.push_back(r);
+    const Environment env(s.workspace, r.radius);
+    if (!env.point_free(r.start) || !env.point_free(r.goal)) continue;
+    const Reference ref = reference_path(s);
+    if (ref.length <= 0) continue;
+    const double detour = ref.length / distance(r.start, r.goal);
+    if (detour < p.min_detour || detour > p.max_detour) continue;
+    return s;
+  }
+  throw std::runtime_error("random_cluttered_scene: no acceptable scene");
+}
+
+Scenario u_trap_scene(std::uint64_t seed, double robot_radius) {
+  Rng rng(seed);
+  ClutterParams p;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    Scenario s;
+    s.source = "u_trap_scene";
+    s.workspace.bounds = {{0, 0}, {300, 200}};
+    // A U around the start, open to the left (away from the goal on the right).
+    const Vec2 c{rng.uniform(60, 110), rng.uniform(60, 140)};
+    const double h = rng.uniform(25, 40), w = rng.uniform(35, 55), t = 6;
+    s.workspace.obstacles.push_back(PolygonShape{{{c.x - w, c.y + h}, {c.x + t, c.y + h},
+                                                  {c.x + t, c.y - h}, {c.x - w, c.y - h},
+                                                  {c.x - w, c.y - h + t}, {c.x, c.y - h + t},
+                                                  {c.x, c.y + h - t}, {c.x - w, c.y + h - t}}});
+    add_clutter(rng, p, rng.integer(6, 12), s.workspace);
+    Robot r;
+    r.name = "r1";
+    r.radius = robot_radius;
+    r.start = {c.x - 8, c.y + rng.uniform(-h / 3, h / 3)};
+    r.goal = {rng.uniform(250, 295), rng.uniform(20, 180)};
+    s.robots.push_back(r);
+    const Environment env(s.workspace, r.radius);
+    if (!env.point_free(r.start) || !env.point_free(r.goal)) continue;
+    const Reference ref = reference_path(s);
+    if (ref.length <= 0 || ref.monotone) continue;
+    return s;
+  }
+  throw std::runtime_error("u_trap_scene: no acceptable scene");
+}
+
+Workspace random_obstacle_field(std::uint64_t seed, double width, double height, int polygons,
+                                int sides, double size) {
+  Rng rng(seed);
+  Workspace ws;
+  ws.bounds = {{0, 0}, {width, height}};
+  while (static_cast<int>(ws.obstacles.size()) < polygons) {
+    const Ring ring = random_convex(rng, {rng.uniform(0, width), rng.uniform(0, height)},
+                                    size * rng.uniform(0.5, 1.0), sides);
+    if (ring_ok(ring)) ws.obstacles.push_back(PolygonShape{ring});
+  }
+  return ws;
+}
+
+}  // namespace cpsm::scenes

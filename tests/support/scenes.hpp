@@ -1,0 +1,44 @@
+#pragma once
+// Seeded scene generators shared by the tests and the benchmarks (not part of the library: they
+// use the planners to accept scenes, which the scenario layer must not depend on): random cluttered fields like the paper's
+// 300x200 environment, U-traps that PSO's monotone encoding cannot leave, many-robot scenes.
+#include <cpsm/scenario/scenario.hpp>
+
+#include <cstdint>
+
+namespace cpsm::scenes {
+
+struct ClutterParams {
+  double width = 300, height = 200;
+  int min_polygons = 14, max_polygons = 24;
+  double min_size = 8, max_size = 22;   ///< polygon circumradius range
+  int min_sides = 3, max_sides = 7;     ///< convex polygons
+  double robot_radius = 0.0;
+  /// Accept only scenes whose shortest path is this much longer than the straight line
+  /// (ratio range); {1, inf} accepts every connected scene.
+  double min_detour = 1.03, max_detour = 1.10;
+  int max_attempts = 1000;
+};
+
+/// One robot from the left edge to the right edge through random convex polygons. The start
+/// and goal are free and connected; the detour ratio is within the asked range.
+Scenario random_cluttered_scene(std::uint64_t seed, const ClutterParams& params = {});
+
+/// A robot inside a U-shaped obstacle whose opening faces away from the goal, among random
+/// clutter: the shortest path must first move away from the goal.
+Scenario u_trap_scene(std::uint64_t seed, double robot_radius = 0.0);
+
+/// Convex polygon obstacles scattered over a rectangle (for scale benchmarks), no robots.
+Workspace random_obstacle_field(std::uint64_t seed, double width, double height, int polygons,
+                                int sides, double size);
+
+/// The shortest path of the scene's first robot (visibility planner), and whether it advances
+/// monotonically along start->goal (the paths PSO's encoding can represent).
+struct Reference {
+  double length = 0;
+  bool monotone = false;
+  std::vector<Vec2> path;
+};
+Reference reference_path(const Scenario& scenario, std::size_t robot = 0);
+
+}  // namespace cpsm::scenes
