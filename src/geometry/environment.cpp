@@ -138,8 +138,14 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   for (const Shape& shape : workspace.obstacles) {
     Ring ring = shape_ring(shape, n);
     if (const auto* circle = std::get_if<CircleShape>(&shape)) {
-      // Inflating a circle is exact: a larger circle, again circumscribed.
-      ring = shape_ring(CircleShape{circle->center, circle->radius + radius}, n);
+      // Inflating a circle is exact: a larger circle, again circumscribed, with enough sides
+      // that its excess stays within 0.5% of the robot radius (0.1% of the circle for points).
+      const double big = circle->radius + radius;
+      const double allowed = radius > 0 ? 0.005 * radius : 0.001 * circle->radius;
+      const int sides = std::clamp(
+          static_cast<int>(std::ceil(std::numbers::pi / std::acos(1.0 / (1.0 + allowed / big)))), n,
+          4096);
+      ring = shape_ring(CircleShape{circle->center, big}, sides);
       obstacles_.push_back(make_region(std::move(ring)));
     } else if (radius == 0.0) {
       obstacles_.push_back(make_region(std::move(ring)));
