@@ -299,11 +299,16 @@ bool Environment::point_free(Vec2 p) const {
   return true;
 }
 
-double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
+double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
+                          std::vector<std::pair<double, double>>* free_out) const {
   const Vec2 r = b - a;
   const double len2 = dot(r, r);
   const double len = std::sqrt(len2);
-  if (len <= tolerance_) return point_free(a) ? 0.0 : len;
+  if (len <= tolerance_) {
+    const bool free = point_free(a);
+    if (free && free_out) free_out->push_back({0.0, 1.0});
+    return free ? 0.0 : len;
+  }
 
   // Parameters where the segment meets a free-space boundary; between two consecutive ones the
   // segment is either wholly free or wholly blocked, decided by the midpoint.
@@ -349,7 +354,11 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
   visit_cells(g, a, b, [&](std::size_t c) {
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
   });
-  if (cuts.size() == 2) return point_free(lerp(a, b, 0.5)) ? 0.0 : len;
+  if (cuts.size() == 2) {
+    const bool free = point_free(lerp(a, b, 0.5));
+    if (free && free_out) free_out->push_back({0.0, 1.0});
+    return free ? 0.0 : len;
+  }
   std::sort(cuts.begin(), cuts.end());
   double blocked = 0.0;
   const double min_gap = tol / len;
@@ -359,6 +368,12 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
     if (!point_free(lerp(a, b, 0.5 * (t0 + t1)))) {
       blocked += (t1 - t0) * len;
       if (stop_at_first) return blocked;
+    } else if (free_out) {
+      if (!free_out->empty() && free_out->back().second >= t0 - min_gap) {
+        free_out->back().second = t1;  // merge across a touching point
+      } else {
+        free_out->push_back({t0, t1});
+      }
     }
   }
   return blocked;
@@ -367,6 +382,12 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first) const {
 bool Environment::segment_free(Vec2 a, Vec2 b) const { return sweep(a, b, true) == 0.0; }
 
 double Environment::blocked_length(Vec2 a, Vec2 b) const { return sweep(a, b, false); }
+
+std::vector<std::pair<double, double>> Environment::free_intervals(Vec2 a, Vec2 b) const {
+  std::vector<std::pair<double, double>> out;
+  sweep(a, b, false, &out);
+  return out;
+}
 
 std::optional<std::pair<double, double>> Environment::extent_along(Vec2 a, Vec2 b, double t0,
                                                                    double t1) const {

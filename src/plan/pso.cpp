@@ -158,6 +158,8 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
         restart_stalled = 0;
       } else if (++restart_stalled >= params.restart_stall_iterations &&
                  it + 1 < params.iterations) {
+        result.basin_bests.push_back(pbest[g]);
+        result.basin_best_fitness.push_back(pbest_f[g]);
         scatter(false);
         ++result.restarts;
         restart_reference = pbest_f[g];
@@ -173,6 +175,8 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
       break;
     }
   }
+  result.basin_bests.push_back(pbest[g]);
+  result.basin_best_fitness.push_back(pbest_f[g]);
   result.best = best_ever;
   result.best_fitness = best_ever_f;
   return result;

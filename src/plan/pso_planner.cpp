@@ -35,7 +35,7 @@ Frame make_frame(Vec2 start, Vec2 goal) {
 
 PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
                              const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
-                             const Termination& termination) {
+                             Path* polished_path, const Termination& termination) {
   PsoSweepPoint point;
   point.m = m;
   const Frame frame = make_frame(start, goal);
@@ -86,7 +86,40 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
     y_lo = std::min(y_lo, bounds.lower[j]);
     y_hi = std::max(y_hi, bounds.upper[j]);
   }
+  // The free gaps of every line, as y' intervals.
+  std::vector<std::vector<std::pair<double, double>>> line_gaps(m);
+  for (int j = 1; j <= m; ++j) {
+    const Vec2 lo = frame.to_world(j * d, bounds.lower[j - 1]);
+    const Vec2 hi = frame.to_world(j * d, bounds.upper[j - 1]);
+    const double span = bounds.upper[j - 1] - bounds.lower[j - 1];
+    for (const auto& [t0, t1] : env.free_intervals(lo, hi)) {
+      line_gaps[j - 1].push_back({bounds.lower[j - 1] + t0 * span, bounds.lower[j - 1] + t1 * span});
+    }
+  }
   const Sampler sampler = [&](std::span<double> out, const std::function<double()>& u) {
+    if (u() < 0.5) {
+      // A random walk through free space: on each line pick one of its free gaps, uniformly by
+      // gap (so narrow passages are drawn as often as wide ones), and a point in it, retrying
+      // until the segment from the previous waypoint is free. The paths are feasible or nearly
+      // so, in whichever homotopy class the draws lead to.
+      Vec2 previous = start;
+      for (int j = 1; j <= m; ++j) {
+        const auto& gaps = line_gaps[j - 1];
+        double y = 0.0;
+        for (int attempt = 0; attempt < 8; ++attempt) {
+          if (gaps.empty()) {
+            y = bounds.lower[j - 1] + (bounds.upper[j - 1] - bounds.lower[j - 1]) * u();
+          } else {
+            const auto& gap = gaps[std::min(gaps.size() - 1, static_cast<std::size_t>(u() * gaps.size()))];
+            y = gap.first + (gap.second - gap.first) * u();
+          }
+          if (env.segment_free(previous, frame.to_world(j * d, y))) break;
+        }
+        out[j - 1] = y;
+        previous = frame.to_world(j * d, y);
+      }
+      return;
+    }
     const int vias = u() < 0.5 ? 1 : 2;
     double vx[4] = {0, 0, 0, frame.length}, vy[4] = {0, 0, 0, 0};
     for (int k = 1; k <= vias; ++k) {
@@ -114,12 +147,31 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
   point.evaluations = result.evaluations;
   point.converged = result.converged;
   point.feasible = result.best_fitness < upper;
-  if (point.feasible) {
-    point.length = result.best_fitness;
-    if (best_path) {
-      best_path->clear();
-      for (int j = 0; j <= m + 1; ++j) best_path->push_back(waypoint(result.best, j));
+  if (!point.feasible) return point;
+  point.length = result.best_fitness;
+  auto to_path = [&](const std::vector<double>& y) {
+    Path path;
+    for (int j = 0; j <= m + 1; ++j) path.push_back(waypoint(y, j));
+    return path;
+  };
+  if (best_path) *best_path = to_path(result.best);
+  point.polished_length = point.length;
+  if (params.polish && polished_path) {
+    // Each basin's best may lie in another homotopy class; the one whose polished path is
+    // shortest wins, which the raw lengths (bent by the fixed lines) would not always show.
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < result.basin_bests.size(); ++b) {
+      if (!(result.basin_best_fitness[b] < upper)) continue;
+      Path polished = shorten_path(env, to_path(result.basin_bests[b]));
+      const double len = path_length(polished);
+      if (len < best) {
+        best = len;
+        *polished_path = std::move(polished);
+      }
     }
+    point.polished_length = best;
+  } else if (polished_path) {
+    *polished_path = to_path(result.best);
   }
   return point;
 }
@@ -130,28 +182,16 @@ PsoPathResult plan_pso(const Environment& env, Vec2 start, Vec2 goal,
   PsoPathResult result;
   const int count = params.m_max - params.m_min + 1;
   std::vector<PsoSweepPoint> sweep(count);
-  std::vector<Path> paths(count);
+  std::vector<Path> paths(count), polished(count);
   auto run = [&](int i) {
     const int m = params.m_min + i;
     sweep[i] = plan_pso_for_m(env, start, goal, m, params, mix_seed(params.pso.seed, m), &paths[i],
-                              termination);
-    sweep[i].polished_length = sweep[i].length;
+                              &polished[i], termination);
   };
   if (params.parallel) {
     tbb::parallel_for(0, count, run);
   } else {
     for (int i = 0; i < count; ++i) run(i);
-  }
-  std::vector<Path> polished(count);
-  auto polish = [&](int i) {
-    if (!sweep[i].feasible) return;
-    polished[i] = params.polish ? shorten_path(env, paths[i]) : paths[i];
-    sweep[i].polished_length = path_length(polished[i]);
-  };
-  if (params.parallel) {
-    tbb::parallel_for(0, count, polish);
-  } else {
-    for (int i = 0; i < count; ++i) polish(i);
   }
   int best = -1;
   for (int i = 0; i < count; ++i) {

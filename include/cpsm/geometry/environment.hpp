@@ -57,6 +57,8 @@ class Environment {
   bool segment_free(Vec2 a, Vec2 b) const;
   /// Length of the part of the segment that is not free (0 for a free segment).
   double blocked_length(Vec2 a, Vec2 b) const;
+  /// The free parts of the segment as parameter intervals [t0, t1] of a + t (b - a), in order.
+  std::vector<std::pair<double, double>> free_intervals(Vec2 a, Vec2 b) const;
   /// The smallest and largest t in [t0, t1] with a + t (b - a) inside the bounds and boundary,
   /// or nothing when no such t exists. Used for the PSO's y'min / y'max.
   std::optional<std::pair<double, double>> extent_along(Vec2 a, Vec2 b, double t0,
@@ -65,7 +67,8 @@ class Environment {
 
  private:
   struct Index;
-  double sweep(Vec2 a, Vec2 b, bool stop_at_first) const;
+  double sweep(Vec2 a, Vec2 b, bool stop_at_first,
+               std::vector<std::pair<double, double>>* free_out = nullptr) const;
 
   double radius_ = 0.0;
   double tolerance_ = 1e-9;

@@ -52,6 +52,10 @@ struct PsoResult {
   std::int64_t evaluations = 0;    ///< fitness calls
   bool converged = false;          ///< stopped by the stall rule before the iteration limit
   int restarts = 0;
+  /// The best point of each basin (the initial swarm and every restart), in order; the problem
+  /// may refine them (local search) and keep the best refined one.
+  std::vector<std::vector<double>> basin_bests;
+  std::vector<double> basin_best_fitness;
   bool terminated = false;         ///< stopped by the Termination condition
   std::vector<double> best_history;///< gBest fitness after the initial swarm and each iteration
 };

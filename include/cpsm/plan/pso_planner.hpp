@@ -57,10 +57,11 @@ struct PsoPathResult {
   std::int64_t evaluations = 0;
 };
 
-/// The swarm for one m; `seed` is that swarm's own.
+/// The swarm for one m; `seed` is that swarm's own. `best_path` receives the swarm's best raw
+/// path; `polished_path` (when polishing) the shortest polished path over the swarm's basins.
 PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
                              const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
-                             const Termination& termination = {});
+                             Path* polished_path, const Termination& termination = {});
 
 PsoPathResult plan_pso(const Environment& env, Vec2 start, Vec2 goal,
                        const PsoPlannerParams& params, const Termination& termination = {});
