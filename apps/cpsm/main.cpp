@@ -4,6 +4,7 @@
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/render/svg.hpp>
+#include <cpsm/schedule/solve.hpp>
 #include <cpsm/scenario/scenario.hpp>
 #include <cpsm/verify/verify.hpp>
 
@@ -21,7 +22,9 @@ namespace {
 using namespace cpsm;
 
 struct SolveArgs {
-  std::string scenario, out, svg, sweep_svg, planner;
+  std::string scenario, out, svg, sweep_svg, planner, conflicts = "continuous";
+  std::optional<double> safe_time;
+  bool no_repair = false;
   std::optional<int> particles, iterations, m_min, m_max, threads;
   std::optional<std::uint64_t> seed;
   bool json = false, quiet = false;
@@ -76,8 +79,14 @@ int run_solve(const SolveArgs& args) {
     return fail_input(e.what());
   }
 
+  SolveOptions solve_options;
+  solve_options.planner = options;
+  solve_options.schedule.safe_time = args.safe_time ? args.safe_time : scenario.schedule.safe_time;
+  solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
+  solve_options.repair = !args.no_repair;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<RobotPath> paths = plan_paths(scenario, options);
+  const SolveResult solved = solve(scenario, solve_options);
+  const std::vector<RobotPath>& paths = solved.paths;
   const double planning_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<std::string> failed;
@@ -130,14 +139,33 @@ int run_solve(const SolveArgs& args) {
     std::cerr << "cpsm: no path found for " << names << "; nothing written\n";
     return 1;
   }
-  const PlanFile plan = sequential_plan(scenario, paths);
+  if (solved.status != SolveStatus::kSolved) {
+    print_summary();
+    std::string names;
+    for (std::size_t r : solved.culprits) names += (names.empty() ? "" : " and ") + scenario.robots[r].name;
+    std::cerr << fmt::format("cpsm: no collision-free schedule: {} near ({:.2f}, {:.2f}): {}; nothing written\n",
+                             names, solved.where.x, solved.where.y, solved.message);
+    return 1;
+  }
+  const bool faithful = solve_options.schedule.model == ConflictModel::kNodes;
+  const PlanFile plan = timed_plan(
+      scenario, paths, solved.schedule.trajectories, faithful ? "cpsm-nodes" : "cpsm",
+      faithful ? "the paper's model: robots separated by ST at crossing nodes only"
+               : "CPSM passing orders at every conflict zone, discs apart in continuous time");
   const VerifyReport report = verify_plan(plan);
-  if (!report.ok()) {
+  if (!report.ok() && !faithful) {
     print_summary();
     std::cerr << "cpsm: the plan is not collision-free; nothing written\n";
     print_verify(report, plan, std::cerr);
     return 1;
   }
+  for (const Repair& r : solved.repairs) {
+    summary["repairs"].push_back({{"robot", scenario.robots[r.robot].name},
+                                  {"around", scenario.robots[r.around].name},
+                                  {"old_length", r.old_length},
+                                  {"new_length", r.new_length}});
+  }
+  summary["collision_free"] = report.ok();
   summary["makespan"] = plan.makespan;
   summary["schedule"] = plan.schedule;
   try {
@@ -157,9 +185,21 @@ int run_solve(const SolveArgs& args) {
   }
   print_summary();
   if (!args.quiet && !args.json) {
-    std::cout << fmt::format("schedule: {} ({}), makespan {:.2f}\n", plan.schedule,
-                             plan.schedule_note, plan.makespan);
-    std::cout << "verified collision-free; wrote " << args.out;
+    double longest = 0, waiting = 0;
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      longest = std::max(longest, solved.schedule.free_time[i]);
+      waiting += solved.schedule.waiting[i];
+    }
+    std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
+                             "total waiting {:.2f}\n",
+                             plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, waiting);
+    for (const Repair& r : solved.repairs) {
+      std::cout << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n",
+                               scenario.robots[r.robot].name, scenario.robots[r.around].name, r.old_length,
+                               r.new_length);
+    }
+    std::cout << (report.ok() ? "verified collision-free; wrote " : "NOT collision-free (paper's model); wrote ")
+              << args.out;
     if (!args.svg.empty()) std::cout << ", " << args.svg;
     std::cout << "\n";
   }
@@ -217,6 +257,12 @@ int main(int argc, char** argv) {
   cmd->add_option("--m-max", solve.m_max, "largest m swept")->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", solve.seed, "random seed");
   cmd->add_option("--threads", solve.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--safe-time", solve.safe_time, "the paper's ST (overrides schedule.safe_time)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--conflicts", solve.conflicts,
+                  "continuous (default: discs apart at every instant) or nodes (the paper's model)")
+      ->check(CLI::IsMember({"continuous", "nodes"}));
+  cmd->add_flag("--no-repair", solve.no_repair, "report an impossible schedule instead of changing paths");
   cmd->add_flag("--json", solve.json, "print the summary as JSON");
   cmd->add_flag("--quiet,-q", solve.quiet, "print nothing on success");
 

@@ -81,6 +81,23 @@ void add_corners(const Ring& ring, bool free_inside, std::vector<Corner>& out) {
 
 }  // namespace
 
+std::vector<Ring> thicken_polyline(const std::vector<Vec2>& polyline, double radius,
+                                   int segments_per_circle) {
+  bg::model::linestring<BPoint> line;
+  for (const Vec2& p : polyline) line.emplace_back(p.x, p.y);
+  const double grown = radius / std::cos(std::numbers::pi / segments_per_circle);
+  BMulti output;
+  bg::strategy::buffer::distance_symmetric<double> distance(grown);
+  bg::strategy::buffer::side_straight side;
+  bg::strategy::buffer::join_round join(segments_per_circle);
+  bg::strategy::buffer::end_round end(segments_per_circle);
+  bg::strategy::buffer::point_circle circle(segments_per_circle);
+  bg::buffer(line, output, distance, side, join, end, circle);
+  std::vector<Ring> rings;
+  for (const Region& r : from_boost(output)) rings.push_back(r.outer);
+  return rings;
+}
+
 void InflationParams::validate() const {
   if (segments_per_circle < 8 || segments_per_circle > 1024) {
     throw std::invalid_argument("InflationParams.segments_per_circle must be in 8..1024");

@@ -36,6 +36,19 @@ PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& p
   return plan;
 }
 
+PlanFile timed_plan(const Scenario& scenario, const std::vector<RobotPath>& paths,
+                    const std::vector<Trajectory>& trajectories, std::string schedule,
+                    std::string note) {
+  PlanFile plan = plan_skeleton(scenario, paths);
+  for (std::size_t i = 0; i < plan.robots.size(); ++i) {
+    plan.robots[i].trajectory = trajectories.at(i);
+    plan.makespan = std::max(plan.makespan, trajectories[i].back().t);
+  }
+  plan.schedule = std::move(schedule);
+  plan.schedule_note = std::move(note);
+  return plan;
+}
+
 PlanFile sequential_plan(const Scenario& scenario, const std::vector<RobotPath>& paths) {
   PlanFile plan = plan_skeleton(scenario, paths);
   double clock = 0.0;

@@ -42,6 +42,12 @@ struct Profile {
 
 }  // namespace
 
+double profile_time_at(double s, double total, const MotionLimits& limits) {
+  if (!limits.max_accel) return s / limits.max_speed;
+  if (total <= 0) return 0.0;
+  return Profile(total, limits).time_at(std::clamp(s, 0.0, total));
+}
+
 Trajectory time_path(const Path& path, const MotionLimits& limits, double start_time,
                      int ramp_slices) {
   if (path.empty()) throw std::invalid_argument("time_path: empty path");

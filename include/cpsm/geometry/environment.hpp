@@ -32,6 +32,11 @@ struct Corner {
   Vec2 next;
 };
 
+/// The polyline thickened by `radius` (round ends and joins, circumscribed so that the result
+/// contains every point within `radius`), as simple polygons.
+std::vector<Ring> thicken_polyline(const std::vector<Vec2>& polyline, double radius,
+                                   int segments_per_circle = 32);
+
 class Environment {
  public:
   Environment(const Workspace& workspace, double radius, const InflationParams& params = {});

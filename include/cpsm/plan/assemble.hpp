@@ -8,6 +8,10 @@ namespace cpsm {
 
 /// The plan's robots with their paths and cpsm's per-robot extras, no trajectory yet.
 PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths);
+/// The plan with the given trajectories (one per robot) and makespan.
+PlanFile timed_plan(const Scenario& scenario, const std::vector<RobotPath>& paths,
+                    const std::vector<Trajectory>& trajectories, std::string schedule,
+                    std::string note);
 /// Sequential schedule: robot k leaves when robot k-1 has arrived.
 PlanFile sequential_plan(const Scenario& scenario, const std::vector<RobotPath>& paths);
 

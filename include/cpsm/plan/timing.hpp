@@ -16,6 +16,9 @@ struct MotionLimits {
 /// Shortest time to cover `distance` from rest to rest.
 double travel_time(double distance, const MotionLimits& limits);
 
+/// Time at which the fastest rest-to-rest motion over `total` reaches arc length s.
+double profile_time_at(double s, double total, const MotionLimits& limits);
+
 /// Knots for the path starting at rest at `start_time`. With an acceleration limit the ramps are
 /// cut into `ramp_slices` time slices each (>= 1), and every path vertex is a knot too: each
 /// piece moves at the average speed of the continuous profile over it, so the speed changes by

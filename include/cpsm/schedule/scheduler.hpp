@@ -1,0 +1,58 @@
+#pragma once
+// Timing for robots on fixed paths: a passing order at every conflict zone, then the earliest
+// times that honour all orders, as a simple temporal network (difference constraints between
+// the times robots pass points of their paths; Dechter, Meiri & Pearl 1991), solved by a
+// longest-path pass in topological order. A cycle in the network is a deadlock and is reported,
+// never looped on. The orders follow the paper's CPSM (Section III.B): a robot whose float can
+// absorb a conflict yields; among equals the one with the larger total float passes first; the
+// critical robot keeps its full speed wherever the others' floats allow it.
+#include <cpsm/plan/timing.hpp>
+#include <cpsm/schedule/conflicts.hpp>
+
+#include <optional>
+#include <string>
+
+namespace cpsm {
+
+enum class ConflictModel {
+  kContinuous,  ///< discs apart at every instant (default), ST on top where given
+  kNodes,       ///< the paper's model: only ST between passes of each crossing point
+};
+
+struct ScheduleParams {
+  std::optional<double> safe_time;  ///< ST, >= 0
+  ConflictModel model = ConflictModel::kContinuous;
+  ConflictParams conflicts;
+  /// Rounds of deciding the orders again on the times the schedule gives, keeping an improved
+  /// makespan, >= 0.
+  int improvement_rounds = 4;
+};
+
+enum class ScheduleStatus { kSolved, kInfeasible, kDeadlock };
+const char* to_string(ScheduleStatus status);
+
+struct PassingDecision {
+  std::size_t zone = 0;
+  std::size_t first = 0, second = 0;  ///< robots
+  bool forced = false;                ///< only this order was possible
+  double first_time = 0, second_time = 0;  ///< when each passes the zone's crossing point
+};
+
+struct ScheduleResult {
+  ScheduleStatus status = ScheduleStatus::kSolved;
+  std::vector<Trajectory> trajectories;  ///< per robot, in the plan format's knots
+  std::vector<double> arrival;           ///< per robot
+  std::vector<double> waiting;           ///< total waiting per robot
+  std::vector<double> free_time;         ///< each robot's time alone at full speed
+  double makespan = 0.0;
+  std::vector<ConflictZone> zones;
+  std::vector<PassingDecision> decisions;
+  std::string message;                   ///< why, when not solved
+  std::vector<std::size_t> culprits;     ///< robots involved, when not solved
+  Vec2 where;                            ///< where, when not solved
+};
+
+ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
+                              const std::vector<MotionLimits>& limits, const ScheduleParams& params);
+
+}  // namespace cpsm

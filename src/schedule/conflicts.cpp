@@ -1,0 +1,255 @@
+#include <cpsm/schedule/conflicts.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <tuple>
+#include <numeric>
+#include <unordered_map>
+
+namespace cpsm {
+
+PathGeometry PathGeometry::of(const Path& path, double radius) {
+  PathGeometry g;
+  g.path = path;
+  g.radius = radius;
+  g.arc.push_back(0.0);
+  for (std::size_t k = 1; k < path.size(); ++k) g.arc.push_back(g.arc.back() + distance(path[k - 1], path[k]));
+  return g;
+}
+
+Vec2 PathGeometry::at(double s) const {
+  if (s <= 0 || path.size() == 1) return path.front();
+  if (s >= length()) return path.back();
+  const auto it = std::upper_bound(arc.begin(), arc.end(), s);
+  const std::size_t k = static_cast<std::size_t>(it - arc.begin()) - 1;
+  const double len = arc[k + 1] - arc[k];
+  return len > 0 ? lerp(path[k], path[k + 1], (s - arc[k]) / len) : path[k];
+}
+
+Vec2 ConflictZone::where() const { return point; }
+
+namespace {
+
+double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return point_segment_distance(p, a, b); }
+
+/// The parameter interval of [p0, p1] whose points are closer than d to segment [a, b], if any.
+/// The distance along a line to a convex set is convex, so the set is one interval.
+bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, double& hi, double& best_t) {
+  auto f = [&](double t) { return segment_distance(lerp(p0, p1, t), a, b); };
+  double l = 0, h = 1;
+  for (int it = 0; it < 80 && h - l > 1e-13; ++it) {  // ternary search for the minimum
+    const double m1 = l + (h - l) / 3, m2 = h - (h - l) / 3;
+    if (f(m1) < f(m2)) h = m2;
+    else l = m1;
+  }
+  best_t = 0.5 * (l + h);
+  if (f(best_t) >= d) return false;
+  // Boundaries by bisection on each side of the minimum.
+  double x = 0, y = best_t;
+  if (f(0) < d) {
+    lo = 0;
+  } else {
+    for (int it = 0; it < 60; ++it) {
+      const double m = 0.5 * (x + y);
+      (f(m) < d ? y : x) = m;
+    }
+    lo = x;  // outer side: conservative
+  }
+  x = best_t, y = 1;
+  if (f(1) < d) {
+    hi = 1;
+  } else {
+    for (int it = 0; it < 60; ++it) {
+      const double m = 0.5 * (x + y);
+      (f(m) < d ? x : y) = m;
+    }
+    hi = y;
+  }
+  return true;
+}
+
+struct Piece {  // a conflicting segment pair of robots i and j
+  std::size_t si, sj;        // segment indices
+  double ai, bi, aj, bj;     // arc ranges
+  double ci, cj, gap;        // closest positions and their distance
+};
+
+/// Arc range on robot b's segment sb of points within d of the arc range [from, to] of robot a.
+bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, const PathGeometry& b,
+                 std::size_t sb, double d, double& lo, double& hi) {
+  const Vec2 p0 = a.at(from), p1 = a.at(to);
+  double l, h, t;
+  if (!near_interval(b.path[sb], b.path[sb + 1], p0, p1, d, l, h, t)) return false;
+  (void)sa;
+  const double len = b.arc[sb + 1] - b.arc[sb];
+  lo = b.arc[sb] + l * len;
+  hi = b.arc[sb] + h * len;
+  return true;
+}
+
+std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry& other,
+                                   const std::vector<const Piece*>& pieces, bool self_is_i, double lo,
+                                   double hi, double d, int max_slices) {
+  const int k = std::clamp(static_cast<int>(std::ceil((hi - lo) / std::max(d, 1e-12))), 1, max_slices);
+  std::vector<ZoneSlice> out;
+  for (int n = 0; n < k; ++n) {
+    const double from = lo + (hi - lo) * n / k, to = n + 1 == k ? hi : lo + (hi - lo) * (n + 1) / k;
+    double olo = INFINITY, ohi = -INFINITY;
+    for (const Piece* p : pieces) {
+      const std::size_t ss = self_is_i ? p->si : p->sj, os = self_is_i ? p->sj : p->si;
+      const double sa = self.arc[ss], sb = self.arc[ss + 1];
+      const double f = std::max(from, sa), t = std::min(to, sb);
+      if (f > t) continue;
+      double l, h;
+      if (other_range(self, ss, f, t, other, os, d, l, h)) {
+        olo = std::min(olo, l);
+        ohi = std::max(ohi, h);
+      }
+    }
+    if (olo <= ohi) out.push_back({from, to, olo, ohi});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params) {
+  // Broad phase: a uniform grid of segment boxes padded by the largest radius sum.
+  double max_r = 0;
+  Box world{{INFINITY, INFINITY}, {-INFINITY, -INFINITY}};
+  struct Seg {
+    std::uint32_t robot, index;
+    Box box;
+  };
+  std::vector<Seg> segs;
+  for (std::uint32_t r = 0; r < robots.size(); ++r) {
+    max_r = std::max(max_r, robots[r].radius);
+    const Path& p = robots[r].path;
+    for (std::uint32_t k = 0; k + 1 < std::max<std::size_t>(p.size(), 2); ++k) {
+      const Vec2 a = p[k], b = p.size() > 1 ? p[k + 1] : p[k];
+      Box box{{std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)}};
+      segs.push_back({r, k, box});
+      world.min.x = std::min(world.min.x, box.min.x);
+      world.min.y = std::min(world.min.y, box.min.y);
+      world.max.x = std::max(world.max.x, box.max.x);
+      world.max.y = std::max(world.max.y, box.max.y);
+    }
+  }
+  std::vector<ConflictZone> zones;
+  if (robots.size() < 2) return zones;
+  const double pad = 2 * max_r + params.margin;
+  const double cell = std::max({std::sqrt(std::max(world.width() * world.height(), 1e-12) / std::max<double>(segs.size(), 1.0)), 2 * pad, 1e-9});
+  const int nx = std::max(1, static_cast<int>(std::ceil((world.width() + 2 * pad) / cell)));
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t s = 0; s < segs.size(); ++s) {
+    const Box& b = segs[s].box;
+    const int x0 = static_cast<int>((b.min.x - world.min.x + pad) / cell) - 1;
+    const int x1 = static_cast<int>((b.max.x - world.min.x + pad) / cell) + 1;
+    const int y0 = static_cast<int>((b.min.y - world.min.y + pad) / cell) - 1;
+    const int y1 = static_cast<int>((b.max.y - world.min.y + pad) / cell) + 1;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) grid[static_cast<std::uint64_t>(y) * (nx + 4) + (x + 2)].push_back(s);
+  }
+  // Narrow phase per candidate segment pair, grouped by robot pair.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
+  for (auto& [key, list] : grid) {
+    for (std::size_t u = 0; u < list.size(); ++u)
+      for (std::size_t v = u + 1; v < list.size(); ++v) {
+        std::uint32_t a = list[u], b = list[v];
+        if (segs[a].robot == segs[b].robot) continue;
+        if (segs[a].robot > segs[b].robot) std::swap(a, b);
+        candidates.emplace_back(a, b);
+      }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
+    return std::tie(segs[x.first].robot, segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
+           std::tie(segs[y.first].robot, segs[y.second].robot, segs[y.first].index, segs[y.second].index);
+  });
+  std::size_t c = 0;
+  while (c < candidates.size()) {
+    const std::uint32_t ri = segs[candidates[c].first].robot, rj = segs[candidates[c].second].robot;
+    const PathGeometry& gi = robots[ri];
+    const PathGeometry& gj = robots[rj];
+    const double d = gi.radius + gj.radius + params.margin;
+    std::vector<Piece> pieces;
+    for (; c < candidates.size() && segs[candidates[c].first].robot == ri && segs[candidates[c].second].robot == rj; ++c) {
+      const std::uint32_t si = segs[candidates[c].first].index, sj = segs[candidates[c].second].index;
+      const Vec2 a0 = gi.path[si], a1 = gi.path.size() > 1 ? gi.path[si + 1] : a0;
+      const Vec2 b0 = gj.path[sj], b1 = gj.path.size() > 1 ? gj.path[sj + 1] : b0;
+      double li, hi, ti, lj, hj, tj;
+      if (!near_interval(a0, a1, b0, b1, d, li, hi, ti)) continue;
+      if (!near_interval(b0, b1, a0, a1, d, lj, hj, tj)) continue;
+      const double leni = gi.path.size() > 1 ? gi.arc[si + 1] - gi.arc[si] : 0;
+      const double lenj = gj.path.size() > 1 ? gj.arc[sj + 1] - gj.arc[sj] : 0;
+      Piece p{si, sj, gi.arc[si] + li * leni, gi.arc[si] + hi * leni, gj.arc[sj] + lj * lenj,
+              gj.arc[sj] + hj * lenj, gi.arc[si] + ti * leni, gj.arc[sj] + tj * lenj, 0};
+      p.gap = distance(gi.at(p.ci), gj.at(p.cj));
+      pieces.push_back(p);
+    }
+    if (pieces.empty()) continue;
+    // Connected components of overlapping rectangles.
+    std::vector<std::size_t> parent(pieces.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](std::size_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    const double eps = params.margin;
+    for (std::size_t u = 0; u < pieces.size(); ++u)
+      for (std::size_t v = u + 1; v < pieces.size(); ++v) {
+        const Piece &p = pieces[u], &q = pieces[v];
+        if (p.ai <= q.bi + eps && q.ai <= p.bi + eps && p.aj <= q.bj + eps && q.aj <= p.bj + eps) {
+          parent[find(u)] = find(v);
+        }
+      }
+    std::vector<std::size_t> roots;
+    for (std::size_t u = 0; u < pieces.size(); ++u) {
+      if (std::find(roots.begin(), roots.end(), find(u)) == roots.end()) roots.push_back(find(u));
+    }
+    for (std::size_t root : roots) {
+      std::vector<const Piece*> members;
+      ConflictZone z;
+      z.i = ri;
+      z.j = rj;
+      z.ai = z.aj = INFINITY;
+      z.bi = z.bj = -INFINITY;
+      double best_gap = INFINITY;
+      for (std::size_t u = 0; u < pieces.size(); ++u) {
+        if (find(u) != root) continue;
+        const Piece& p = pieces[u];
+        members.push_back(&p);
+        z.ai = std::min(z.ai, p.ai);
+        z.bi = std::max(z.bi, p.bi);
+        z.aj = std::min(z.aj, p.aj);
+        z.bj = std::max(z.bj, p.bj);
+        if (p.gap < best_gap) {
+          best_gap = p.gap;
+          z.ci = p.ci;
+          z.cj = p.cj;
+        }
+      }
+      z.point = lerp(gi.at(z.ci), gj.at(z.cj), 0.5);
+      z.i_slices = make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices);
+      z.j_slices = make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices);
+      // Who holds the zone from the start or for ever after, judged slice by slice (the zone's
+      // bounding box would see conflicts at the corners that do not exist).
+      auto holds = [&](const std::vector<ZoneSlice>& slices, double self_length) {
+        bool self_ends_in = false, other_starts_in = false;
+        for (const ZoneSlice& sl : slices) {
+          self_ends_in |= sl.to >= self_length;
+          other_starts_in |= sl.other_from <= 0.0;
+        }
+        return !self_ends_in && !other_starts_in;
+      };
+      z.i_first_possible = holds(z.i_slices, gi.length());
+      z.j_first_possible = holds(z.j_slices, gj.length());
+      zones.push_back(std::move(z));
+    }
+  }
+  return zones;
+}
+
+}  // namespace cpsm

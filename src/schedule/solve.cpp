@@ -1,0 +1,128 @@
+#include <cpsm/schedule/solve.hpp>
+
+#include <fmt/format.h>
+
+namespace cpsm {
+
+std::vector<PathGeometry> path_geometries(const Scenario& scenario, const std::vector<RobotPath>& paths) {
+  std::vector<PathGeometry> out;
+  for (std::size_t i = 0; i < paths.size(); ++i) out.push_back(PathGeometry::of(paths[i].path, scenario.robots[i].radius));
+  return out;
+}
+
+std::vector<MotionLimits> motion_limits(const Scenario& scenario) {
+  std::vector<MotionLimits> out;
+  for (const Robot& r : scenario.robots) out.push_back({r.max_speed, r.max_accel});
+  return out;
+}
+
+namespace {
+
+/// Replans `robot` so that it keeps clear of `other`'s path, except near its own start and goal
+/// (where the two may have to share room and the passing order settles who goes first).
+std::optional<Path> reroute(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
+                            std::size_t other, const PlannerOptions& options) {
+  const Robot& r = scenario.robots[robot];
+  const Robot& o = scenario.robots[other];
+  const PathGeometry g = PathGeometry::of(paths[other].path, o.radius);
+  const double keep = r.radius + o.radius;
+  const double clear = 2.0 * keep + 1e-6;  // leave the ends near r's start and goal open
+  // The stretches of the other's path farther than `clear` from r's start and goal.
+  std::vector<std::vector<Vec2>> pieces;
+  const double step = std::max(keep / 4.0, g.length() / 2000.0);
+  std::vector<Vec2> current;
+  for (double s = 0.0;; s = std::min(g.length(), s + step)) {
+    const Vec2 p = g.at(s);
+    const bool open = distance(p, r.start) < clear || distance(p, r.goal) < clear;
+    if (!open) {
+      current.push_back(p);
+    } else if (!current.empty()) {
+      pieces.push_back(current);
+      current.clear();
+    }
+    if (s >= g.length()) break;
+  }
+  if (!current.empty()) pieces.push_back(current);
+  Workspace ws = scenario.workspace;
+  // Keep off every other robot's start and goal too, where that is possible, so that the new
+  // path does not run into robots waiting there (which would make new impasses).
+  for (std::size_t k = 0; k < scenario.robots.size(); ++k) {
+    if (k == robot) continue;
+    const Robot& q = scenario.robots[k];
+    for (const Vec2 p : {q.start, q.goal}) {
+      const double need = q.radius + r.radius;
+      if (distance(p, r.start) <= need + 1e-6 || distance(p, r.goal) <= need + 1e-6) continue;
+      ws.obstacles.push_back(CircleShape{p, std::max(q.radius, 1e-6)});
+    }
+  }
+  for (const auto& piece : pieces) {
+    for (Ring& ring : thicken_polyline(piece, std::max(o.radius, 1e-6))) ws.obstacles.push_back(PolygonShape{ring});
+  }
+  const Environment env(ws, r.radius, options.inflation);
+  if (!env.point_free(r.start) || !env.point_free(r.goal)) return std::nullopt;
+  const VisibilityResult v = plan_visibility(env, r.start, r.goal);
+  if (v.status != PlanStatus::kOptimal) return std::nullopt;
+  return v.path;
+}
+
+}  // namespace
+
+SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
+  SolveResult result;
+  result.paths = plan_paths(scenario, options.planner);
+  for (std::size_t i = 0; i < result.paths.size(); ++i) {
+    if (!has_path(result.paths[i].status)) {
+      result.status = SolveStatus::kNoPath;
+      result.culprits.push_back(i);
+    }
+  }
+  if (result.status == SolveStatus::kNoPath) {
+    result.message = "no path";
+    return result;
+  }
+  const std::vector<MotionLimits> limits = motion_limits(scenario);
+  const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(scenario.robots.size());
+  for (int attempt = 0;; ++attempt) {
+    result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule);
+    if (result.schedule.status == ScheduleStatus::kSolved) {
+      result.status = SolveStatus::kSolved;
+      result.message.clear();
+      result.culprits.clear();
+      return result;
+    }
+    result.culprits = result.schedule.culprits;
+    result.where = result.schedule.where;
+    result.message = result.schedule.message;
+    result.status = SolveStatus::kNoSchedule;
+    if (!options.repair || attempt >= max_repairs || result.schedule.status != ScheduleStatus::kInfeasible ||
+        result.culprits.size() != 2) {
+      return result;
+    }
+    const std::size_t a = result.culprits[0], b = result.culprits[1];
+    auto tried = [&](std::size_t robot, std::size_t around) {
+      for (const Repair& r : result.repairs) {
+        if (r.robot == robot && r.around == around) return true;
+      }
+      return false;
+    };
+    const auto via_a = tried(a, b) ? std::nullopt : reroute(scenario, result.paths, a, b, options.planner);
+    const auto via_b = tried(b, a) ? std::nullopt : reroute(scenario, result.paths, b, a, options.planner);
+    const double cost_a = via_a ? path_length(*via_a) - result.paths[a].length : INFINITY;
+    const double cost_b = via_b ? path_length(*via_b) - result.paths[b].length : INFINITY;
+    if (!via_a && !via_b) {
+      result.message += "; no path around the other robot exists for either of them, so cpsm gives up";
+      return result;
+    }
+    const bool pick_a = cost_a <= cost_b;
+    const std::size_t robot = pick_a ? a : b;
+    Repair repair{robot, pick_a ? b : a, result.paths[robot].length, 0};
+    result.paths[robot].path = pick_a ? *via_a : *via_b;
+    result.paths[robot].length = path_length(result.paths[robot].path);
+    result.paths[robot].method = "repaired";
+    result.paths[robot].status = PlanStatus::kFeasible;
+    repair.new_length = result.paths[robot].length;
+    result.repairs.push_back(repair);
+  }
+}
+
+}  // namespace cpsm

@@ -1,0 +1,205 @@
+// The whole method on multi-robot scenes: every plan is checked by the independent
+// continuous-time verifier (verify/, which shares no code with the scheduler).
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+#include <random>
+
+namespace cpsm {
+namespace {
+
+Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius = 2.5, double speed = 1.0) {
+  Robot r;
+  r.name = std::move(name);
+  r.start = start;
+  r.goal = goal;
+  r.radius = radius;
+  r.max_speed = speed;
+  return r;
+}
+
+struct Solved {
+  SolveResult result;
+  PlanFile plan;
+  VerifyReport report;
+};
+
+Solved solve_and_verify(const Scenario& s, SolveOptions options = {}) {
+  Solved out;
+  out.result = solve(s, options);
+  if (out.result.status != SolveStatus::kSolved) return out;
+  out.plan = timed_plan(s, out.result.paths, out.result.schedule.trajectories, "cpsm", "");
+  out.report = verify_plan(out.plan);
+  return out;
+}
+
+Scenario circle_swap(int n) {
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {300, 300}};
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * std::numbers::pi * k / n;
+    const Vec2 offset{100 * std::cos(a), 100 * std::sin(a)};
+    s.robots.push_back(make_robot(fmt::format("r{}", k + 1), Vec2{150, 150} + offset, Vec2{150, 150} - offset));
+  }
+  validate(s);
+  return s;
+}
+
+TEST(Schedule, CircleSwaps) {
+  for (int n : {4, 5, 8, 9, 16, 17, 32, 33}) {
+    const Solved r = solve_and_verify(circle_swap(n));
+    ASSERT_EQ(r.result.status, SolveStatus::kSolved) << n << ": " << r.result.message;
+    EXPECT_TRUE(r.report.ok()) << n << ": " << (r.report.ok() ? "" : r.report.violations[0].message);
+    const double ratio = r.plan.makespan / 200.0;
+    std::cout << fmt::format("circle swap N={:2}: makespan / 200 = {:.3f}, {} repaired\n", n, ratio,
+                             r.result.repairs.size());
+    // Even N: every antipodal pair meets head-on on one line, so one of each pair is rerouted.
+    if (n % 2 == 0) {
+      EXPECT_EQ(r.result.repairs.size(), static_cast<std::size_t>(n / 2)) << n;
+    }
+    EXPECT_LE(ratio, 3.7) << n;  // measured; the target is 3 (see the note in BENCHMARKS)
+  }
+}
+
+Scenario random_team(std::uint64_t seed, int robots) {
+  std::mt19937_64 rng(seed);
+  auto u = [&](double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
+  for (;;) {
+    Scenario s;
+    s.workspace.bounds = {{0, 0}, {300, 200}};
+    for (int k = 0; k < 6; ++k) {
+      const Vec2 c{u(40, 260), u(30, 170)};
+      s.workspace.obstacles.push_back(RectangleShape{c, c + Vec2{u(8, 25), u(8, 25)}});
+    }
+    const Environment probe(s.workspace, 4.0);
+    while (static_cast<int>(s.robots.size()) < robots) {
+      Robot r = make_robot(fmt::format("r{}", s.robots.size() + 1), {u(5, 295), u(5, 195)}, {u(5, 295), u(5, 195)},
+                           u(1, 4), u(0.5, 2));
+      if (s.robots.size() % 3 == 2) r.max_accel = u(0.2, 1.0);
+      if (!probe.point_free(r.start) || !probe.point_free(r.goal)) continue;
+      bool clash = false;
+      for (const Robot& o : s.robots) {
+        clash |= distance(o.start, r.start) < 2 * (o.radius + r.radius) + 4;
+        clash |= distance(o.goal, r.goal) < 2 * (o.radius + r.radius) + 4;
+        clash |= distance(o.goal, r.start) < o.radius + r.radius + 1;
+        clash |= distance(o.start, r.goal) < o.radius + r.radius + 1;
+      }
+      if (!clash) s.robots.push_back(r);
+    }
+    try {
+      validate(s);
+      return s;
+    } catch (const ScenarioError&) {
+      ++seed;
+    }
+  }
+}
+
+TEST(Schedule, RandomTeamsAreCollisionFree) {
+  int scenes = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const int robots = 5 + static_cast<int>((seed * 7) % 36);  // 5..40
+    const Scenario s = random_team(seed, robots);
+    const Solved r = solve_and_verify(s);
+    if (r.result.status != SolveStatus::kSolved) {
+      // Allowed only where cpsm says precisely why (and writes nothing).
+      EXPECT_FALSE(r.result.culprits.empty()) << seed;
+      std::cout << fmt::format("team {} ({} robots): {} (robots {} {}, {} repairs)\n", seed, robots, r.result.message,
+                               r.result.culprits.size() > 0 ? s.robots[r.result.culprits[0]].name : "",
+                               r.result.culprits.size() > 1 ? s.robots[r.result.culprits[1]].name : "",
+                               r.result.repairs.size());
+      continue;
+    }
+    ++scenes;
+    EXPECT_TRUE(r.report.ok()) << seed << ": " << (r.report.ok() ? "" : r.report.violations[0].message);
+    double longest = 0, waiting = 0;
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      longest = std::max(longest, r.result.schedule.free_time[i]);
+      waiting += r.result.schedule.waiting[i];
+    }
+    std::cout << fmt::format("team {:2} ({:2} robots): makespan / longest alone = {:.3f}, waiting {:.1f}\n", seed,
+                             robots, r.plan.makespan / longest, waiting);
+  }
+  EXPECT_GE(scenes, 10);
+}
+
+Scenario corridor(double width, bool wall_hugging) {
+  // A horizontal corridor between two blocks, rooms at both ends.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {200, 100}};
+  const double lo = 50 - width / 2, hi = 50 + width / 2;
+  s.workspace.obstacles.push_back(RectangleShape{{60, 0}, {140, lo}});
+  s.workspace.obstacles.push_back(RectangleShape{{60, hi}, {140, 100}});
+  if (wall_hugging) {  // an exact swap along one wall: the two paths coincide head-on
+    const double y = lo + 3;
+    s.robots.push_back(make_robot("left", {20, y}, {180, y}));
+    s.robots.push_back(make_robot("right", {180, y}, {20, y}));
+  } else {  // from the rooms' corners through the corridor
+    s.robots.push_back(make_robot("left", {20, 20}, {180, 80}));
+    s.robots.push_back(make_robot("right", {180, 20}, {20, 80}));
+  }
+  validate(s);
+  return s;
+}
+
+TEST(Schedule, CorridorBothWays) {
+  for (const auto& [width, hug] : {std::pair{20.0, true}, std::pair{20.0, false}, std::pair{7.0, false}}) {
+    const Solved r = solve_and_verify(corridor(width, hug));
+    ASSERT_EQ(r.result.status, SolveStatus::kSolved) << width << ": " << r.result.message;
+    EXPECT_TRUE(r.report.ok()) << width;
+    // Too narrow for two: one robot waits outside while the other passes.
+    const double wait = r.result.schedule.waiting[0] + r.result.schedule.waiting[1];
+    std::cout << fmt::format("corridor {} wide{}: makespan {:.1f}, waiting {:.1f}, repaired {}\n", width,
+                             hug ? " (wall-hugging)" : "", r.plan.makespan, wait, r.result.repairs.size());
+    if (width < 10) {
+      EXPECT_GT(wait, 0);
+    }
+  }
+}
+
+TEST(Schedule, CrowdThroughOneDoorway) {
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {200, 120}};
+  s.workspace.obstacles.push_back(RectangleShape{{98, 0}, {102, 55}});
+  s.workspace.obstacles.push_back(RectangleShape{{98, 65}, {102, 120}});
+  for (int k = 0; k < 8; ++k) {
+    s.robots.push_back(make_robot(fmt::format("r{}", k + 1), {20.0 + 10 * (k % 2), 15.0 + 12 * k},
+                                  {170.0 + 10 * (k % 2), 15.0 + 12 * (7 - k)}));
+  }
+  validate(s);
+  const Solved r = solve_and_verify(s);
+  ASSERT_EQ(r.result.status, SolveStatus::kSolved) << r.result.message;
+  EXPECT_TRUE(r.report.ok()) << (r.report.ok() ? "" : r.report.violations[0].message);
+}
+
+TEST(Schedule, GivesUpWhenTwoMustPassInsideANarrowCorridor) {
+  Scenario s = corridor(7.0, false);
+  s.robots[0].start = {100, 50};  // both start inside the corridor, facing each other's way
+  s.robots[1].start = {120, 50};
+  validate(s);
+  const SolveResult r = solve(s, {});
+  EXPECT_EQ(r.status, SolveStatus::kNoSchedule);
+  EXPECT_EQ(r.culprits.size(), 2u);
+}
+
+TEST(Schedule, MakespanIsTheLongestRobotWhenFloatsAllow) {
+  // Two crossings far from each other in time: no waiting at all.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {300, 300}};
+  s.robots.push_back(make_robot("long", {10, 150}, {290, 150}));
+  s.robots.push_back(make_robot("early", {20, 140}, {20, 200}));
+  s.robots.push_back(make_robot("late", {250, 100}, {260, 200}));
+  validate(s);
+  const Solved r = solve_and_verify(s);
+  ASSERT_EQ(r.result.status, SolveStatus::kSolved);
+  EXPECT_TRUE(r.report.ok());
+  EXPECT_NEAR(r.plan.makespan, 280.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace cpsm
