@@ -4,6 +4,7 @@
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/render/svg.hpp>
+#include <cpsm/schedule/project.hpp>
 #include <cpsm/schedule/solve.hpp>
 #include <cpsm/scenario/scenario.hpp>
 #include <cpsm/verify/verify.hpp>
@@ -24,7 +25,7 @@ using namespace cpsm;
 struct SolveArgs {
   std::string scenario, out, svg, sweep_svg, planner, conflicts = "continuous";
   std::optional<double> safe_time;
-  bool no_repair = false;
+  bool no_repair = false, tables = false;
   std::optional<int> particles, iterations, m_min, m_max, threads;
   std::optional<std::uint64_t> seed;
   bool json = false, quiet = false;
@@ -166,10 +167,41 @@ int run_solve(const SolveArgs& args) {
                                   {"new_length", r.new_length}});
   }
   summary["collision_free"] = report.ok();
+  // The project diagram and CPM tables (Tables II-IV), stored in the plan as cpsm's addition.
+  std::vector<std::string> names;
+  for (const Robot& r : scenario.robots) names.push_back(r.name);
+  const ProjectDiagram project =
+      build_project(path_geometries(scenario, paths), motion_limits(scenario), solved.schedule.zones);
+  nlohmann::ordered_json plan_json = nlohmann::ordered_json::parse(plan_to_json(plan));
+  {
+    nlohmann::ordered_json pj;
+    for (const ProjectNode& v : project.nodes) {
+      std::vector<std::string> who;
+      for (std::size_t r : v.robots) who.push_back(names[r]);
+      pj["nodes"].push_back({{"name", v.name}, {"at", {v.where.x, v.where.y}}, {"robots", who}, {"ET", v.et}, {"LT", v.lt}});
+    }
+    for (const Activity& a : project.activities) {
+      pj["activities"].push_back({{"robot", names[a.robot]}, {"from", project.nodes[a.from].name},
+                                  {"to", project.nodes[a.to].name}, {"duration", a.duration}, {"TF", a.total_float},
+                                  {"MLT_from", project.modified_late_time(a.robot, a.from)}});
+    }
+    std::vector<std::string> path;
+    for (std::size_t v : project.critical_path) path.push_back(project.nodes[v].name);
+    pj["critical_path"] = path;
+    pj["critical_robot"] = names[project.critical_robot];
+    pj["project_time"] = project.project_time;
+    pj["case5_corrected"] = project.case5_corrected;
+    for (const PassingDecision& d : solved.schedule.decisions) {
+      pj["passing"].push_back({{"robots", {names[d.first], names[d.second]}},
+                               {"at", {solved.schedule.zones[d.zone].point.x, solved.schedule.zones[d.zone].point.y}},
+                               {"times", {d.first_time, d.second_time}}, {"forced", d.forced}});
+    }
+    plan_json["project"] = std::move(pj);
+  }
   summary["makespan"] = plan.makespan;
   summary["schedule"] = plan.schedule;
   try {
-    write_file_atomically(args.out, plan_to_json(plan));
+    write_file_atomically(args.out, plan_json.dump(1) + "\n");
     if (!args.svg.empty()) {
       SvgOptions svg;
       svg.title = args.scenario;
@@ -184,6 +216,15 @@ int run_solve(const SolveArgs& args) {
     return 1;
   }
   print_summary();
+  if (args.tables && !args.quiet) {
+    std::cout << format_tables(project, names);
+    std::cout << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
+    for (const PassingDecision& d : solved.schedule.decisions) {
+      const Vec2 p = solved.schedule.zones[d.zone].point;
+      std::cout << fmt::format("  near ({:7.2f}, {:7.2f}): {} at {:8.2f}, then {} at {:8.2f}{}\n", p.x, p.y,
+                               names[d.first], d.first_time, names[d.second], d.second_time, d.forced ? " (forced)" : "");
+    }
+  }
   if (!args.quiet && !args.json) {
     double longest = 0, waiting = 0;
     for (std::size_t i = 0; i < paths.size(); ++i) {
@@ -262,6 +303,7 @@ int main(int argc, char** argv) {
   cmd->add_option("--conflicts", solve.conflicts,
                   "continuous (default: discs apart at every instant) or nodes (the paper's model)")
       ->check(CLI::IsMember({"continuous", "nodes"}));
+  cmd->add_flag("--tables", solve.tables, "print the paper's Tables II-IV (project diagram, CPM, passing)");
   cmd->add_flag("--no-repair", solve.no_repair, "report an impossible schedule instead of changing paths");
   cmd->add_flag("--json", solve.json, "print the summary as JSON");
   cmd->add_flag("--quiet,-q", solve.quiet, "print nothing on success");

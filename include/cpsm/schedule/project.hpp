@@ -1,0 +1,55 @@
+#pragma once
+// The paper's project diagram (Section III.B, Definitions 1-10): nodes where paths meet, one
+// activity per robot stretch between consecutive nodes, and the CPM time parameters on it.
+// Built from the conflict zones; zones closer than the robots' sizes merge into one node (the
+// paper's circle E). Each robot has its own start and goal node; dummy activities join them to
+// one start and one finish (implicitly: every start at 0, every goal late at the project end).
+#include <cpsm/plan/timing.hpp>
+#include <cpsm/schedule/conflicts.hpp>
+
+#include <optional>
+#include <string>
+
+namespace cpsm {
+
+struct ProjectNode {
+  std::string name;  ///< "S1", "G2", or "A", "B", ... in order of ET
+  Vec2 where;
+  std::vector<std::size_t> robots;  ///< who passes it
+  double et = 0, lt = 0;            ///< Definitions 4 and 5
+};
+
+struct Activity {
+  std::size_t robot = 0;
+  std::size_t from = 0, to = 0;  ///< node indices
+  double duration = 0;           ///< Definition 3: the robot's shortest time over the stretch
+  double total_float = 0;        ///< Definition 6
+  double from_s = 0, to_s = 0;   ///< arc positions along the robot's path
+};
+
+struct ProjectDiagram {
+  std::vector<ProjectNode> nodes;
+  std::vector<Activity> activities;  ///< grouped by robot, in path order
+  std::size_t critical_robot = 0;    ///< Definition 7: the robot with the longest path (time)
+  std::vector<std::size_t> critical_path;  ///< its nodes
+  double project_time = 0;           ///< ET of the finish
+  bool acyclic = true;               ///< false: robots pass nodes in crossed orders; no CPM
+  bool case5_corrected = false;      ///< CPM's critical path was not a single robot's (Case 5)
+  /// Definition 9: MLT of robot r at node n, for every (robot, node) it passes.
+  double modified_late_time(std::size_t robot, std::size_t node) const;
+  /// Definition 10: MTF(i, j) = TF(i, j) + ET(i) - t, for the activity when its robot was
+  /// arranged to pass its first node before t.
+  double modified_float(const Activity& a, double t) const { return a.total_float + nodes[a.from].et - t; }
+};
+
+ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
+                             const std::vector<ConflictZone>& zones);
+
+/// CPM on a given diagram (nodes and activities with durations): fills ET, LT, TF, the critical
+/// robot and path, with Case 5's correction. Exposed for diagrams built by hand.
+void compute_times(ProjectDiagram& diagram, std::size_t robot_count);
+
+/// The paper's Tables II and III as text.
+std::string format_tables(const ProjectDiagram& diagram, const std::vector<std::string>& names);
+
+}  // namespace cpsm

@@ -1,0 +1,206 @@
+#include <cpsm/schedule/project.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <numeric>
+
+namespace cpsm {
+
+namespace {
+
+std::string letter_name(std::size_t k) {
+  std::string s;
+  do {
+    s.insert(s.begin(), static_cast<char>('A' + k % 26));
+    k = k / 26;
+  } while (k-- > 0);
+  return s;
+}
+
+}  // namespace
+
+double ProjectDiagram::modified_late_time(std::size_t robot, std::size_t node) const {
+  // Along the robot's own chain only, back from the project end.
+  double late = project_time;
+  for (auto it = activities.rbegin(); it != activities.rend(); ++it) {
+    if (it->robot != robot) continue;
+    late -= it->duration;
+    if (it->from == node) return late;
+  }
+  return nodes.at(node).lt;
+}
+
+void compute_times(ProjectDiagram& d, std::size_t robot_count) {
+  const std::size_t n = d.nodes.size();
+  std::vector<std::vector<std::size_t>> out(n);
+  std::vector<std::size_t> indegree(n, 0);
+  for (std::size_t a = 0; a < d.activities.size(); ++a) {
+    out[d.activities[a].from].push_back(a);
+    ++indegree[d.activities[a].to];
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (indegree[v] == 0) order.push_back(v);
+  }
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    for (std::size_t a : out[order[k]]) {
+      if (--indegree[d.activities[a].to] == 0) order.push_back(d.activities[a].to);
+    }
+  }
+  // Robot durations (Definition 7 is about each robot's own path).
+  std::vector<double> robot_time(robot_count, 0.0);
+  for (const Activity& a : d.activities) robot_time[a.robot] += a.duration;
+  d.critical_robot = static_cast<std::size_t>(std::max_element(robot_time.begin(), robot_time.end()) - robot_time.begin());
+  d.critical_path.clear();
+  for (const Activity& a : d.activities) {
+    if (a.robot != d.critical_robot) continue;
+    if (d.critical_path.empty()) d.critical_path.push_back(a.from);
+    d.critical_path.push_back(a.to);
+  }
+  d.acyclic = order.size() == n;
+  if (!d.acyclic) {
+    // Crossed passing orders: no CPM; each robot's own times stand in.
+    d.project_time = robot_time[d.critical_robot];
+    return;
+  }
+  for (ProjectNode& v : d.nodes) v.et = 0;
+  for (std::size_t v : order) {
+    for (std::size_t a : out[v]) {
+      Activity& act = d.activities[a];
+      d.nodes[act.to].et = std::max(d.nodes[act.to].et, d.nodes[v].et + act.duration);
+    }
+  }
+  double finish = 0;
+  for (const ProjectNode& v : d.nodes) finish = std::max(finish, v.et);
+  // Case 5: when CPM's longest path mixes robots and is longer than the longest robot's path,
+  // the nodes of the critical robot take that robot's own times and the rest follows from them.
+  if (finish > robot_time[d.critical_robot] + 1e-9) {
+    d.case5_corrected = true;
+    for (ProjectNode& v : d.nodes) v.et = 0;
+    std::vector<char> pinned(n, 0);
+    double t = 0;
+    for (const Activity& a : d.activities) {
+      if (a.robot != d.critical_robot) continue;
+      t += a.duration;
+      d.nodes[a.to].et = t;
+      pinned[a.to] = 1;
+    }
+    for (std::size_t v : order) {
+      for (std::size_t a : out[v]) {
+        Activity& act = d.activities[a];
+        if (!pinned[act.to]) d.nodes[act.to].et = std::max(d.nodes[act.to].et, d.nodes[v].et + act.duration);
+      }
+    }
+    finish = robot_time[d.critical_robot];
+  }
+  d.project_time = finish;
+  for (ProjectNode& v : d.nodes) v.lt = finish;
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    for (std::size_t a : out[*it]) {
+      const Activity& act = d.activities[a];
+      d.nodes[*it].lt = std::min(d.nodes[*it].lt, d.nodes[act.to].lt - act.duration);
+    }
+  }
+  if (d.case5_corrected) {
+    for (std::size_t v : d.critical_path) d.nodes[v].lt = d.nodes[v].et;
+  }
+  for (Activity& a : d.activities) a.total_float = d.nodes[a.to].lt - d.nodes[a.from].et - a.duration;
+}
+
+ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
+                             const std::vector<ConflictZone>& zones) {
+  ProjectDiagram d;
+  const std::size_t nr = robots.size();
+  // Cluster zones into nodes: conflict points closer than the robots' sizes are one place.
+  std::vector<std::size_t> parent(zones.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t a = 0; a < zones.size(); ++a) {
+    for (std::size_t b = a + 1; b < zones.size(); ++b) {
+      const double size = std::max(robots[zones[a].i].radius + robots[zones[a].j].radius,
+                                   robots[zones[b].i].radius + robots[zones[b].j].radius);
+      if (distance(zones[a].point, zones[b].point) < size) parent[find(a)] = find(b);
+    }
+  }
+  std::vector<std::size_t> roots;
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    if (std::find(roots.begin(), roots.end(), find(z)) == roots.end()) roots.push_back(find(z));
+  }
+  // Node indices: starts 0..nr-1, goals nr..2nr-1, then the meeting nodes.
+  for (std::size_t r = 0; r < nr; ++r) d.nodes.push_back({fmt::format("S{}", r + 1), robots[r].path.front(), {r}});
+  for (std::size_t r = 0; r < nr; ++r) d.nodes.push_back({fmt::format("G{}", r + 1), robots[r].path.back(), {r}});
+  // Per robot: (arc position, node) of each meeting node it passes.
+  std::vector<std::vector<std::pair<double, std::size_t>>> passes(nr);
+  for (std::size_t root : roots) {
+    ProjectNode node;
+    Vec2 sum{};
+    int count = 0;
+    std::vector<std::pair<double, int>> at(nr, {0.0, 0});
+    for (std::size_t z = 0; z < zones.size(); ++z) {
+      if (find(z) != root) continue;
+      sum += zones[z].point;
+      ++count;
+      at[zones[z].i].first += zones[z].ci;
+      ++at[zones[z].i].second;
+      at[zones[z].j].first += zones[z].cj;
+      ++at[zones[z].j].second;
+    }
+    node.where = sum / count;
+    const std::size_t index = d.nodes.size();
+    for (std::size_t r = 0; r < nr; ++r) {
+      if (at[r].second == 0) continue;
+      node.robots.push_back(r);
+      passes[r].push_back({at[r].first / at[r].second, index});
+    }
+    d.nodes.push_back(node);
+  }
+  for (std::size_t r = 0; r < nr; ++r) {
+    std::sort(passes[r].begin(), passes[r].end());
+    double s = 0;
+    std::size_t from = r;
+    const double total = robots[r].length();
+    auto time_to = [&](double x) { return profile_time_at(x, total, limits[r]); };
+    for (const auto& [pos, node] : passes[r]) {
+      d.activities.push_back({r, from, node, time_to(pos) - time_to(s), 0, s, pos});
+      from = node;
+      s = pos;
+    }
+    d.activities.push_back({r, from, nr + r, time_to(total) - time_to(s), 0, s, total});
+  }
+  compute_times(d, nr);
+  // Name the meeting nodes A, B, C, ... in order of ET (then position).
+  std::vector<std::size_t> meeting;
+  for (std::size_t v = 2 * nr; v < d.nodes.size(); ++v) meeting.push_back(v);
+  std::stable_sort(meeting.begin(), meeting.end(), [&](std::size_t a, std::size_t b) {
+    return d.nodes[a].et < d.nodes[b].et;
+  });
+  for (std::size_t k = 0; k < meeting.size(); ++k) d.nodes[meeting[k]].name = letter_name(k);
+  return d;
+}
+
+std::string format_tables(const ProjectDiagram& d, const std::vector<std::string>& names) {
+  std::string s = "TABLE II  time parameters of nodes\n  node        ET          LT     robots\n";
+  for (const ProjectNode& v : d.nodes) {
+    std::string who;
+    for (std::size_t r : v.robots) who += (who.empty() ? "" : ",") + names[r];
+    s += fmt::format("  {:<6} {:>10.2f}  {:>10.2f}     {}\n", v.name, v.et, v.lt, who);
+  }
+  s += "TABLE III  time parameters of activities\n  activity      robot     duration        TF\n";
+  for (const Activity& a : d.activities) {
+    s += fmt::format("  {:<12}  {:<8} {:>9.2f} {:>9.2f}\n", d.nodes[a.from].name + "-" + d.nodes[a.to].name,
+                     names[a.robot], a.duration, a.total_float);
+  }
+  std::string path;
+  for (std::size_t v : d.critical_path) path += (path.empty() ? "" : "-") + d.nodes[v].name;
+  s += fmt::format("critical path (Definition 7): {} ({}), project time {:.2f}{}{}\n", path,
+                   names[d.critical_robot], d.project_time, d.case5_corrected ? ", corrected as in Case 5" : "",
+                   d.acyclic ? "" : "; the diagram has crossed orders, so CPM times are each robot's own");
+  return s;
+}
+
+}  // namespace cpsm
