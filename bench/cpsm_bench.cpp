@@ -2,6 +2,7 @@
 // Run: build/bench/cpsm_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 #include <cpsm/plan/planner.hpp>
+#include <cpsm/schedule/scheduler.hpp>
 #include <tbb/global_control.h>
 
 #include <random>
@@ -62,4 +63,42 @@ BENCHMARK(BM_VisibilityOneRobot)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 }  // namespace
 }  // namespace cpsm
 
+
+
+namespace cpsm {
+namespace {
+
+/// N robots on straight given paths across a square sized for a constant density, radius 1.
+void BM_ScheduleGivenPaths(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const double side = 40.0 * std::sqrt(static_cast<double>(n));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, side);
+  std::vector<PathGeometry> robots;
+  std::vector<MotionLimits> limits;
+  std::vector<Vec2> starts, goals;
+  while (static_cast<int>(robots.size()) < n) {
+    const Vec2 a{u(rng), u(rng)}, b{u(rng), u(rng)};
+    bool ok = distance(a, b) > side / 4;
+    for (std::size_t k = 0; k < starts.size() && ok; ++k) {
+      ok = distance(a, starts[k]) > 3 && distance(b, goals[k]) > 3 && distance(a, goals[k]) > 3 && distance(b, starts[k]) > 3;
+    }
+    if (!ok) continue;
+    starts.push_back(a);
+    goals.push_back(b);
+    robots.push_back(PathGeometry::of({a, b}, 1.0));
+    limits.push_back({1.0, std::nullopt});
+  }
+  std::size_t zones = 0;
+  for (auto _ : state) {
+    const ScheduleResult r = schedule_paths(robots, limits, {});
+    zones = r.zones.size();
+    benchmark::DoNotOptimize(r.makespan);
+  }
+  state.counters["zones"] = static_cast<double>(zones);
+}
+BENCHMARK(BM_ScheduleGivenPaths)->Arg(10)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace cpsm
 BENCHMARK_MAIN();

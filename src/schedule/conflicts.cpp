@@ -33,38 +33,79 @@ namespace {
 
 double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return point_segment_distance(p, a, b); }
 
-/// The parameter interval of [p0, p1] whose points are closer than d to segment [a, b], if any.
-/// The distance along a line to a convex set is convex, so the set is one interval.
+/// The parameter interval of [p0, p1] whose points are closer than d to segment [a, b], if any,
+/// in closed form: the capsule around [a, b] is two discs and a rectangle, each cut by the line
+/// in one interval, and their union is one interval because the capsule is convex.
 bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, double& hi, double& best_t) {
-  auto f = [&](double t) { return segment_distance(lerp(p0, p1, t), a, b); };
-  double l = 0, h = 1;
-  for (int it = 0; it < 80 && h - l > 1e-13; ++it) {  // ternary search for the minimum
-    const double m1 = l + (h - l) / 3, m2 = h - (h - l) / 3;
-    if (f(m1) < f(m2)) h = m2;
-    else l = m1;
-  }
-  best_t = 0.5 * (l + h);
-  if (f(best_t) >= d) return false;
-  // Boundaries by bisection on each side of the minimum.
-  double x = 0, y = best_t;
-  if (f(0) < d) {
-    lo = 0;
-  } else {
-    for (int it = 0; it < 60; ++it) {
-      const double m = 0.5 * (x + y);
-      (f(m) < d ? y : x) = m;
+  const Vec2 v = p1 - p0;
+  double l = INFINITY, h = -INFINITY;
+  auto add = [&](double x, double y) {
+    x = std::max(x, 0.0);
+    y = std::min(y, 1.0);
+    if (x <= y) {
+      l = std::min(l, x);
+      h = std::max(h, y);
     }
-    lo = x;  // outer side: conservative
-  }
-  x = best_t, y = 1;
-  if (f(1) < d) {
-    hi = 1;
-  } else {
-    for (int it = 0; it < 60; ++it) {
-      const double m = 0.5 * (x + y);
-      (f(m) < d ? x : y) = m;
+  };
+  auto disc = [&](Vec2 c) {  // |p0 + t v - c|^2 < d^2
+    const Vec2 w = p0 - c;
+    const double A = dot(v, v), B = 2 * dot(v, w), C = dot(w, w) - d * d;
+    if (A == 0) {
+      if (C < 0) add(0, 1);
+      return;
     }
-    hi = y;
+    const double disc = B * B - 4 * A * C;
+    if (disc <= 0) return;
+    const double root = std::sqrt(disc);
+    add((-B - root) / (2 * A), (-B + root) / (2 * A));
+  };
+  disc(a);
+  disc(b);
+  const Vec2 ab = b - a;
+  const double len = norm(ab);
+  if (len > 0) {
+    const Vec2 e = ab / len;
+    // along(t) = dot(p0 + t v - a, e) in [0, len]; across(t) = cross(e, p0 + t v - a) in (-d, d).
+    double x = -INFINITY, y = INFINITY;
+    auto linear = [&](double c0, double c1, double min, double max) {  // min <= c0 + c1 t <= max
+      if (c1 == 0) {
+        if (c0 < min || c0 > max) x = INFINITY;
+        return;
+      }
+      double t0 = (min - c0) / c1, t1 = (max - c0) / c1;
+      if (t0 > t1) std::swap(t0, t1);
+      x = std::max(x, t0);
+      y = std::min(y, t1);
+    };
+    linear(dot(p0 - a, e), dot(v, e), 0.0, len);
+    linear(cross(e, p0 - a), cross(e, v), -d, d);
+    if (x < y) add(x, y);
+  }
+  if (!(l <= h)) return false;
+  lo = l;
+  hi = h;
+  // The closest point: the distance along the line is convex and piecewise smooth; its minimum
+  // is at an end, a projection of a or b, or the crossing.
+  auto dist = [&](double t) { return segment_distance(lerp(p0, p1, t), a, b); };
+  const double vv = dot(v, v);
+  std::vector<double> candidates{0.0, 1.0};
+  if (vv > 0) {
+    candidates.push_back(std::clamp(dot(a - p0, v) / vv, 0.0, 1.0));
+    candidates.push_back(std::clamp(dot(b - p0, v) / vv, 0.0, 1.0));
+  }
+  const double den = cross(v, ab);
+  if (den != 0) {
+    const double t = cross(a - p0, ab) / den;
+    if (t >= 0 && t <= 1) candidates.push_back(t);
+  }
+  best_t = 0;
+  double best = INFINITY;
+  for (double t : candidates) {
+    const double dd = dist(t);
+    if (dd < best) {
+      best = dd;
+      best_t = t;
+    }
   }
   return true;
 }
