@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <tuple>
 #include <numeric>
-#include <unordered_map>
 
 namespace cpsm {
 
@@ -156,9 +155,8 @@ std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry&
 }  // namespace
 
 std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params) {
-  // Broad phase: a uniform grid of segment boxes padded by the largest radius sum.
+  // Segment boxes, padded below by the largest radius sum.
   double max_r = 0;
-  Box world{{INFINITY, INFINITY}, {-INFINITY, -INFINITY}};
   struct Seg {
     std::uint32_t robot, index;
     Box box;
@@ -171,40 +169,30 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
       const Vec2 a = p[k], b = p.size() > 1 ? p[k + 1] : p[k];
       Box box{{std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)}};
       segs.push_back({r, k, box});
-      world.min.x = std::min(world.min.x, box.min.x);
-      world.min.y = std::min(world.min.y, box.min.y);
-      world.max.x = std::max(world.max.x, box.max.x);
-      world.max.y = std::max(world.max.y, box.max.y);
     }
   }
   std::vector<ConflictZone> zones;
   if (robots.size() < 2) return zones;
   const double pad = 2 * max_r + params.margin;
-  const double cell = std::max({std::sqrt(std::max(world.width() * world.height(), 1e-12) / std::max<double>(segs.size(), 1.0)), 2 * pad, 1e-9});
-  const int nx = std::max(1, static_cast<int>(std::ceil((world.width() + 2 * pad) / cell)));
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
-  for (std::uint32_t s = 0; s < segs.size(); ++s) {
-    const Box& b = segs[s].box;
-    const int x0 = static_cast<int>((b.min.x - world.min.x + pad) / cell) - 1;
-    const int x1 = static_cast<int>((b.max.x - world.min.x + pad) / cell) + 1;
-    const int y0 = static_cast<int>((b.min.y - world.min.y + pad) / cell) - 1;
-    const int y1 = static_cast<int>((b.max.y - world.min.y + pad) / cell) + 1;
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) grid[static_cast<std::uint64_t>(y) * (nx + 4) + (x + 2)].push_back(s);
-  }
-  // Narrow phase per candidate segment pair, grouped by robot pair.
+  // Broad phase: sweep and prune along x over the padded segment boxes.
+  std::vector<std::uint32_t> by_x(segs.size());
+  std::iota(by_x.begin(), by_x.end(), 0);
+  std::sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return segs[a].box.min.x < segs[b].box.min.x || (segs[a].box.min.x == segs[b].box.min.x && a < b);
+  });
   std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
-  for (auto& [key, list] : grid) {
-    for (std::size_t u = 0; u < list.size(); ++u)
-      for (std::size_t v = u + 1; v < list.size(); ++v) {
-        std::uint32_t a = list[u], b = list[v];
-        if (segs[a].robot == segs[b].robot) continue;
-        if (segs[a].robot > segs[b].robot) std::swap(a, b);
-        candidates.emplace_back(a, b);
-      }
+  for (std::size_t u = 0; u < by_x.size(); ++u) {
+    const Seg& a = segs[by_x[u]];
+    for (std::size_t v = u + 1; v < by_x.size(); ++v) {
+      const Seg& b = segs[by_x[v]];
+      if (b.box.min.x > a.box.max.x + pad) break;
+      if (a.robot == b.robot) continue;
+      if (b.box.min.y > a.box.max.y + pad || a.box.min.y > b.box.max.y + pad) continue;
+      std::uint32_t x = by_x[u], y = by_x[v];
+      if (segs[x].robot > segs[y].robot) std::swap(x, y);
+      candidates.emplace_back(x, y);
+    }
   }
-  std::sort(candidates.begin(), candidates.end());
-  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
   std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
     return std::tie(segs[x.first].robot, segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
            std::tie(segs[y.first].robot, segs[y.second].robot, segs[y.first].index, segs[y.second].index);
