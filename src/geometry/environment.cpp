@@ -50,11 +50,12 @@ std::vector<Region> from_boost(const BMulti& multi) {
   return regions;
 }
 
-/// Offsets a polygon by `distance` (negative shrinks) with circumscribed round joins: the joins'
-/// chords are tangent to the circle of radius |distance| * cos(pi / n) = the true offset.
-BMulti offset(const Ring& ring, double radius, int segments) {
+/// Buffers any geometry by `radius` (negative shrinks) with circumscribed round joins and ends:
+/// the chords are tangent to the circle of radius |radius|, so the result contains the exact
+/// offset (chords at |radius| / cos(pi / n) * cos(pi / n)).
+template <typename Geometry>
+BMulti buffer_circumscribed(const Geometry& input, double radius, int segments) {
   const double grown = radius / std::cos(std::numbers::pi / segments);
-  BMulti input{to_boost(ring)};
   BMulti output;
   bg::strategy::buffer::distance_symmetric<double> distance(grown);
   bg::strategy::buffer::side_straight side;
@@ -63,6 +64,10 @@ BMulti offset(const Ring& ring, double radius, int segments) {
   bg::strategy::buffer::point_circle circle(segments);
   bg::buffer(input, output, distance, side, join, end, circle);
   return output;
+}
+
+BMulti offset(const Ring& ring, double radius, int segments) {
+  return buffer_circumscribed(BMulti{to_boost(ring)}, radius, segments);
 }
 
 struct Edge {
@@ -85,14 +90,7 @@ std::vector<Ring> thicken_polyline(const std::vector<Vec2>& polyline, double rad
                                    int segments_per_circle) {
   bg::model::linestring<BPoint> line;
   for (const Vec2& p : polyline) line.emplace_back(p.x, p.y);
-  const double grown = radius / std::cos(std::numbers::pi / segments_per_circle);
-  BMulti output;
-  bg::strategy::buffer::distance_symmetric<double> distance(grown);
-  bg::strategy::buffer::side_straight side;
-  bg::strategy::buffer::join_round join(segments_per_circle);
-  bg::strategy::buffer::end_round end(segments_per_circle);
-  bg::strategy::buffer::point_circle circle(segments_per_circle);
-  bg::buffer(line, output, distance, side, join, end, circle);
+  const BMulti output = buffer_circumscribed(line, radius, segments_per_circle);
   std::vector<Ring> rings;
   for (const Region& r : from_boost(output)) rings.push_back(r.outer);
   return rings;
