@@ -156,3 +156,35 @@ TEST(Cli, VerifyFlagsABadPlan) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(Cli, PapersNodeModelSaysWhetherItIsCollisionFree) {
+  // Four robots swapping through the centre: the paper's model (ST at nodes only) lets them meet
+  // head-on; the plan says so. The default model gives a verified plan.
+  const fs::path scenario = temp("swap4.yaml"), nodes = temp("swap4_nodes.json"), cont = temp("swap4.json");
+  std::ofstream(scenario) << "bounds: [0, 0, 300, 300]\nrobots:\n"
+                             "  - {start: [250, 150], goal: [50, 150], radius: 2.5}\n"
+                             "  - {start: [150, 250], goal: [150, 50], radius: 2.5}\n"
+                             "  - {start: [50, 150], goal: [250, 150], radius: 2.5}\n"
+                             "  - {start: [150, 50], goal: [150, 250], radius: 2.5}\n";
+  const CommandResult n = run("solve " + scenario.string() + " --conflicts nodes --no-repair --out " + nodes.string());
+  EXPECT_EQ(n.status, 0) << n.output;
+  EXPECT_NE(read(nodes).find("\"collision_free\": false"), std::string::npos);
+  EXPECT_FALSE(verify_plan(load_plan(nodes.string())).ok());
+  const CommandResult c = run("solve " + scenario.string() + " --out " + cont.string());
+  EXPECT_EQ(c.status, 0) << c.output;
+  EXPECT_NE(read(cont).find("\"collision_free\": true"), std::string::npos);
+  EXPECT_TRUE(verify_plan(load_plan(cont.string())).ok());
+  // Without repair the head-on swap has no schedule: exit 1, the robots named, nothing written.
+  const fs::path none = temp("swap4_none.json");
+  fs::remove(none);
+  const CommandResult r = run("solve " + scenario.string() + " --no-repair --out " + none.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("r1 and r3"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(none));
+}
+
+}  // namespace
+}  // namespace cpsm

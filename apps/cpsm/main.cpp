@@ -197,6 +197,8 @@ int run_solve(const SolveArgs& args) {
                                {"times", {d.first_time, d.second_time}}, {"forced", d.forced}});
     }
     plan_json["project"] = std::move(pj);
+    // Whether the continuous-time check passed (always true unless --conflicts nodes).
+    plan_json["collision_free"] = report.ok();
   }
   summary["makespan"] = plan.makespan;
   summary["schedule"] = plan.schedule;
