@@ -5,6 +5,7 @@
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -59,10 +60,14 @@ TEST(Schedule, CircleSwaps) {
     std::cout << fmt::format("circle swap N={:2}: makespan / 200 = {:.3f}, {} repaired\n", n, ratio,
                              r.result.repairs.size());
     // Even N: every antipodal pair meets head-on on one line, so one of each pair is rerouted.
+    const auto needed = std::count_if(r.result.repairs.begin(), r.result.repairs.end(),
+                                      [](const Repair& x) { return !x.optional; });
     if (n % 2 == 0) {
-      EXPECT_EQ(r.result.repairs.size(), static_cast<std::size_t>(n / 2)) << n;
+      EXPECT_EQ(needed, n / 2) << n;
+    } else {
+      EXPECT_EQ(needed, 0) << n;
     }
-    EXPECT_LE(ratio, 3.7) << n;  // measured; the issue's target is 3 (see the note in BENCHMARKS)
+    EXPECT_LE(ratio, 3.0) << n;  // the issue: at most 3x the straight-line time
   }
 }
 
@@ -122,8 +127,12 @@ TEST(Schedule, RandomTeamsAreCollisionFree) {
       longest = std::max(longest, r.result.schedule.free_time[i]);
       waiting += r.result.schedule.waiting[i];
     }
-    std::cout << fmt::format("team {:2} ({:2} robots): makespan / longest alone = {:.3f}, waiting {:.1f}\n", seed,
-                             robots, r.plan.makespan / longest, waiting);
+    double added = 0;
+    for (const Repair& x : r.result.repairs) added += x.new_length - x.old_length;
+    std::cout << fmt::format("team {:2} ({:2} robots): makespan / longest alone = {:.3f}, waiting {:.1f}, "
+                             "{} rerouted (+{:.1f} length)\n",
+                             seed, robots, r.plan.makespan / longest, waiting, r.result.repairs.size(), added);
+    EXPECT_LE(r.plan.makespan / longest, 1.01) << seed;  // measured: 1.000 on every team
   }
   EXPECT_GE(scenes, 10);
 }

@@ -1,5 +1,6 @@
 #include <cpsm/schedule/solve.hpp>
 
+#include <algorithm>
 #include <fmt/format.h>
 
 namespace cpsm {
@@ -65,6 +66,69 @@ std::optional<Path> reroute(const Scenario& scenario, const std::vector<RobotPat
   return v.path;
 }
 
+/// The direction of travel at arc position s.
+Vec2 heading(const PathGeometry& g, double s) {
+  const double h = std::min(1e-3 * std::max(1.0, g.length()), g.length() / 2);
+  const Vec2 a = g.at(std::max(0.0, s - h)), b = g.at(std::min(g.length(), s + h));
+  const double len = distance(a, b);
+  return len > 0 ? (b - a) / len : Vec2{};
+}
+
+void improve(const Scenario& scenario, const SolveOptions& options, const std::vector<MotionLimits>& limits,
+             SolveResult& result) {
+  const std::size_t n = scenario.robots.size();
+  const int attempts = options.improvement_attempts >= 0 ? options.improvement_attempts : 3 * static_cast<int>(n);
+  std::vector<std::pair<std::size_t, std::size_t>> tried;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    const std::vector<PathGeometry> geometry = path_geometries(scenario, result.paths);
+    // The longest stretch two robots share head-on, not tried yet.
+    double best_len = 0;
+    const ConflictZone* pick = nullptr;
+    for (const ConflictZone& z : result.schedule.zones) {
+      if (std::find(tried.begin(), tried.end(), std::pair{z.i, z.j}) != tried.end()) continue;
+      const double along = std::min(z.bi - z.ai, z.bj - z.aj);
+      const double need = 2 * (scenario.robots[z.i].radius + scenario.robots[z.j].radius) + 1e-9;
+      if (along < need) continue;
+      if (dot(heading(geometry[z.i], z.ci), heading(geometry[z.j], z.cj)) > -0.2) continue;
+      if (along > best_len) {
+        best_len = along;
+        pick = &z;
+      }
+    }
+    if (!pick) return;
+    const std::size_t a = pick->i, b = pick->j;
+    tried.push_back({a, b});
+    const auto via_a = reroute(scenario, result.paths, a, b, options.planner);
+    const auto via_b = reroute(scenario, result.paths, b, a, options.planner);
+    const double cost_a = via_a ? path_length(*via_a) - result.paths[a].length : INFINITY;
+    const double cost_b = via_b ? path_length(*via_b) - result.paths[b].length : INFINITY;
+    if (!via_a && !via_b) continue;
+    const bool pick_a = cost_a <= cost_b;
+    const std::size_t robot = pick_a ? a : b;
+    std::vector<RobotPath> paths = result.paths;
+    paths[robot].path = pick_a ? *via_a : *via_b;
+    paths[robot].length = path_length(paths[robot].path);
+    paths[robot].method = "repaired";
+    paths[robot].status = PlanStatus::kFeasible;
+    ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, options.schedule);
+    // Keep it when the makespan drops, or stays and the total waiting drops (which often opens
+    // the way for the next change to shorten the makespan).
+    auto waiting = [](const ScheduleResult& r) {
+      double w = 0;
+      for (double x : r.waiting) w += x;
+      return w;
+    };
+    if (next.status != ScheduleStatus::kSolved) continue;
+    const double eps = 1e-9 * std::max(1.0, result.schedule.makespan);
+    const bool shorter = next.makespan < result.schedule.makespan - eps;
+    const bool calmer = next.makespan <= result.schedule.makespan + eps && waiting(next) < waiting(result.schedule) - eps;
+    if (!shorter && !calmer) continue;
+    result.repairs.push_back({robot, pick_a ? b : a, result.paths[robot].length, paths[robot].length, true});
+    result.paths = std::move(paths);
+    result.schedule = std::move(next);
+  }
+}
+
 }  // namespace
 
 SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
@@ -88,6 +152,7 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
       result.status = SolveStatus::kSolved;
       result.message.clear();
       result.culprits.clear();
+      if (options.repair) improve(scenario, options, limits, result);
       return result;
     }
     result.culprits = result.schedule.culprits;

@@ -13,12 +13,17 @@ struct SolveOptions {
   ScheduleParams schedule;
   bool repair = true;
   int max_repairs = -1;  ///< -1: twice the number of robots
+  /// After a schedule is found: try rerouting one robot of a long head-on shared stretch around
+  /// the other (side by side), keeping each change only if the makespan drops (or stays while the
+  /// total waiting drops). Attempts, >= 0; -1: twice the number of robots. Needs `repair`.
+  int improvement_attempts = -1;
 };
 
 struct Repair {
   std::size_t robot = 0;        ///< rerouted
   std::size_t around = 0;       ///< the robot it was rerouted around
   double old_length = 0, new_length = 0;
+  bool optional = false;        ///< made to shorten the makespan, not because no schedule existed
 };
 
 enum class SolveStatus { kSolved, kNoPath, kNoSchedule };
