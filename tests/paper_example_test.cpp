@@ -101,6 +101,112 @@ TEST(PaperExample, CaseFiveCorrection) {
   EXPECT_DOUBLE_EQ(d.nodes[3].et, 7);
   EXPECT_DOUBLE_EQ(d.nodes[2].et, 3);
   EXPECT_DOUBLE_EQ(d.project_time, 7);
+  // Then as Case 2: robot 2 passes A at 2 and reaches G2 at 7; robot 1 passes A between 3 and 5
+  // and reaches G1 before 7.
+  const NodeSchedule s = schedule_nodes(d, 2, 1.0);
+  EXPECT_DOUBLE_EQ(s.find(1, 4)->time, 2);
+  EXPECT_DOUBLE_EQ(s.find(0, 4)->earliest, 3);
+  EXPECT_DOUBLE_EQ(s.find(0, 4)->latest, 5);
+  EXPECT_LE(s.find(0, 4)->latest + 1.0, 7.0);
+  EXPECT_TRUE(s.enlarged.empty());
+  EXPECT_DOUBLE_EQ(s.project_time, 7);
+}
+
+}  // namespace
+}  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+// Nodes: 0 S1, 1 S2, 2 G1, 3 G2, then the meeting nodes.
+ProjectDiagram two_robots(std::vector<ProjectNode> meeting, std::vector<Activity> activities) {
+  ProjectDiagram d;
+  d.nodes = {{"S1", {}, {0}}, {"S2", {}, {1}}, {"G1", {}, {0}}, {"G2", {}, {1}}};
+  for (ProjectNode& n : meeting) d.nodes.push_back(n);
+  d.activities = std::move(activities);
+  compute_times(d, 2);
+  return d;
+}
+
+TEST(PaperCases, CaseOneRobotFromBPassesCBeforeFive) {
+  // Robot 1 (critical) S1-A 4, A-C 2, C-G1 1; robot 2 arranged to pass B at 2: S2-B 2, B-C 2.
+  const ProjectDiagram d = two_robots({{"A", {}, {0}}, {"B", {}, {1}}, {"C", {}, {0, 1}}},
+                                      {{0, 0, 4, 4.0}, {0, 4, 6, 2.0}, {0, 6, 2, 1.0},
+                                       {1, 1, 5, 2.0}, {1, 5, 6, 2.0}, {1, 6, 3, 1.0}});
+  EXPECT_EQ(d.critical_robot, 0u);
+  EXPECT_DOUBLE_EQ(d.nodes[4].et, 4);
+  EXPECT_DOUBLE_EQ(d.nodes[6].et, 6);
+  EXPECT_DOUBLE_EQ(d.nodes[6].lt, 6);
+  EXPECT_DOUBLE_EQ(d.modified_float(d.activities[4], 2.0), 2.0);  // MTF(B, C) = 2
+  const NodeSchedule s = schedule_nodes(d, 2, 1.0);
+  ASSERT_TRUE(s.find(0, 6) && s.find(1, 6));
+  EXPECT_DOUBLE_EQ(s.find(0, 6)->time, 6);    // the robot from A at 6
+  EXPECT_DOUBLE_EQ(s.find(1, 6)->latest, 5);  // the robot from B before 5
+  EXPECT_LE(s.find(1, 6)->time, 5);
+  EXPECT_TRUE(s.enlarged.empty());
+  EXPECT_DOUBLE_EQ(s.project_time, 7);
+}
+
+TEST(PaperCases, CaseTwoWindowAfterTheFirstRobot) {
+  // ET(A) = LT(A) = 2, project 7, ST = 1. Robot 1: S1-A 2, A-G1 5 (critical). Robot 2: S2-A 2,
+  // A-G2 1, so its MLT(A) = 6: it passes A between 3 and 5.
+  const ProjectDiagram d = two_robots({{"A", {}, {0, 1}}},
+                                      {{0, 0, 4, 2.0}, {0, 4, 2, 5.0}, {1, 1, 4, 2.0}, {1, 4, 3, 1.0}});
+  EXPECT_DOUBLE_EQ(d.nodes[4].et, 2);
+  EXPECT_DOUBLE_EQ(d.nodes[4].lt, 2);
+  EXPECT_DOUBLE_EQ(d.project_time, 7);
+  EXPECT_DOUBLE_EQ(d.modified_late_time(1, 4), 6);
+  const NodeSchedule s = schedule_nodes(d, 2, 1.0);
+  EXPECT_DOUBLE_EQ(s.find(0, 4)->time, 2);
+  EXPECT_DOUBLE_EQ(s.find(1, 4)->earliest, 3);
+  EXPECT_DOUBLE_EQ(s.find(1, 4)->latest, 5);
+  EXPECT_DOUBLE_EQ(s.project_time, 7);
+}
+
+TEST(PaperCases, CaseFourEnlargesTheDuration) {
+  // ET(A) = LT(A) = 2, ET(G) = LT(G) = 7 for both, ST = 1: no float can absorb the conflict.
+  // S1-A is enlarged to 3, the project becomes 8, robot 1 passes A at 3 and robot 2 at 2.
+  const ProjectDiagram d = two_robots({{"A", {}, {0, 1}}},
+                                      {{0, 0, 4, 2.0}, {0, 4, 2, 5.0}, {1, 1, 4, 2.0}, {1, 4, 3, 5.0}});
+  EXPECT_EQ(d.critical_robot, 1u);
+  const NodeSchedule s = schedule_nodes(d, 2, 1.0);
+  ASSERT_EQ(s.enlarged.size(), 1u);
+  EXPECT_EQ(s.enlarged[0], 0u);  // S1-A
+  EXPECT_DOUBLE_EQ(d.activities[0].duration + s.enlarged_by[0], 3.0);
+  EXPECT_DOUBLE_EQ(s.project_time, 8);
+  EXPECT_DOUBLE_EQ(s.find(0, 4)->time, 3);
+  EXPECT_DOUBLE_EQ(s.find(1, 4)->time, 2);
+}
+
+TEST(PaperCases, CaseThreeSeveralRobotsOnOnePath) {
+  // Three robots on one straight path, one behind the other (Fig. 4), and a fourth crossing it:
+  // they follow each other through the crossing ST apart, without queueing for the whole path.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {300, 100}};
+  for (int k = 0; k < 3; ++k) {
+    Robot r;
+    r.name = "f" + std::to_string(k + 1);
+    r.start = {40.0 - 15 * k, 50};
+    r.goal = {290.0 - 15 * k, 50};
+    r.radius = 2.5;
+    s.robots.push_back(r);
+  }
+  Robot c;
+  c.name = "cross";
+  c.start = {150, 5};
+  c.goal = {150, 95};
+  c.radius = 2.5;
+  s.robots.push_back(c);
+  validate(s);
+  SolveOptions options;
+  options.schedule.safe_time = 5.0;
+  const SolveResult r = solve(s, options);
+  ASSERT_EQ(r.status, SolveStatus::kSolved) << r.message;
+  const PlanFile plan = timed_plan(s, r.paths, r.schedule.trajectories, "cpsm", "");
+  EXPECT_TRUE(verify_plan(plan).ok());
+  for (const PassingDecision& p : r.schedule.decisions) EXPECT_GE(p.second_time - p.first_time, 5.0 - 1e-9);
+  // The followers trail each other: nobody waits for a whole 250-long traversal.
+  EXPECT_LT(plan.makespan, 250 + 40);
 }
 
 }  // namespace

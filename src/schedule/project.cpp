@@ -52,7 +52,11 @@ void compute_times(ProjectDiagram& d, std::size_t robot_count) {
   // Robot durations (Definition 7 is about each robot's own path).
   std::vector<double> robot_time(robot_count, 0.0);
   for (const Activity& a : d.activities) robot_time[a.robot] += a.duration;
-  d.critical_robot = static_cast<std::size_t>(std::max_element(robot_time.begin(), robot_time.end()) - robot_time.begin());
+  // Ties: the later robot in scenario order is critical (so in the paper's Case 4, robot 1 yields).
+  d.critical_robot = 0;
+  for (std::size_t r = 1; r < robot_count; ++r) {
+    if (robot_time[r] >= robot_time[d.critical_robot]) d.critical_robot = r;
+  }
   d.critical_path.clear();
   for (const Activity& a : d.activities) {
     if (a.robot != d.critical_robot) continue;
@@ -181,6 +185,93 @@ ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std:
   });
   for (std::size_t k = 0; k < meeting.size(); ++k) d.nodes[meeting[k]].name = letter_name(k);
   return d;
+}
+
+const NodePass* NodeSchedule::find(std::size_t robot, std::size_t node) const {
+  for (const NodePass& p : passes) {
+    if (p.robot == robot && p.node == node) return &p;
+  }
+  return nullptr;
+}
+
+NodeSchedule schedule_nodes(const ProjectDiagram& d, std::size_t robot_count, double st) {
+  NodeSchedule out;
+  out.project_time = d.project_time;
+  // Each robot's chain of activities in path order.
+  std::vector<std::vector<std::size_t>> chain(robot_count);
+  for (std::size_t a = 0; a < d.activities.size(); ++a) chain[d.activities[a].robot].push_back(a);
+  std::vector<double> duration(d.activities.size());
+  for (std::size_t a = 0; a < d.activities.size(); ++a) duration[a] = d.activities[a].duration;
+  // Shared nodes in order of ET; at each, the critical robot first (fixed), then the others.
+  std::vector<std::size_t> shared;
+  for (std::size_t v = 0; v < d.nodes.size(); ++v) {
+    if (d.nodes[v].robots.size() > 1) shared.push_back(v);
+  }
+  std::stable_sort(shared.begin(), shared.end(), [&](std::size_t a, std::size_t b) { return d.nodes[a].et < d.nodes[b].et; });
+  std::vector<std::vector<double>> fixed(robot_count, std::vector<double>(d.nodes.size(), -1.0));
+  auto arrival = [&](std::size_t r, std::size_t node) {  // earliest, after the decisions so far
+    double t = 0;
+    for (std::size_t a : chain[r]) {
+      t += duration[a];
+      const std::size_t to = d.activities[a].to;
+      if (fixed[r][to] >= 0) t = std::max(t, fixed[r][to]);
+      if (to == node) return t;
+    }
+    return t;
+  };
+  auto latest = [&](std::size_t r, std::size_t node) {  // MLT along the robot's own chain
+    double t = out.project_time;
+    for (auto it = chain[r].rbegin(); it != chain[r].rend(); ++it) {
+      if (d.activities[*it].to == node) return t;
+      t -= duration[*it];
+    }
+    return t;
+  };
+  for (std::size_t v : shared) {
+    std::vector<std::size_t> robots = d.nodes[v].robots;
+    std::stable_sort(robots.begin(), robots.end(), [&](std::size_t a, std::size_t b) {
+      if ((a == d.critical_robot) != (b == d.critical_robot)) return a == d.critical_robot;
+      return arrival(a, v) < arrival(b, v);
+    });
+    const bool has_critical = robots.front() == d.critical_robot;
+    const double critical_time = has_critical ? arrival(d.critical_robot, v) : -1.0;
+    double previous = -INFINITY;
+    for (std::size_t r : robots) {
+      NodePass pass{r, v, 0, 0, 0};
+      const double e = arrival(r, v);
+      if (r == d.critical_robot) {
+        pass = {r, v, e, e, e};
+        previous = e;
+      } else if (has_critical && e + st <= critical_time) {
+        pass = {r, v, e, e, critical_time - st};  // before the critical robot
+      } else {
+        const double from = std::max(e, previous + st);
+        double until = latest(r, v) - st;
+        if (until < from) {
+          // Case 4: no float left; enlarge the longest activity before the node by what is missing.
+          std::size_t longest = chain[r].front();
+          for (std::size_t a : chain[r]) {
+            if (duration[a] > duration[longest]) longest = a;
+            if (d.activities[a].to == v) break;
+          }
+          const double missing = from - e;
+          duration[longest] += missing;
+          out.enlarged.push_back(longest);
+          out.enlarged_by.push_back(missing);
+          double total = 0;
+          for (std::size_t a : chain[r]) total += duration[a];
+          out.project_time = std::max(out.project_time, total);
+          until = from;
+        }
+        pass = {r, v, from, from, until};
+        previous = from;
+      }
+      fixed[r][v] = pass.time;
+      out.passes.push_back(pass);
+    }
+  }
+  std::stable_sort(out.passes.begin(), out.passes.end(), [](const NodePass& a, const NodePass& b) { return a.robot < b.robot; });
+  return out;
 }
 
 std::string format_tables(const ProjectDiagram& d, const std::vector<std::string>& names) {

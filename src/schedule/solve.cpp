@@ -111,8 +111,8 @@ void improve(const Scenario& scenario, const SolveOptions& options, const std::v
     paths[robot].method = "repaired";
     paths[robot].status = PlanStatus::kFeasible;
     ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, options.schedule);
-    // Keep it when the makespan drops, or stays and the total waiting drops (which often opens
-    // the way for the next change to shorten the makespan).
+    // Keep it when the makespan drops, or stays and the robots' total time (travel and waiting)
+    // drops (which often opens the way for the next change to shorten the makespan).
     auto waiting = [](const ScheduleResult& r) {
       double w = 0;
       for (double x : r.waiting) w += x;
@@ -121,7 +121,10 @@ void improve(const Scenario& scenario, const SolveOptions& options, const std::v
     if (next.status != ScheduleStatus::kSolved) continue;
     const double eps = 1e-9 * std::max(1.0, result.schedule.makespan);
     const bool shorter = next.makespan < result.schedule.makespan - eps;
-    const bool calmer = next.makespan <= result.schedule.makespan + eps && waiting(next) < waiting(result.schedule) - eps;
+    // Waiting saved must outweigh the rerouted robot's extra travel time: total robot time drops.
+    const double extra_travel = (paths[robot].length - result.paths[robot].length) / scenario.robots[robot].max_speed;
+    const bool calmer = next.makespan <= result.schedule.makespan + eps &&
+                        waiting(result.schedule) - waiting(next) > extra_travel + eps;
     if (!shorter && !calmer) continue;
     result.repairs.push_back({robot, pick_a ? b : a, result.paths[robot].length, paths[robot].length, true});
     result.paths = std::move(paths);

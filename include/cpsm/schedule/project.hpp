@@ -49,6 +49,28 @@ ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std:
 /// robot and path, with Case 5's correction. Exposed for diagrams built by hand.
 void compute_times(ProjectDiagram& diagram, std::size_t robot_count);
 
+/// One robot's pass of one node in the paper's Step 4: a time and the window it may move in.
+struct NodePass {
+  std::size_t robot = 0, node = 0;
+  double time = 0;                 ///< when it passes (its earliest feasible time)
+  double earliest = 0, latest = 0; ///< the window (latest may equal time where nothing is free)
+};
+
+struct NodeSchedule {
+  std::vector<NodePass> passes;         ///< in order of robots, then along each robot's path
+  std::vector<std::size_t> enlarged;    ///< activities lengthened (Case 4)
+  std::vector<double> enlarged_by;
+  double project_time = 0;
+  const NodePass* find(std::size_t robot, std::size_t node) const;
+};
+
+/// The paper's Step 4 on the nodes of a diagram (after compute_times): the critical robot at full
+/// speed; every other robot passes a shared node before the critical one (window [its arrival,
+/// critical - ST]) when it can get there ST earlier, else after (window [previous + ST,
+/// MLT - ST], Case 2); where that window is empty the robot's longest activity before the node is
+/// enlarged (Case 4) and the project may grow.
+NodeSchedule schedule_nodes(const ProjectDiagram& diagram, std::size_t robot_count, double safe_time);
+
 /// The paper's Tables II and III as text.
 std::string format_tables(const ProjectDiagram& diagram, const std::vector<std::string>& names);
 

@@ -15,7 +15,7 @@ struct SolveOptions {
   int max_repairs = -1;  ///< -1: twice the number of robots
   /// After a schedule is found: try rerouting one robot of a long head-on shared stretch around
   /// the other (side by side), keeping each change only if the makespan drops (or stays while the
-  /// total waiting drops). Attempts, >= 0; -1: twice the number of robots. Needs `repair`.
+  /// robots' total travel and waiting time drops). Attempts, >= 0; -1: twice the number of robots. Needs `repair`.
   int improvement_attempts = -1;
 };
 
