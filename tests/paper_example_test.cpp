@@ -211,3 +211,33 @@ TEST(PaperCases, CaseThreeSeveralRobotsOnOnePath) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(PaperCases, NearestFeasibleTableFour) {
+  // The paper's own diagram (Fig. 7) with Table III's durations. Its Table IV asks robot 2 to
+  // pass A before 145.7, but robot 2 needs 145.8 to get there; Step 4 gives the nearest feasible
+  // schedule (docs/PAPER.md).
+  ProjectDiagram d;
+  d.nodes = {{"S1", {}, {0}}, {"S2", {}, {1}}, {"S3", {}, {2}}, {"G1", {}, {0}}, {"G2", {}, {1}},
+             {"G3", {}, {2}}, {"A", {}, {1, 2}}, {"B", {}, {0, 2}}, {"C", {}, {0, 1}}};
+  d.activities = {{0, 0, 7, 216.94}, {0, 7, 8, 4.84},  {0, 8, 3, 124.0},  {1, 1, 6, 145.8}, {1, 6, 8, 28.49},
+                  {1, 8, 4, 108.55},  {2, 2, 6, 150.7}, {2, 6, 7, 25.0},   {2, 7, 5, 101.66}};
+  compute_times(d, 3);
+  EXPECT_NEAR(d.nodes[7].et, 216.94, 1e-9);
+  EXPECT_NEAR(d.nodes[6].lt, 191.94, 1e-9);
+  EXPECT_NEAR(d.project_time, 345.78, 1e-9);
+  const NodeSchedule s = schedule_nodes(d, 3, 5.0);
+  EXPECT_NEAR(s.find(1, 6)->time, 145.8, 1e-9);     // robot 2 at A: 145.8, not before 145.7
+  EXPECT_NEAR(s.find(2, 6)->earliest, 150.8, 1e-9);  // robot 3 at A: ST after robot 2
+  EXPECT_NEAR(s.find(2, 7)->latest, 211.94, 1e-9);   // robot 3 at B before 211.94 (as the paper)
+  EXPECT_NEAR(s.find(0, 7)->time, 216.94, 1e-9);     // robot 1 at B at 216.94
+  EXPECT_NEAR(s.find(1, 8)->latest, 216.78, 1e-9);   // robot 2 at C before 216.78 (as the paper)
+  EXPECT_NEAR(s.find(0, 8)->time, 221.78, 1e-9);
+  EXPECT_TRUE(s.enlarged.empty());
+  EXPECT_NEAR(s.project_time, 345.78, 1e-9);
+}
+
+}  // namespace
+}  // namespace cpsm
