@@ -26,4 +26,8 @@ double profile_time_at(double s, double total, const MotionLimits& limits);
 Trajectory time_path(const Path& path, const MotionLimits& limits, double start_time = 0.0,
                      int ramp_slices = 16);
 
+/// The first time at which a trajectory has covered arc length s of its path (its last knot's
+/// time beyond the end).
+double time_reaching(const Trajectory& trajectory, double s);
+
 }  // namespace cpsm

@@ -1,0 +1,83 @@
+#pragma once
+// The timing half of a schedule: given each robot's path, its motion limits, the conflict zones
+// and a passing order at every zone, the earliest times at which every robot passes every point
+// that a constraint speaks of — a simple temporal network (difference constraints; Dechter,
+// Meiri & Pearl 1991) solved by longest paths in topological order — and the trajectories that
+// realise them. A cycle is a deadlock and is reported, never looped on.
+//
+// The order constraints are coordination-space rectangles (conflicts.hpp): "the second robot
+// does not reach other_from before the first has reached to". They hold whatever the speeds, so
+// the same network also executes a plan whose robots are delayed (sim/simulate.hpp): a robot
+// waits for the robots that pass before it, not for clock times.
+#include <cpsm/plan/timing.hpp>
+#include <cpsm/schedule/conflicts.hpp>
+
+#include <cstddef>
+#include <vector>
+
+namespace cpsm {
+
+/// A robot may not leave arc position `s` of its path before time `release` (a delay, or a
+/// robot held at its start). It comes to rest there.
+struct Hold {
+  double s = 0.0;
+  double release = 0.0;
+};
+
+class TimingNetwork {
+ public:
+  /// `holds`: per robot (may be empty: none).
+  TimingNetwork(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
+                const std::vector<ConflictZone>& zones,
+                const std::vector<std::vector<Hold>>& holds = {});
+
+  struct Solution {
+    bool ok = false;                     ///< false: the orders wait on each other (a cycle)
+    std::vector<char> i_first;           ///< per zone
+    std::vector<double> t;               ///< per network node: when the robot passes it
+    std::vector<std::vector<char>> stops;  ///< per robot and timeline point: comes to rest
+    std::vector<std::size_t> stuck;      ///< nodes on or behind a cycle, when not ok
+    double makespan = 0.0;
+  };
+
+  /// The earliest times for these orders. `slices`: the continuous-time constraints of each
+  /// zone; `safe_time` > 0 adds "the second passes the crossing point at least ST after the
+  /// first" (with slices off, that is the paper's node model).
+  Solution solve(const std::vector<char>& i_first, bool slices, double safe_time) const;
+
+  /// Per robot: knots of the plan format, rest-to-rest legs between stops.
+  struct Timed {
+    std::vector<Trajectory> trajectories;
+    std::vector<double> arrival, waiting;
+    double makespan = 0.0;
+  };
+  Timed trajectories(const Solution& solution) const;
+
+  std::size_t node_count() const { return total_; }
+  /// The node of robot r at arc position s (s must be one of its timeline points).
+  std::size_t node(std::size_t r, double s) const;
+  std::size_t owner(std::size_t node) const;
+  /// The next node of the same robot, or node_count() at its end.
+  std::size_t next(std::size_t node) const;
+  /// When robot r passes arc position s in `solution` (the next timeline point at or after s).
+  double time_at(const Solution& solution, std::size_t r, double s) const;
+  /// The order constraints of zone z for one side, as (from node, to node) pairs, the crossing
+  /// points' pair last.
+  std::vector<std::pair<std::size_t, std::size_t>> order_edges(std::size_t z, bool i_first) const;
+
+ private:
+  struct Timeline {
+    std::vector<double> s;        // sorted positions
+    std::vector<double> release;  // per position: may not leave before
+    std::vector<char> hold;       // per position: held there (a stop)
+    std::size_t offset = 0;       // network index of s[0]
+    std::size_t index(double x) const;
+  };
+  const std::vector<PathGeometry>& robots_;
+  const std::vector<MotionLimits>& limits_;
+  const std::vector<ConflictZone>& zones_;
+  std::vector<Timeline> lines_;
+  std::size_t total_ = 0;
+};
+
+}  // namespace cpsm
