@@ -24,13 +24,16 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)
 
 file(GLOB_RECURSE CPSM_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(cpsm ${CPSM_SOURCES})
 target_include_directories(cpsm PUBLIC include PRIVATE src)
-target_link_libraries(cpsm PUBLIC Boost::headers fmt::fmt PRIVATE yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(cpsm PUBLIC Boost::headers fmt::fmt PRIVATE yaml-cpp nlohmann_json::nlohmann_json TBB::tbb PkgConfig::RSVG)
 
-add_executable(cpsm_cli apps/cpsm/main.cpp)
+file(GLOB CPSM_CLI_SOURCES CONFIGURE_DEPENDS apps/cpsm/*.cpp)
+add_executable(cpsm_cli ${CPSM_CLI_SOURCES})
 set_target_properties(cpsm_cli PROPERTIES OUTPUT_NAME cpsm)
 target_link_libraries(cpsm_cli PRIVATE cpsm CLI11::CLI11 nlohmann_json::nlohmann_json)
 

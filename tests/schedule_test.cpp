@@ -11,6 +11,8 @@
 #include <numbers>
 #include <random>
 
+#include "scenes.hpp"
+
 namespace cpsm {
 namespace {
 
@@ -71,45 +73,11 @@ TEST(Schedule, CircleSwaps) {
   }
 }
 
-Scenario random_team(std::uint64_t seed, int robots) {
-  std::mt19937_64 rng(seed);
-  auto u = [&](double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
-  for (;;) {
-    Scenario s;
-    s.workspace.bounds = {{0, 0}, {300, 200}};
-    for (int k = 0; k < 6; ++k) {
-      const Vec2 c{u(40, 260), u(30, 170)};
-      s.workspace.obstacles.push_back(RectangleShape{c, c + Vec2{u(8, 25), u(8, 25)}});
-    }
-    const Environment probe(s.workspace, 4.0);
-    while (static_cast<int>(s.robots.size()) < robots) {
-      Robot r = make_robot(fmt::format("r{}", s.robots.size() + 1), {u(5, 295), u(5, 195)}, {u(5, 295), u(5, 195)},
-                           u(1, 4), u(0.5, 2));
-      if (s.robots.size() % 3 == 2) r.max_accel = u(0.2, 1.0);
-      if (!probe.point_free(r.start) || !probe.point_free(r.goal)) continue;
-      bool clash = false;
-      for (const Robot& o : s.robots) {
-        clash |= distance(o.start, r.start) < 2 * (o.radius + r.radius) + 4;
-        clash |= distance(o.goal, r.goal) < 2 * (o.radius + r.radius) + 4;
-        clash |= distance(o.goal, r.start) < o.radius + r.radius + 1;
-        clash |= distance(o.start, r.goal) < o.radius + r.radius + 1;
-      }
-      if (!clash) s.robots.push_back(r);
-    }
-    try {
-      validate(s);
-      return s;
-    } catch (const ScenarioError&) {
-      ++seed;
-    }
-  }
-}
-
 TEST(Schedule, RandomTeamsAreCollisionFree) {
   int scenes = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     const int robots = 5 + static_cast<int>((seed * 7) % 36);  // 5..40
-    const Scenario s = random_team(seed, robots);
+    const Scenario s = scenes::random_team(seed, robots);
     const Solved r = solve_and_verify(s);
     if (r.result.status != SolveStatus::kSolved) {
       // Allowed only where cpsm says precisely why (and writes nothing).

@@ -1,296 +1,34 @@
 // cpsm: the command-line front end. Thin: parse options, call the library, print, exit.
-// Exit status: 0 success, 1 no collision-free plan (or a failed verification), 2 bad input.
-#include <cpsm/io/plan_file.hpp>
-#include <cpsm/plan/assemble.hpp>
-#include <cpsm/plan/planner.hpp>
-#include <cpsm/render/svg.hpp>
-#include <cpsm/schedule/project.hpp>
-#include <cpsm/schedule/solve.hpp>
-#include <cpsm/scenario/scenario.hpp>
-#include <cpsm/verify/verify.hpp>
+// Exit status: 0 success, 1 no collision-free plan (or a failed check), 2 bad input.
+#include "commands.hpp"
 
 #include <CLI/CLI.hpp>
-#include <chrono>
-#include <cstdio>
-#include <fmt/format.h>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <tbb/global_control.h>
 
 namespace {
 
-using namespace cpsm;
-
-struct SolveArgs {
-  std::string scenario, out, svg, sweep_svg, planner, conflicts = "continuous";
-  std::optional<double> safe_time;
-  bool no_repair = false, tables = false;
-  std::optional<int> particles, iterations, m_min, m_max, threads;
-  std::optional<std::uint64_t> seed;
-  bool json = false, quiet = false;
-};
-
-int fail_input(const std::string& message) {
-  std::cerr << "cpsm: " << message << "\n";
-  return 2;
-}
-
-void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out) {
-  if (report.closest_pair) {
-    const PairGap& g = *report.closest_pair;
-    out << fmt::format("closest pair: {} and {}, gap {:.6g} at t={:.6g}\n", plan.robots[g.a].name,
-                       plan.robots[g.b].name, g.gap, g.time);
-  }
-  if (std::isfinite(report.min_obstacle_clearance)) {
-    out << fmt::format("smallest obstacle clearance: {:.6g} ({})\n", report.min_obstacle_clearance,
-                       report.min_obstacle_robot);
-  }
-  if (std::isfinite(report.min_boundary_clearance)) {
-    out << fmt::format("smallest boundary clearance: {:.6g}\n", report.min_boundary_clearance);
-  }
-  for (std::size_t i = 0; i < plan.robots.size(); ++i) {
-    out << fmt::format("  {:<10} arrives at {:.6g}\n", plan.robots[i].name, report.arrival[i]);
-  }
-  out << fmt::format("makespan: {:.6g}\n", report.makespan);
-  for (const Violation& v : report.violations) {
-    out << fmt::format("VIOLATION {}: {}\n", to_string(v.kind), v.message);
-  }
-}
-
-int run_solve(const SolveArgs& args) {
-  Scenario scenario;
-  try {
-    scenario = load_scenario(args.scenario);
-  } catch (const ScenarioError& e) {
-    return fail_input(e.what());
-  }
-  PlannerSettings& s = scenario.planner;
-  if (!args.planner.empty()) s.method = *planner_method_from_string(args.planner);
-  if (args.particles) s.particles = *args.particles;
-  if (args.iterations) s.iterations = *args.iterations;
-  if (args.m_min) s.m_min = *args.m_min;
-  if (args.m_max) s.m_max = *args.m_max;
-  if (args.seed) s.seed = *args.seed;
-  if (s.m_min > s.m_max) return fail_input("--m-min/--m-max: the m range is empty");
-  const PlannerOptions options = planner_options(s);
-  try {
-    options.validate();
-  } catch (const std::invalid_argument& e) {
-    return fail_input(e.what());
-  }
-
-  SolveOptions solve_options;
-  solve_options.planner = options;
-  solve_options.schedule.safe_time = args.safe_time ? args.safe_time : scenario.schedule.safe_time;
-  solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
-  solve_options.repair = !args.no_repair;
-  const auto t0 = std::chrono::steady_clock::now();
-  const SolveResult solved = solve(scenario, solve_options);
-  const std::vector<RobotPath>& paths = solved.paths;
-  const double planning_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<std::string> failed;
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    if (!has_path(paths[i].status)) failed.push_back(scenario.robots[i].name);
-  }
-  nlohmann::ordered_json summary;
-  summary["scenario"] = args.scenario;
-  summary["robots"] = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    const RobotPath& p = paths[i];
-    const Robot& r = scenario.robots[i];
-    nlohmann::ordered_json j;
-    j["name"] = r.name;
-    j["planner"] = p.method;
-    j["status"] = to_string(p.status);
-    if (has_path(p.status)) j["length"] = p.length;
-    j["straight_line"] = distance(r.start, r.goal);
-    if (p.pso) {
-      j["best_m"] = p.pso->best_m;
-      j["evaluations"] = p.pso->evaluations;
-    }
-    j["seconds"] = p.seconds;
-    summary["robots"].push_back(j);
-  }
-  summary["planning_seconds"] = planning_seconds;
-  auto print_summary = [&] {
-    if (args.quiet) return;
-    if (args.json) {
-      std::cout << summary.dump(2) << "\n";
-      return;
-    }
-    std::cout << fmt::format("{}: {} robot(s), planner {}\n", args.scenario, paths.size(),
-                             to_string(s.method));
-    std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10} {:>10} {:>9}\n", "robot",
-                             "planner", "status", "m", "length", "straight", "seconds");
-    for (std::size_t i = 0; i < paths.size(); ++i) {
-      const RobotPath& p = paths[i];
-      std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10.2f} {:>10.2f} {:>9.3f}\n",
-                               scenario.robots[i].name, p.method, to_string(p.status),
-                               p.pso ? std::to_string(p.pso->best_m) : "-", p.length,
-                               distance(scenario.robots[i].start, scenario.robots[i].goal),
-                               p.seconds);
-    }
-  };
-  if (!failed.empty()) {
-    print_summary();
-    std::string names;
-    for (const auto& n : failed) names += (names.empty() ? "" : ", ") + n;
-    std::cerr << "cpsm: no path found for " << names << "; nothing written\n";
-    return 1;
-  }
-  if (solved.status != SolveStatus::kSolved) {
-    print_summary();
-    std::string names;
-    for (std::size_t r : solved.culprits) names += (names.empty() ? "" : " and ") + scenario.robots[r].name;
-    std::cerr << fmt::format("cpsm: no collision-free schedule: {} near ({:.2f}, {:.2f}): {}; nothing written\n",
-                             names, solved.where.x, solved.where.y, solved.message);
-    return 1;
-  }
-  const bool faithful = solve_options.schedule.model == ConflictModel::kNodes;
-  const PlanFile plan = timed_plan(
-      scenario, paths, solved.schedule.trajectories, faithful ? "cpsm-nodes" : "cpsm",
-      faithful ? "the paper's model: robots separated by ST at crossing nodes only"
-               : "CPSM passing orders at every conflict zone, discs apart in continuous time");
-  const VerifyReport report = verify_plan(plan);
-  if (!report.ok() && !faithful) {
-    print_summary();
-    std::cerr << "cpsm: the plan is not collision-free; nothing written\n";
-    print_verify(report, plan, std::cerr);
-    return 1;
-  }
-  for (const Repair& r : solved.repairs) {
-    summary["repairs"].push_back({{"robot", scenario.robots[r.robot].name},
-                                  {"around", scenario.robots[r.around].name},
-                                  {"old_length", r.old_length},
-                                  {"new_length", r.new_length}});
-  }
-  summary["collision_free"] = report.ok();
-  // The project diagram and CPM tables (Tables II-IV), stored in the plan as cpsm's addition.
-  std::vector<std::string> names;
-  for (const Robot& r : scenario.robots) names.push_back(r.name);
-  const ProjectDiagram project =
-      build_project(path_geometries(scenario, paths), motion_limits(scenario), solved.schedule.zones);
-  nlohmann::ordered_json plan_json = nlohmann::ordered_json::parse(plan_to_json(plan));
-  {
-    nlohmann::ordered_json pj;
-    for (const ProjectNode& v : project.nodes) {
-      std::vector<std::string> who;
-      for (std::size_t r : v.robots) who.push_back(names[r]);
-      pj["nodes"].push_back({{"name", v.name}, {"at", {v.where.x, v.where.y}}, {"robots", who}, {"ET", v.et}, {"LT", v.lt}});
-    }
-    for (const Activity& a : project.activities) {
-      pj["activities"].push_back({{"robot", names[a.robot]}, {"from", project.nodes[a.from].name},
-                                  {"to", project.nodes[a.to].name}, {"duration", a.duration}, {"TF", a.total_float},
-                                  {"MLT_from", project.modified_late_time(a.robot, a.from)}});
-    }
-    std::vector<std::string> path;
-    for (std::size_t v : project.critical_path) path.push_back(project.nodes[v].name);
-    pj["critical_path"] = path;
-    pj["critical_robot"] = names[project.critical_robot];
-    pj["project_time"] = project.project_time;
-    pj["case5_corrected"] = project.case5_corrected;
-    for (const PassingDecision& d : solved.schedule.decisions) {
-      pj["passing"].push_back({{"robots", {names[d.first], names[d.second]}},
-                               {"at", {solved.schedule.zones[d.zone].point.x, solved.schedule.zones[d.zone].point.y}},
-                               {"times", {d.first_time, d.second_time}}, {"forced", d.forced}});
-    }
-    plan_json["project"] = std::move(pj);
-    // Whether the continuous-time check passed (always true unless --conflicts nodes).
-    plan_json["collision_free"] = report.ok();
-  }
-  summary["makespan"] = plan.makespan;
-  summary["schedule"] = plan.schedule;
-  try {
-    write_file_atomically(args.out, plan_json.dump(1) + "\n");
-    if (!args.svg.empty()) {
-      SvgOptions svg;
-      svg.title = args.scenario;
-      write_file_atomically(args.svg, render_plan_svg(plan, svg));
-    }
-    if (!args.sweep_svg.empty()) {
-      const std::string chart = render_sweep_svg(plan);
-      if (!chart.empty()) write_file_atomically(args.sweep_svg, chart);
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "cpsm: " << e.what() << "\n";
-    return 1;
-  }
-  print_summary();
-  if (args.tables && !args.quiet) {
-    std::cout << format_tables(project, names);
-    std::cout << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
-    for (const PassingDecision& d : solved.schedule.decisions) {
-      const Vec2 p = solved.schedule.zones[d.zone].point;
-      std::cout << fmt::format("  near ({:7.2f}, {:7.2f}): {} at {:8.2f}, then {} at {:8.2f}{}\n", p.x, p.y,
-                               names[d.first], d.first_time, names[d.second], d.second_time, d.forced ? " (forced)" : "");
-    }
-  }
-  if (!args.quiet && !args.json) {
-    double longest = 0, waiting = 0;
-    for (std::size_t i = 0; i < paths.size(); ++i) {
-      longest = std::max(longest, solved.schedule.free_time[i]);
-      waiting += solved.schedule.waiting[i];
-    }
-    std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
-                             "total waiting {:.2f}\n",
-                             plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, waiting);
-    for (const Repair& r : solved.repairs) {
-      std::cout << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n",
-                               scenario.robots[r.robot].name, scenario.robots[r.around].name, r.old_length,
-                               r.new_length);
-    }
-    std::cout << (report.ok() ? "verified collision-free; wrote " : "NOT collision-free (paper's model); wrote ")
-              << args.out;
-    if (!args.svg.empty()) std::cout << ", " << args.svg;
-    std::cout << "\n";
-  }
-  return 0;
-}
-
-int run_verify(const std::string& path, bool json) {
-  PlanFile plan;
-  try {
-    plan = load_plan(path);
-  } catch (const PlanFormatError& e) {
-    return fail_input(e.what());
-  }
-  const VerifyReport report = verify_plan(plan);
-  if (json) {
-    nlohmann::ordered_json j;
-    j["ok"] = report.ok();
-    j["makespan"] = report.makespan;
-    j["arrival"] = report.arrival;
-    if (report.closest_pair) {
-      j["closest_pair"] = {{"robots", {plan.robots[report.closest_pair->a].name, plan.robots[report.closest_pair->b].name}},
-                           {"gap", report.closest_pair->gap},
-                           {"time", report.closest_pair->time}};
-    }
-    j["violations"] = nlohmann::ordered_json::array();
-    for (const Violation& v : report.violations) {
-      j["violations"].push_back({{"kind", to_string(v.kind)}, {"robots", v.robots}, {"time", v.time},
-                                 {"where", {v.where.x, v.where.y}}, {"amount", v.amount},
-                                 {"message", v.message}});
-    }
-    std::cout << j.dump(2) << "\n";
-  } else {
-    print_verify(report, plan, std::cout);
-    std::cout << (report.ok() ? "OK: collision-free and within limits\n" : "FAILED\n");
-  }
-  return report.ok() ? 0 : 1;
+void add_output_flags(CLI::App* cmd, cpsm::cli::Output& out) {
+  cmd->add_flag("--json", out.json, "print the summary as JSON (for programs)");
+  cmd->add_flag("--quiet,-q", out.quiet, "print nothing on success");
+  cmd->add_flag("--verbose,-v", out.verbose, "print more detail");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace cpsm::cli;
   CLI::App app{"cpsm: collision-free paths and schedules for teams of robots (PSO + CPSM)"};
   app.require_subcommand(1);
   SolveArgs solve;
-  auto* cmd = app.add_subcommand("solve", "plan paths for every robot and write a plan");
+  auto* cmd = app.add_subcommand("solve", "plan paths for every robot, schedule them, check and write a plan");
   cmd->add_option("scenario", solve.scenario, "scenario file (YAML or JSON)")->required();
   cmd->add_option("--out,-o", solve.out, "plan file to write (JSON)")->required();
-  cmd->add_option("--svg", solve.svg, "also write a picture of the plan (SVG)");
+  cmd->add_option("--svg", solve.svg,
+                  "also write the pictures: the map to this file, and beside it STEM-sweep.svg (length "
+                  "against m), STEM-project.svg (project diagram), STEM-schedule.svg (Gantt chart)");
+  cmd->add_option("--html", solve.html, "also write the animation (one self-contained HTML file)");
   cmd->add_option("--sweep-svg", solve.sweep_svg, "also write the length-against-m chart (SVG)");
   cmd->add_option("--planner", solve.planner, "auto (default), pso or visibility")
       ->check(CLI::IsMember({"auto", "pso", "visibility"}));
@@ -307,14 +45,33 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"continuous", "nodes"}));
   cmd->add_flag("--tables", solve.tables, "print the paper's Tables II-IV (project diagram, CPM, passing)");
   cmd->add_flag("--no-repair", solve.no_repair, "report an impossible schedule instead of changing paths");
-  cmd->add_flag("--json", solve.json, "print the summary as JSON");
-  cmd->add_flag("--quiet,-q", solve.quiet, "print nothing on success");
+  add_output_flags(cmd, solve.output);
 
   std::string verify_path;
-  bool verify_json = false;
+  Output verify_output;
   auto* ver = app.add_subcommand("verify", "check a plan file in continuous time");
   ver->add_option("plan", verify_path, "plan file (JSON)")->required();
-  ver->add_flag("--json", verify_json, "print the report as JSON");
+  add_output_flags(ver, verify_output);
+
+  SimulateArgs sim;
+  auto* simc = app.add_subcommand("simulate", "execute a plan with delayed robots, waiting for the passing orders");
+  simc->add_option("plan", sim.plan, "plan file (JSON)")->required();
+  simc->add_option("--delay", sim.delays, "ROBOT:DURATION@TIME, e.g. r2:15@40 (repeatable)");
+  simc->add_option("--random-delays", sim.random_delays, "this many random delays")->check(CLI::Range(0, 1000000));
+  simc->add_option("--seed", sim.seed, "seed of the random delays");
+  simc->add_option("--max-delay", sim.max_delay, "longest random delay, as a fraction of the makespan")
+      ->check(CLI::Range(0.02, 100.0));
+  simc->add_option("--out,-o", sim.out, "write the executed trajectories as a plan (JSON)");
+  add_output_flags(simc, sim.output);
+
+  RenderArgs render;
+  auto* ren = app.add_subcommand("render", "draw a plan: map, length-against-m, project diagram, Gantt, animation");
+  ren->add_option("plan", render.plan, "plan file (JSON)")->required();
+  ren->add_option("--out-dir,-d", render.out_dir, "directory to write into (default: the plan's)");
+  ren->add_option("--prefix", render.prefix, "file name stem (default: the plan's)");
+  ren->add_flag("--png", render.png, "also write PNG files");
+  ren->add_option("--safe-time", render.safe_time, "ST to draw in the Gantt chart")->check(CLI::NonNegativeNumber);
+  add_output_flags(ren, render.output);
 
   try {
     app.parse(argc, argv);
@@ -326,7 +83,9 @@ int main(int argc, char** argv) {
   if (solve.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *solve.threads);
   try {
     if (*cmd) return run_solve(solve);
-    if (*ver) return run_verify(verify_path, verify_json);
+    if (*ver) return run_verify(verify_path, verify_output);
+    if (*simc) return run_simulate(sim);
+    if (*ren) return run_render(render);
   } catch (const std::exception& e) {
     std::cerr << "cpsm: internal error: " << e.what() << "\n";
     return 3;

@@ -83,6 +83,7 @@ std::string plan_to_json(const PlanFile& plan) {
   o["makespan"] = plan.makespan;
   if (!plan.schedule.empty()) {
     o["schedule"] = {{"kind", plan.schedule}, {"note", plan.schedule_note}};
+    if (plan.safe_time) o["schedule"]["safe_time"] = *plan.safe_time;
   }
   if (plan.seed) o["seed"] = *plan.seed;
   return o.dump(1) + "\n";
@@ -182,9 +183,30 @@ PlanFile plan_from_json(const std::string& text, const std::string& source) {
     if (r.contains("planner") && r["planner"].is_string()) robot.planner = r["planner"];
     if (r.contains("status") && r["status"].is_string()) robot.status = r["status"];
     if (r.contains("length") && r["length"].is_number()) robot.length = r["length"];
+    // cpsm's own additions are read where well-formed and otherwise ignored, as other tools may
+    // use those names differently.
+    if (r.contains("pso") && r["pso"].is_object()) {
+      const json& sweep = r["pso"];
+      if (sweep.contains("best_m") && sweep["best_m"].is_number_integer()) robot.best_m = sweep["best_m"];
+      if (sweep.contains("m") && sweep.contains("length") && sweep["m"].is_array() && sweep["length"].is_array() &&
+          sweep["m"].size() == sweep["length"].size()) {
+        for (std::size_t k = 0; k < sweep["m"].size(); ++k) {
+          if (sweep["m"][k].is_number_integer() && sweep["length"][k].is_number()) {
+            robot.pso_sweep.push_back({sweep["m"][k].get<int>(), sweep["length"][k].get<double>()});
+          }
+        }
+      }
+    }
     plan.robots.push_back(std::move(robot));
   }
   if (root.contains("makespan")) plan.makespan = in.number(root["makespan"], "makespan");
+  if (root.contains("schedule") && root["schedule"].is_object()) {
+    const json& sched = root["schedule"];
+    if (sched.contains("kind") && sched["kind"].is_string()) plan.schedule = sched["kind"];
+    if (sched.contains("note") && sched["note"].is_string()) plan.schedule_note = sched["note"];
+    if (sched.contains("safe_time") && sched["safe_time"].is_number()) plan.safe_time = sched["safe_time"].get<double>();
+  }
+  if (root.contains("seed") && root["seed"].is_number_unsigned()) plan.seed = root["seed"].get<std::uint64_t>();
   return plan;
 }
 

@@ -69,17 +69,30 @@ Trajectory time_path(const Path& path, const MotionLimits& limits, double start_
     return out;
   }
   const Profile profile(total, limits);
-  // Arc lengths of all knots: path vertices and ramp slice ends.
-  std::vector<double> cuts(arc.begin(), arc.end());
+  // Arc lengths of all knots: path vertices and ramp slice ends. Cuts closer than a billionth
+  // of the path merge (knots that close would make speeds of rounding noise), keeping the
+  // vertex where one is among them so that corners stay exact.
+  std::vector<std::pair<double, bool>> marks;  // (arc length, is a vertex)
+  for (double a : arc) marks.push_back({a, true});
   for (int k = 1; k <= ramp_slices; ++k) {
     const double t = profile.ramp_time * k / ramp_slices;
-    cuts.push_back(profile.distance_at(t));
-    cuts.push_back(total - profile.distance_at(t));
+    marks.push_back({profile.distance_at(t), false});
+    marks.push_back({total - profile.distance_at(t), false});
   }
-  std::sort(cuts.begin(), cuts.end());
-  cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                         [&](double x, double y) { return y - x <= 1e-12 * total; }),
-             cuts.end());
+  std::sort(marks.begin(), marks.end());
+  std::vector<double> cuts;
+  bool last_is_vertex = false;
+  for (const auto& [a, vertex] : marks) {
+    if (!cuts.empty() && a - cuts.back() <= 1e-9 * total) {
+      if (vertex && !last_is_vertex) {
+        cuts.back() = a;
+        last_is_vertex = true;
+      }
+      continue;
+    }
+    cuts.push_back(a);
+    last_is_vertex = vertex;
+  }
   cuts.front() = 0.0;
   cuts.back() = total;
   std::size_t seg = 0;
@@ -101,6 +114,19 @@ double time_reaching(const Trajectory& trajectory, double s) {
     const double len = distance(trajectory[q - 1].p, trajectory[q].p);
     if (covered + len >= s - 1e-9) {
       const double u = len > 0 ? std::clamp((s - covered) / len, 0.0, 1.0) : 0.0;
+      return trajectory[q - 1].t + u * (trajectory[q].t - trajectory[q - 1].t);
+    }
+    covered += len;
+  }
+  return trajectory.empty() ? 0.0 : trajectory.back().t;
+}
+
+double time_leaving(const Trajectory& trajectory, double s) {
+  double covered = 0;
+  for (std::size_t q = 1; q < trajectory.size(); ++q) {
+    const double len = distance(trajectory[q - 1].p, trajectory[q].p);
+    if (len > 0 && covered + len > s + 1e-9) {
+      const double u = std::clamp((s - covered) / len, 0.0, 1.0);
       return trajectory[q - 1].t + u * (trajectory[q].t - trajectory[q - 1].t);
     }
     covered += len;

@@ -1,6 +1,8 @@
 #include <cpsm/geometry/environment.hpp>
 #include <cpsm/render/svg.hpp>
 
+#include "svg_util.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -8,50 +10,10 @@
 
 namespace cpsm {
 
-namespace {
-
-const char* kColours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e",
-                          "#17becf", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"};
-const char* colour(std::size_t i) { return kColours[i % std::size(kColours)]; }
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-/// Nice tick spacing for a span.
-double tick_step(double span, int target) {
-  const double raw = span / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    if (raw <= m * mag) return m * mag;
-  }
-  return 10 * mag;
-}
-
-struct Mapper {
-  Box world;
-  double scale, left, top;
-  double x(double wx) const { return left + (wx - world.min.x) * scale; }
-  double y(double wy) const { return top + (world.max.y - wy) * scale; }
-  std::string pt(Vec2 p) const { return fmt::format("{:.2f},{:.2f}", x(p.x), y(p.y)); }
-  std::string ring(const Ring& r) const {
-    std::string s;
-    for (const Vec2& p : r) s += pt(p) + " ";
-    return s;
-  }
-};
-
-}  // namespace
+using svg::colour;
+using svg::escape;
+using svg::Mapper;
+using svg::tick_step;
 
 std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
   Box world = plan.workspace.bounds;
@@ -151,7 +113,19 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
                      m.x(r.start.x) + disc + 2, m.y(r.start.y) - disc - 2, colour(i), escape(r.name),
                      m.x(r.goal.x) + disc + 2, m.y(r.goal.y) - disc - 2, colour(i), escape(r.name));
   }
-  s += "</g>\n<g id=\"legend\">\n";
+  s += "</g>\n";
+  if (!options.labels.empty()) {
+    s += "<g id=\"nodes\" font-weight=\"bold\" font-size=\"13\">\n";
+    for (const MapLabel& label : options.labels) {
+      s += fmt::format("<g class=\"node\" data-node=\"{0}\"><circle cx=\"{1:.2f}\" cy=\"{2:.2f}\" r=\"5\" "
+                       "fill=\"white\" stroke=\"#000\" stroke-width=\"1.5\"/><text x=\"{3:.2f}\" y=\"{4:.2f}\" "
+                       "stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">{0}</text></g>\n",
+                       escape(label.name), m.x(label.at.x), m.y(label.at.y), m.x(label.at.x) + 7,
+                       m.y(label.at.y) - 7);
+    }
+    s += "</g>\n";
+  }
+  s += "<g id=\"legend\">\n";
   const double lx = m.x(world.max.x) + 15;
   for (std::size_t i = 0; i < plan.robots.size() && i < 40; ++i) {
     const PlanRobot& r = plan.robots[i];

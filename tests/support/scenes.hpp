@@ -28,6 +28,10 @@ Scenario random_cluttered_scene(std::uint64_t seed, const ClutterParams& params 
 /// clutter: the shortest path must first move away from the goal.
 Scenario u_trap_scene(std::uint64_t seed, double robot_radius = 0.0);
 
+/// A team for the scheduling tests: `robots` robots (radii 1-4, speeds 0.5-2, every third with
+/// an acceleration limit 0.2-1) with random starts and goals among 6 rectangles over 300x200.
+Scenario random_team(std::uint64_t seed, int robots);
+
 /// Convex polygon obstacles scattered over a rectangle (for scale benchmarks), no robots.
 Workspace random_obstacle_field(std::uint64_t seed, double width, double height, int polygons,
                                 int sides, double size);

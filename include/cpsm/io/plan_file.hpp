@@ -40,6 +40,7 @@ struct PlanFile {
   double makespan = 0.0;
   std::string schedule;  ///< how the timing was made, e.g. "sequential"
   std::string schedule_note;
+  std::optional<double> safe_time;  ///< the paper's ST the schedule honours, where one was set
   std::optional<std::uint64_t> seed;
 };
 

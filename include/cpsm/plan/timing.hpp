@@ -30,4 +30,8 @@ Trajectory time_path(const Path& path, const MotionLimits& limits, double start_
 /// time beyond the end).
 double time_reaching(const Trajectory& trajectory, double s);
 
+/// The last time at which it is still at or before arc length s: when it moves on from s (its
+/// last knot's time at or beyond the end).
+double time_leaving(const Trajectory& trajectory, double s);
+
 }  // namespace cpsm

@@ -45,6 +45,9 @@ struct ProjectDiagram {
 ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
                              const std::vector<ConflictZone>& zones);
 
+/// The diagram of a plan file's paths (any plan, not only cpsm's) with its robots' limits.
+ProjectDiagram build_project(const PlanFile& plan, const ConflictParams& params = {});
+
 /// CPM on a given diagram (nodes and activities with durations): fills ET, LT, TF, the critical
 /// robot and path, with Case 5's correction. Exposed for diagrams built by hand.
 void compute_times(ProjectDiagram& diagram, std::size_t robot_count);

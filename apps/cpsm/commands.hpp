@@ -1,0 +1,69 @@
+#pragma once
+// The subcommands of the cpsm program; each returns the process's exit status:
+// 0 success, 1 no collision-free plan (or a failed check), 2 bad input.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/schedule/project.hpp>
+#include <cpsm/verify/verify.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace cpsm::cli {
+
+/// How much to say: --quiet, default, --verbose; --json replaces the text on stdout.
+struct Output {
+  bool quiet = false, verbose = false, json = false;
+};
+
+struct SolveArgs {
+  std::string scenario, out, svg, html, sweep_svg, planner, conflicts = "continuous";
+  std::optional<double> safe_time;
+  bool no_repair = false, tables = false;
+  std::optional<int> particles, iterations, m_min, m_max, threads;
+  std::optional<std::uint64_t> seed;
+  Output output;
+};
+
+struct SimulateArgs {
+  std::string plan, out;
+  std::vector<std::string> delays;
+  int random_delays = 0;
+  std::uint64_t seed = 1;
+  double max_delay = 0.2;
+  Output output;
+};
+
+struct RenderArgs {
+  std::string plan, out_dir, prefix;
+  bool png = false;
+  std::optional<double> safe_time;
+  Output output;
+};
+
+/// Where to write pictures of a plan; empty: not wanted.
+struct PictureFiles {
+  std::string map, sweep, project, schedule, html;
+  bool png = false;  ///< also FILE.png beside every SVG
+  /// map = STEM.svg and the charts STEM-sweep.svg, STEM-project.svg, STEM-schedule.svg.
+  static PictureFiles beside(const std::string& map_svg);
+};
+
+/// Draws and writes the wanted pictures (each atomically); returns the files written. Throws
+/// on a file that cannot be written.
+std::vector<std::string> write_pictures(const PlanFile& plan, const ProjectDiagram& project,
+                                        const PictureFiles& files, std::optional<double> safe_time,
+                                        const std::string& title);
+
+int run_solve(const SolveArgs& args);
+int run_verify(const std::string& path, const Output& output);
+int run_simulate(const SimulateArgs& args);
+int run_render(const RenderArgs& args);
+
+/// Prints "cpsm: message" on stderr and returns 2 (bad input).
+int fail_input(const std::string& message);
+void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out);
+
+}  // namespace cpsm::cli

@@ -1,0 +1,205 @@
+#include "commands.hpp"
+
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/render/svg.hpp>
+#include <cpsm/schedule/project.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/scenario/scenario.hpp>
+
+#include <chrono>
+#include <fmt/format.h>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+namespace cpsm::cli {
+
+int run_solve(const SolveArgs& args) {
+  Scenario scenario;
+  try {
+    scenario = load_scenario(args.scenario);
+  } catch (const ScenarioError& e) {
+    return fail_input(e.what());
+  }
+  PlannerSettings& s = scenario.planner;
+  if (!args.planner.empty()) s.method = *planner_method_from_string(args.planner);
+  if (args.particles) s.particles = *args.particles;
+  if (args.iterations) s.iterations = *args.iterations;
+  if (args.m_min) s.m_min = *args.m_min;
+  if (args.m_max) s.m_max = *args.m_max;
+  if (args.seed) s.seed = *args.seed;
+  if (s.m_min > s.m_max) return fail_input("--m-min/--m-max: the m range is empty");
+  const PlannerOptions options = planner_options(s);
+  try {
+    options.validate();
+  } catch (const std::invalid_argument& e) {
+    return fail_input(e.what());
+  }
+
+  SolveOptions solve_options;
+  solve_options.planner = options;
+  solve_options.schedule.safe_time = args.safe_time ? args.safe_time : scenario.schedule.safe_time;
+  solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
+  solve_options.repair = !args.no_repair;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SolveResult solved = solve(scenario, solve_options);
+  const std::vector<RobotPath>& paths = solved.paths;
+  const double planning_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<std::string> failed;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (!has_path(paths[i].status)) failed.push_back(scenario.robots[i].name);
+  }
+  nlohmann::ordered_json summary;
+  summary["scenario"] = args.scenario;
+  summary["robots"] = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const RobotPath& p = paths[i];
+    const Robot& r = scenario.robots[i];
+    nlohmann::ordered_json j;
+    j["name"] = r.name;
+    j["planner"] = p.method;
+    j["status"] = to_string(p.status);
+    if (has_path(p.status)) j["length"] = p.length;
+    j["straight_line"] = distance(r.start, r.goal);
+    if (p.pso) {
+      j["best_m"] = p.pso->best_m;
+      j["evaluations"] = p.pso->evaluations;
+    }
+    j["seconds"] = p.seconds;
+    summary["robots"].push_back(j);
+  }
+  summary["planning_seconds"] = planning_seconds;
+  auto print_summary = [&] {
+    if (args.output.quiet) return;
+    if (args.output.json) {
+      std::cout << summary.dump(2) << "\n";
+      return;
+    }
+    std::cout << fmt::format("{}: {} robot(s), planner {}\n", args.scenario, paths.size(),
+                             to_string(s.method));
+    std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10} {:>10} {:>9}\n", "robot",
+                             "planner", "status", "m", "length", "straight", "seconds");
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      const RobotPath& p = paths[i];
+      std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10.2f} {:>10.2f} {:>9.3f}\n",
+                               scenario.robots[i].name, p.method, to_string(p.status),
+                               p.pso ? std::to_string(p.pso->best_m) : "-", p.length,
+                               distance(scenario.robots[i].start, scenario.robots[i].goal),
+                               p.seconds);
+    }
+  };
+  if (!failed.empty()) {
+    print_summary();
+    std::string names;
+    for (const auto& n : failed) names += (names.empty() ? "" : ", ") + n;
+    std::cerr << "cpsm: no path found for " << names << "; nothing written\n";
+    return 1;
+  }
+  if (solved.status != SolveStatus::kSolved) {
+    print_summary();
+    std::string names;
+    for (std::size_t r : solved.culprits) names += (names.empty() ? "" : " and ") + scenario.robots[r].name;
+    std::cerr << fmt::format("cpsm: no collision-free schedule: {} near ({:.2f}, {:.2f}): {}; nothing written\n",
+                             names, solved.where.x, solved.where.y, solved.message);
+    return 1;
+  }
+  const bool faithful = solve_options.schedule.model == ConflictModel::kNodes;
+  PlanFile plan = timed_plan(
+      scenario, paths, solved.schedule.trajectories, faithful ? "cpsm-nodes" : "cpsm",
+      faithful ? "the paper's model: robots separated by ST at crossing nodes only"
+               : "CPSM passing orders at every conflict zone, discs apart in continuous time");
+  plan.safe_time = solve_options.schedule.safe_time;
+  const VerifyReport report = verify_plan(plan);
+  if (!report.ok() && !faithful) {
+    print_summary();
+    std::cerr << "cpsm: the plan is not collision-free; nothing written\n";
+    print_verify(report, plan, std::cerr);
+    return 1;
+  }
+  for (const Repair& r : solved.repairs) {
+    summary["repairs"].push_back({{"robot", scenario.robots[r.robot].name},
+                                  {"around", scenario.robots[r.around].name},
+                                  {"old_length", r.old_length},
+                                  {"new_length", r.new_length}});
+  }
+  summary["collision_free"] = report.ok();
+  // The project diagram and CPM tables (Tables II-IV), stored in the plan as cpsm's addition.
+  std::vector<std::string> names;
+  for (const Robot& r : scenario.robots) names.push_back(r.name);
+  const ProjectDiagram project =
+      build_project(path_geometries(scenario, paths), motion_limits(scenario), solved.schedule.zones);
+  nlohmann::ordered_json plan_json = nlohmann::ordered_json::parse(plan_to_json(plan));
+  {
+    nlohmann::ordered_json pj;
+    for (const ProjectNode& v : project.nodes) {
+      std::vector<std::string> who;
+      for (std::size_t r : v.robots) who.push_back(names[r]);
+      pj["nodes"].push_back({{"name", v.name}, {"at", {v.where.x, v.where.y}}, {"robots", who}, {"ET", v.et}, {"LT", v.lt}});
+    }
+    for (const Activity& a : project.activities) {
+      pj["activities"].push_back({{"robot", names[a.robot]}, {"from", project.nodes[a.from].name},
+                                  {"to", project.nodes[a.to].name}, {"duration", a.duration}, {"TF", a.total_float},
+                                  {"MLT_from", project.modified_late_time(a.robot, a.from)}});
+    }
+    std::vector<std::string> path;
+    for (std::size_t v : project.critical_path) path.push_back(project.nodes[v].name);
+    pj["critical_path"] = path;
+    pj["critical_robot"] = names[project.critical_robot];
+    pj["project_time"] = project.project_time;
+    pj["case5_corrected"] = project.case5_corrected;
+    for (const PassingDecision& d : solved.schedule.decisions) {
+      pj["passing"].push_back({{"robots", {names[d.first], names[d.second]}},
+                               {"at", {solved.schedule.zones[d.zone].point.x, solved.schedule.zones[d.zone].point.y}},
+                               {"times", {d.first_time, d.second_time}}, {"forced", d.forced}});
+    }
+    plan_json["project"] = std::move(pj);
+    // Whether the continuous-time check passed (always true unless --conflicts nodes).
+    plan_json["collision_free"] = report.ok();
+  }
+  summary["makespan"] = plan.makespan;
+  summary["schedule"] = plan.schedule;
+  std::vector<std::string> pictures;
+  try {
+    write_file_atomically(args.out, plan_json.dump(1) + "\n");
+    PictureFiles files = args.svg.empty() ? PictureFiles{} : PictureFiles::beside(args.svg);
+    if (!args.sweep_svg.empty()) files.sweep = args.sweep_svg;
+    files.html = args.html;
+    pictures = write_pictures(plan, project, files, solve_options.schedule.safe_time, args.scenario);
+  } catch (const std::exception& e) {
+    std::cerr << "cpsm: " << e.what() << "\n";
+    return 1;
+  }
+  print_summary();
+  if (args.tables && !args.output.quiet) {
+    std::cout << format_tables(project, names);
+    std::cout << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
+    for (const PassingDecision& d : solved.schedule.decisions) {
+      const Vec2 p = solved.schedule.zones[d.zone].point;
+      std::cout << fmt::format("  near ({:7.2f}, {:7.2f}): {} at {:8.2f}, then {} at {:8.2f}{}\n", p.x, p.y,
+                               names[d.first], d.first_time, names[d.second], d.second_time, d.forced ? " (forced)" : "");
+    }
+  }
+  if (!args.output.quiet && !args.output.json) {
+    double longest = 0, waiting = 0;
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      longest = std::max(longest, solved.schedule.free_time[i]);
+      waiting += solved.schedule.waiting[i];
+    }
+    std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
+                             "total waiting {:.2f}\n",
+                             plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, waiting);
+    for (const Repair& r : solved.repairs) {
+      std::cout << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n",
+                               scenario.robots[r.robot].name, scenario.robots[r.around].name, r.old_length,
+                               r.new_length);
+    }
+    std::cout << (report.ok() ? "verified collision-free; wrote " : "NOT collision-free (paper's model); wrote ")
+              << args.out;
+    for (const std::string& f : pictures) std::cout << ", " << f;
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+}  // namespace cpsm::cli

@@ -1,0 +1,70 @@
+#include "commands.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+namespace cpsm::cli {
+
+int fail_input(const std::string& message) {
+  std::cerr << "cpsm: " << message << "\n";
+  return 2;
+}
+
+void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out) {
+  if (report.closest_pair) {
+    const PairGap& g = *report.closest_pair;
+    out << fmt::format("closest pair: {} and {}, gap {:.6g} at t={:.6g}\n", plan.robots[g.a].name,
+                       plan.robots[g.b].name, g.gap, g.time);
+  }
+  if (std::isfinite(report.min_obstacle_clearance)) {
+    out << fmt::format("smallest obstacle clearance: {:.6g} ({})\n", report.min_obstacle_clearance,
+                       report.min_obstacle_robot);
+  }
+  if (std::isfinite(report.min_boundary_clearance)) {
+    out << fmt::format("smallest boundary clearance: {:.6g}\n", report.min_boundary_clearance);
+  }
+  for (std::size_t i = 0; i < plan.robots.size(); ++i) {
+    out << fmt::format("  {:<10} arrives at {:.6g}\n", plan.robots[i].name, report.arrival[i]);
+  }
+  out << fmt::format("makespan: {:.6g}\n", report.makespan);
+  for (const Violation& v : report.violations) {
+    out << fmt::format("VIOLATION {}: {}\n", to_string(v.kind), v.message);
+  }
+}
+
+int run_verify(const std::string& path, const Output& output) {
+  const bool json = output.json;
+  PlanFile plan;
+  try {
+    plan = load_plan(path);
+  } catch (const PlanFormatError& e) {
+    return fail_input(e.what());
+  }
+  const VerifyReport report = verify_plan(plan);
+  if (json) {
+    nlohmann::ordered_json j;
+    j["ok"] = report.ok();
+    j["makespan"] = report.makespan;
+    j["arrival"] = report.arrival;
+    if (report.closest_pair) {
+      j["closest_pair"] = {{"robots", {plan.robots[report.closest_pair->a].name, plan.robots[report.closest_pair->b].name}},
+                           {"gap", report.closest_pair->gap},
+                           {"time", report.closest_pair->time}};
+    }
+    j["violations"] = nlohmann::ordered_json::array();
+    for (const Violation& v : report.violations) {
+      j["violations"].push_back({{"kind", to_string(v.kind)}, {"robots", v.robots}, {"time", v.time},
+                                 {"where", {v.where.x, v.where.y}}, {"amount", v.amount},
+                                 {"message", v.message}});
+    }
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_verify(report, plan, std::cout);
+    std::cout << (report.ok() ? "OK: collision-free and within limits\n" : "FAILED\n");
+  }
+  return report.ok() ? 0 : 1;
+}
+
+}  // namespace cpsm::cli

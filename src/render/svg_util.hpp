@@ -1,0 +1,72 @@
+#pragma once
+// Small pieces shared by the SVG writers (internal).
+#include <cpsm/geometry/vec2.hpp>
+#include <cpsm/geometry/workspace.hpp>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <iterator>
+#include <string>
+
+namespace cpsm::svg {
+
+inline const char* colour(std::size_t i) {
+  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e",
+                                  "#17becf", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"};
+  return colours[i % std::size(colours)];
+}
+
+inline std::string escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+/// A round tick spacing (1, 2 or 5 times a power of ten) giving about `target` ticks.
+inline double tick_step(double span, int target) {
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (raw <= m * mag) return m * mag;
+  }
+  return 10 * mag;
+}
+
+/// The opening of a standalone SVG document with a white background.
+inline std::string header(double width, double height) {
+  return fmt::format(
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" "
+      "viewBox=\"0 0 {0:.0f} {1:.0f}\" font-family=\"DejaVu Sans, Arial, sans-serif\" "
+      "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+      width, height);
+}
+
+inline std::string title(double x, const std::string& text) {
+  return fmt::format("<text x=\"{:.1f}\" y=\"24\" font-size=\"15\" font-weight=\"bold\">{}</text>\n", x,
+                     escape(text));
+}
+
+/// World coordinates (y up) to picture coordinates (y down).
+struct Mapper {
+  Box world;
+  double scale, left, top;
+  double x(double wx) const { return left + (wx - world.min.x) * scale; }
+  double y(double wy) const { return top + (world.max.y - wy) * scale; }
+  std::string pt(Vec2 p) const { return fmt::format("{:.2f},{:.2f}", x(p.x), y(p.y)); }
+  std::string ring(const Ring& r) const {
+    std::string s;
+    for (const Vec2& p : r) s += pt(p) + " ";
+    return s;
+  }
+};
+
+}  // namespace cpsm::svg

@@ -1,0 +1,225 @@
+#include <cpsm/sim/simulate.hpp>
+
+#include <cpsm/plan/timing.hpp>
+#include <cpsm/schedule/network.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace cpsm {
+
+const char* to_string(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kCompleted: return "completed";
+    case SimulationStatus::kDeadlock: return "deadlock";
+  }
+  return "?";
+}
+
+namespace {
+
+double parse_number(const std::string& text, const std::string& what, const std::string& whole) {
+  double value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(value) || value < 0) {
+    throw std::invalid_argument(fmt::format("delay '{}': {} '{}' is not a number >= 0", whole, what, text));
+  }
+  return value;
+}
+
+/// The path a trajectory moves along: its knots without repeats (waits) and without the knots
+/// in the middle of straight stretches (acceleration ramps are cut into many), so that the
+/// conflict zones are those of the geometric path.
+Path traced_path(const Trajectory& trajectory) {
+  Path path;
+  for (const Knot& k : trajectory) {
+    if (!path.empty() && path.back() == k.p) continue;
+    if (path.size() >= 2) {
+      const Vec2 a = path[path.size() - 2], b = path.back();
+      const Vec2 ab = b - a, ak = k.p - a;
+      const double len = norm(k.p - a);
+      // b lies on the segment a-k (within rounding) and between its ends: drop it.
+      if (len > 0 && std::abs(cross(ak, ab)) <= 1e-9 * len * std::max(1.0, len) && dot(ab, ak) > 0 &&
+          dot(ab, ab) < dot(ak, ak)) {
+        path.back() = k.p;
+        continue;
+      }
+    }
+    path.push_back(k.p);
+  }
+  return path;
+}
+
+/// Arc length covered by time t.
+double arc_at(const Trajectory& trajectory, double t) {
+  double covered = 0;
+  for (std::size_t q = 1; q < trajectory.size(); ++q) {
+    const double len = distance(trajectory[q - 1].p, trajectory[q].p);
+    if (t <= trajectory[q].t) {
+      const double span = trajectory[q].t - trajectory[q - 1].t;
+      const double u = span > 0 ? std::clamp((t - trajectory[q - 1].t) / span, 0.0, 1.0) : 1.0;
+      return covered + u * len;
+    }
+    covered += len;
+  }
+  return covered;
+}
+
+std::uint64_t splitmix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double unit(std::uint64_t& state) { return static_cast<double>(splitmix(state) >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+Delay parse_delay(const std::string& text) {
+  const auto colon = text.rfind(':');
+  const auto at = text.rfind('@');
+  if (colon == std::string::npos || at == std::string::npos || at < colon || colon == 0) {
+    throw std::invalid_argument(fmt::format("delay '{}': expected ROBOT:DURATION@TIME, e.g. r2:15@40", text));
+  }
+  Delay d;
+  d.robot = text.substr(0, colon);
+  d.duration = parse_number(text.substr(colon + 1, at - colon - 1), "duration", text);
+  d.at = parse_number(text.substr(at + 1), "time", text);
+  return d;
+}
+
+std::vector<Delay> random_delays(const PlanFile& plan, int count, std::uint64_t seed, double max_fraction) {
+  std::vector<Delay> out;
+  if (plan.robots.empty() || count <= 0) return out;
+  std::uint64_t state = seed ^ 0x5deece66dULL;
+  const double span = std::max(plan.makespan, 1.0);
+  const double lo = 0.02, hi = std::max(lo, max_fraction);
+  for (int k = 0; k < count; ++k) {
+    Delay d;
+    const auto r = std::min(plan.robots.size() - 1, static_cast<std::size_t>(unit(state) * plan.robots.size()));
+    d.robot = plan.robots[r].name;
+    d.at = unit(state) * span;
+    d.duration = (lo + (hi - lo) * unit(state)) * span;
+    out.push_back(d);
+  }
+  return out;
+}
+
+SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) {
+  const std::size_t n = plan.robots.size();
+  SimulationResult result;
+  result.executed = plan;
+  std::vector<PathGeometry> robots;
+  std::vector<MotionLimits> limits;
+  for (const PlanRobot& r : plan.robots) {
+    if (r.trajectory.empty()) throw std::invalid_argument(fmt::format("robot {}: empty trajectory", r.name));
+    robots.push_back(PathGeometry::of(traced_path(r.trajectory), r.radius));
+    MotionLimits l;
+    l.max_speed = r.max_speed;
+    if (r.max_accel && *r.max_accel > 0) l.max_accel = r.max_accel;
+    limits.push_back(l);
+    result.planned_arrival.push_back(r.trajectory.back().t);
+    result.planned_makespan = std::max(result.planned_makespan, r.trajectory.back().t);
+  }
+  auto robot_index = [&](const std::string& name) {
+    for (std::size_t r = 0; r < n; ++r) {
+      if (plan.robots[r].name == name) return r;
+    }
+    throw std::invalid_argument(fmt::format("delay of robot '{}': the plan has no such robot", name));
+  };
+
+  // The passing order at each zone, as the plan's times show it.
+  const std::vector<ConflictZone> zones = find_conflicts(robots, options.conflicts);
+  result.zones = zones.size();
+  const double tol = options.order_tolerance * std::max(1.0, result.planned_makespan);
+  // "first, then second" holds where the second moves on from the edge of each slice no earlier
+  // than the first has got through it (waiting on the edge is touching, not overlapping).
+  auto reach = [&](std::size_t r, double s) { return time_reaching(plan.robots[r].trajectory, s); };
+  auto leave = [&](std::size_t r, double s) { return time_leaving(plan.robots[r].trajectory, s); };
+  auto fits = [&](const std::vector<ZoneSlice>& slices, std::size_t first, std::size_t second) {
+    for (const ZoneSlice& sl : slices) {
+      if (leave(second, sl.other_from) < reach(first, sl.to) - tol) return false;
+    }
+    return true;
+  };
+  std::vector<char> i_first(zones.size(), 1);
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    const ConflictZone& c = zones[z];
+    const bool i_fits = c.i_first_possible && fits(c.i_slices, c.i, c.j);
+    const bool j_fits = c.j_first_possible && fits(c.j_slices, c.j, c.i);
+    if (i_fits != j_fits) {
+      i_first[z] = i_fits;
+      ++result.orders_read;
+    } else {
+      // Both fit only where the zone is passed far apart in time; neither where the plan keeps
+      // the discs apart more finely than the slices can tell. First at the crossing goes first.
+      i_first[z] = reach(c.i, c.ci) <= reach(c.j, c.cj);
+      (i_fits ? result.orders_read : result.orders_inferred) += 1;
+    }
+  }
+
+  // Delays in time order, each held where its robot is when it strikes in the execution so far
+  // (holding a robot never changes anything before that moment).
+  std::vector<Delay> delays = options.delays;
+  for (const Delay& d : delays) {
+    if (!(d.at >= 0) || !(d.duration >= 0)) {
+      throw std::invalid_argument(fmt::format("delay of robot '{}': time and duration must be >= 0", d.robot));
+    }
+    robot_index(d.robot);
+  }
+  std::stable_sort(delays.begin(), delays.end(), [](const Delay& a, const Delay& b) { return a.at < b.at; });
+  std::vector<std::vector<Hold>> holds(n);
+  auto run = [&](TimingNetwork::Timed* timed) {
+    const TimingNetwork network(robots, limits, zones, holds);
+    const TimingNetwork::Solution sol = network.solve(i_first, true, plan.safe_time.value_or(0.0));
+    if (!sol.ok) {
+      std::vector<char> involved(n, 0);
+      for (std::size_t node : sol.stuck) involved[network.owner(node)] = 1;
+      result.culprits.clear();
+      for (std::size_t r = 0; r < n; ++r) {
+        if (involved[r]) result.culprits.push_back(plan.robots[r].name);
+      }
+      return false;
+    }
+    *timed = network.trajectories(sol);
+    return true;
+  };
+  TimingNetwork::Timed timed;
+  bool ok = run(&timed);
+  for (const Delay& d : delays) {
+    if (!ok) break;
+    AppliedDelay applied;
+    applied.delay = d;
+    applied.robot = robot_index(d.robot);
+    const PathGeometry& g = robots[applied.robot];
+    applied.s = std::min(arc_at(timed.trajectories[applied.robot], d.at), g.length());
+    applied.where = g.at(applied.s);
+    applied.effective = d.duration > 0 && applied.s < g.length() - 1e-9 * std::max(1.0, g.length());
+    if (applied.effective) {
+      holds[applied.robot].push_back({applied.s, d.at + d.duration});
+      ok = run(&timed);
+    }
+    result.delays.push_back(applied);
+  }
+  if (!ok) {
+    result.status = SimulationStatus::kDeadlock;
+    result.message = "the passing orders wait on each other in a cycle (deadlock)";
+    return result;
+  }
+  result.arrival = timed.arrival;
+  result.waiting = timed.waiting;
+  result.makespan = timed.makespan;
+  for (std::size_t r = 0; r < n; ++r) result.executed.robots[r].trajectory = timed.trajectories[r];
+  result.executed.makespan = timed.makespan;
+  result.executed.schedule = "executed";
+  result.executed.schedule_note =
+      fmt::format("executed with {} delay(s), waiting at {} conflict zones for the plan's passing orders",
+                  result.delays.size(), zones.size());
+  return result;
+}
+
+}  // namespace cpsm

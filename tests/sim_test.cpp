@@ -1,0 +1,126 @@
+// Execution under delays: robots wait for the plan's passing orders, not for clock times. Every
+// executed plan is checked by the independent continuous-time verifier.
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/sim/simulate.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include "scenes.hpp"
+
+namespace cpsm {
+namespace {
+
+PlanFile solved_plan(const Scenario& s) {
+  const SolveResult r = solve(s, {});
+  EXPECT_EQ(r.status, SolveStatus::kSolved) << r.message;
+  return timed_plan(s, r.paths, r.schedule.trajectories, "cpsm", "");
+}
+
+void expect_good_execution(const PlanFile& plan, const SimulationResult& sim, const std::string& what) {
+  ASSERT_EQ(sim.status, SimulationStatus::kCompleted) << what << ": " << sim.message;
+  const VerifyReport report = verify_plan(sim.executed);
+  EXPECT_TRUE(report.ok()) << what << ": " << (report.ok() ? "" : report.violations.front().message);
+  for (std::size_t r = 0; r < plan.robots.size(); ++r) {
+    EXPECT_EQ(sim.executed.robots[r].trajectory.back().p, plan.robots[r].goal) << what << " robot " << r;
+  }
+}
+
+TEST(Simulate, ParsesDelays) {
+  const Delay d = parse_delay("r2:15@40");
+  EXPECT_EQ(d.robot, "r2");
+  EXPECT_EQ(d.duration, 15);
+  EXPECT_EQ(d.at, 40);
+  EXPECT_EQ(parse_delay("a:b:2.5@0").robot, "a:b");
+  for (const char* bad : {"r2", "r2:15", "r2@40", ":15@40", "r2:x@40", "r2:15@-1", "r2:15@40s", "r2@40:15"}) {
+    EXPECT_THROW(parse_delay(bad), std::invalid_argument) << bad;
+  }
+}
+
+TEST(Simulate, WithoutDelaysNoRobotIsLater) {
+  const Scenario s = scenes::random_team(3, 20);
+  const PlanFile plan = solved_plan(s);
+  const SimulationResult sim = simulate(plan);
+  expect_good_execution(plan, sim, "no delay");
+  EXPECT_EQ(sim.orders_inferred, 0u);  // cpsm's own plans state every order exactly
+  for (std::size_t r = 0; r < plan.robots.size(); ++r) {
+    EXPECT_LE(sim.arrival[r], sim.planned_arrival[r] + 1e-6) << r;
+  }
+}
+
+TEST(Simulate, TheDelayedRobotIsLateAndOthersWaitForIt) {
+  // Two robots crossing at right angles; the first to the crossing stops just before it.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {100, 100}};
+  for (auto [name, start, goal] : {std::tuple{"a", Vec2{0, 50}, Vec2{100, 50}}, std::tuple{"b", Vec2{50, 0}, Vec2{50, 100}}}) {
+    Robot r;
+    r.name = name;
+    r.start = start;
+    r.goal = goal;
+    r.radius = 2;
+    s.robots.push_back(r);
+  }
+  validate(s);
+  const PlanFile plan = solved_plan(s);
+  const SimulationResult base = simulate(plan);
+  const std::size_t first = plan.robots[0].trajectory.back().t <= plan.robots[1].trajectory.back().t ? 0 : 1;
+  SimulateOptions options;
+  options.delays = {{plan.robots[first].name, 40.0, 30.0}};
+  const SimulationResult sim = simulate(plan, options);
+  expect_good_execution(plan, sim, "one delay");
+  ASSERT_EQ(sim.delays.size(), 1u);
+  EXPECT_TRUE(sim.delays[0].effective);
+  EXPECT_NEAR(sim.arrival[first], base.arrival[first] + 30.0, 1e-6);
+  // The other robot kept the order: it waited, so it also arrives later than without the delay.
+  EXPECT_GT(sim.arrival[1 - first], base.arrival[1 - first] + 1.0);
+  EXPECT_GT(sim.makespan, base.makespan);
+  // A delay after arrival changes nothing.
+  options.delays = {{plan.robots[first].name, 1000.0, 30.0}};
+  const SimulationResult late = simulate(plan, options);
+  EXPECT_FALSE(late.delays[0].effective);
+  EXPECT_NEAR(late.makespan, base.makespan, 1e-9);
+  options.delays = {{"nobody", 1.0, 1.0}};
+  EXPECT_THROW(simulate(plan, options), std::invalid_argument);
+}
+
+TEST(Simulate, ThousandRandomDelaySetsStaySafe) {
+  // The property of issue 4: 1,000 random delay sets over the random multi-robot scenes of the
+  // scheduling tests: no collision, no deadlock, every robot arrives.
+  int sets = 0, effective = 0;
+  double worst_extra = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const int robots = 5 + static_cast<int>((seed * 7) % 36);
+    const PlanFile plan = solved_plan(scenes::random_team(seed, robots));
+    for (int k = 0; k < 100; ++k, ++sets) {
+      SimulateOptions options;
+      options.delays = random_delays(plan, 1 + k % 5, seed * 1000 + k);
+      const SimulationResult sim = simulate(plan, options);
+      expect_good_execution(plan, sim, fmt::format("team {} delay set {}", seed, k));
+      for (const AppliedDelay& d : sim.delays) effective += d.effective;
+      worst_extra = std::max(worst_extra, sim.makespan - sim.planned_makespan);
+      if (::testing::Test::HasFailure()) return;
+    }
+  }
+  std::cout << fmt::format("{} delay sets, {} effective delays, worst extra makespan {:.1f}\n", sets, effective,
+                           worst_extra);
+  EXPECT_EQ(sets, 1000);
+}
+
+TEST(Simulate, RandomDelaysAreReproducible) {
+  const PlanFile plan = solved_plan(scenes::random_team(2, 8));
+  const auto a = random_delays(plan, 5, 42), b = random_delays(plan, 5, 42), c = random_delays(plan, 5, 43);
+  ASSERT_EQ(a.size(), 5u);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].robot, b[k].robot);
+    EXPECT_EQ(a[k].at, b[k].at);
+    EXPECT_EQ(a[k].duration, b[k].duration);
+    EXPECT_GE(a[k].at, 0);
+    EXPECT_LE(a[k].at, plan.makespan);
+  }
+  EXPECT_NE(a[0].at, c[0].at);
+}
+
+}  // namespace
+}  // namespace cpsm
