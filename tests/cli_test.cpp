@@ -9,38 +9,14 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.hpp"
+
 namespace cpsm {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int status;
-  std::string output;
-};
-
-CommandResult run(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / "cpsm_cli_test.log";
-  const std::string cmd = std::string(CPSM_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-fs::path temp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "cpsm_cli_test";
-  fs::create_directories(dir);
-  return dir / name;
-}
+using namespace cpsm::testing_support;
 
 const std::string kExample = std::string(CPSM_SOURCE_DIR) + "/examples/paper.yaml";
 

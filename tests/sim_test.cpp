@@ -2,6 +2,7 @@
 // executed plan is checked by the independent continuous-time verifier.
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/schedule/solve.hpp>
+#include <cpsm/plan/timing.hpp>
 #include <cpsm/sim/simulate.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
@@ -106,6 +107,33 @@ TEST(Simulate, ThousandRandomDelaySetsStaySafe) {
   std::cout << fmt::format("{} delay sets, {} effective delays, worst extra makespan {:.1f}\n", sets, effective,
                            worst_extra);
   EXPECT_EQ(sets, 1000);
+}
+
+TEST(Simulate, SafeTimeHoldsUnderDelays) {
+  // The paper's Table I example (point robots, ST = 5): whatever the delays, the second robot at
+  // each crossing gets there at least ST after the first.
+  const Scenario s = load_scenario(std::string(CPSM_SOURCE_DIR) + "/examples/paper_table1.yaml");
+  ASSERT_TRUE(s.schedule.safe_time);
+  SolveOptions solve_options;
+  solve_options.schedule.safe_time = s.schedule.safe_time;
+  const SolveResult solved = solve(s, solve_options);
+  ASSERT_EQ(solved.status, SolveStatus::kSolved);
+  PlanFile plan = timed_plan(s, solved.paths, solved.schedule.trajectories, "cpsm", "");
+  plan.safe_time = s.schedule.safe_time;
+  const auto zones = find_conflicts(path_geometries(s, solved.paths));
+  ASSERT_EQ(zones.size(), 3u);
+  for (int k = 0; k < 200; ++k) {
+    SimulateOptions options;
+    options.delays = random_delays(plan, 1 + k % 3, k);
+    const SimulationResult sim = simulate(plan, options);
+    expect_good_execution(plan, sim, fmt::format("delay set {}", k));
+    for (const ConflictZone& z : zones) {
+      const double ti = time_reaching(sim.executed.robots[z.i].trajectory, z.ci);
+      const double tj = time_reaching(sim.executed.robots[z.j].trajectory, z.cj);
+      EXPECT_GE(std::abs(ti - tj), *s.schedule.safe_time - 1e-6) << "delay set " << k << " zone " << z.i << "-" << z.j;
+    }
+    if (::testing::Test::HasFailure()) return;
+  }
 }
 
 TEST(Simulate, RandomDelaysAreReproducible) {

@@ -248,7 +248,7 @@ std::string render_schedule_svg(const PlanFile& plan, const ProjectDiagram& d,
       s += fmt::format("<g class=\"gap\"><path d=\"M{:.1f},{:.1f} L{:.1f},{:.1f}\" stroke=\"{}\" stroke-dasharray=\"2,2\" "
                        "fill=\"none\"/><text x=\"{:.1f}\" y=\"{:.1f}\" fill=\"{}\">{}{:.1f}</text></g>\n",
                        X(ta), ya, X(tb), yb, short_gap ? "#d00" : "#555", (X(ta) + X(tb)) / 2 + 3, (ya + yb) / 2,
-                       short_gap ? "#d00" : "#555", short_gap ? "< ST: " : "Δ ", gap);
+                       short_gap ? "#d00" : "#555", short_gap ? "&lt; ST: " : "Δ ", gap);
     }
   }
   s += "</g>\n</svg>\n";

@@ -140,12 +140,16 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   sol.i_first = i_first;
   const std::size_t n = robots_.size();
   std::vector<Edge> fixed;
+  // ST is about when the second robot gets to the crossing point, not when it leaves it (it
+  // could otherwise wait on the point itself): the edge goes to the node before the crossing,
+  // less the time from there to it, and is remade as stops change that time.
+  std::vector<std::pair<std::size_t, std::size_t>> crossings;
   for (std::size_t z = 0; z < zones_.size(); ++z) {
     const auto pairs = order_edges(z, i_first[z]);
     if (slices) {
       for (std::size_t k = 0; k + 1 < pairs.size(); ++k) fixed.push_back({pairs[k].first, pairs[k].second, 0.0});
     }
-    if (safe_time > 0 || !slices) fixed.push_back({pairs.back().first, pairs.back().second, safe_time});
+    if (safe_time > 0 || !slices) crossings.push_back(pairs.back());
   }
   sol.stops.resize(n);
   for (std::size_t r = 0; r < n; ++r) {
@@ -173,6 +177,11 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
         chain_dt[l.offset + k] = std::max(0.0, dt);
         edges.push_back({l.offset + k - 1, l.offset + k, chain_dt[l.offset + k]});
       }
+    }
+    for (const auto& [first, second] : crossings) {
+      const bool at_start = second == lines_[owner(second)].offset;
+      if (at_start) edges.push_back({first, second, safe_time});
+      else edges.push_back({first, second - 1, safe_time - chain_dt[second]});
     }
     sol.t = lower;
     if (!longest_paths(total_, edges, sol.t, sol.stuck)) return sol;

@@ -1,0 +1,45 @@
+#pragma once
+// Running the cpsm program from black-box tests.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace cpsm::testing_support {
+
+struct CommandResult {
+  int status;
+  std::string output;  ///< stdout and stderr
+};
+
+/// Runs a shell command line; output captured through a file named after `log`.
+inline CommandResult run_command(const std::string& command, const std::string& log = "cpsm_cli_test.log") {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / log;
+  const std::string cmd = command + " > " + file.string() + " 2>&1";
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+}
+
+/// Runs the cpsm program with these arguments.
+inline CommandResult run(const std::string& args) { return run_command(std::string(CPSM_BINARY) + " " + args); }
+
+inline std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// A file in the tests' scratch directory.
+inline std::filesystem::path temp(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "cpsm_cli_test";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace cpsm::testing_support
