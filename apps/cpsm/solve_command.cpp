@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "progress_bar.hpp"
 
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/plan/planner.hpp>
@@ -42,7 +43,10 @@ int run_solve(const SolveArgs& args) {
   solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
   solve_options.repair = !args.no_repair;
   const auto t0 = std::chrono::steady_clock::now();
+  ProgressBar bar(!args.output.quiet && !args.output.json);
+  solve_options.progress = bar.callback();
   const SolveResult solved = solve(scenario, solve_options);
+  bar.finish();
   const std::vector<RobotPath>& paths = solved.paths;
   const double planning_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -87,6 +91,18 @@ int run_solve(const SolveArgs& args) {
                                p.pso ? std::to_string(p.pso->best_m) : "-", p.length,
                                distance(scenario.robots[i].start, scenario.robots[i].goal),
                                p.seconds);
+    }
+    if (!args.output.verbose) return;
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      const RobotPath& p = paths[i];
+      if (p.optimal_length) std::cout << fmt::format("  {}: exact shortest length {:.4f}\n", scenario.robots[i].name, *p.optimal_length);
+      if (!p.pso) continue;
+      std::string sweep;
+      for (const PsoSweepPoint& pt : p.pso->sweep) {
+        sweep += pt.feasible ? fmt::format(" {}:{:.2f}", pt.m, pt.polished_length) : fmt::format(" {}:-", pt.m);
+      }
+      std::cout << fmt::format("  {}: PSO {} evaluations; best length per m (m:length){}\n", scenario.robots[i].name,
+                               p.pso->evaluations, sweep);
     }
   };
   if (!failed.empty()) {
@@ -171,7 +187,7 @@ int run_solve(const SolveArgs& args) {
     return 1;
   }
   print_summary();
-  if (args.tables && !args.output.quiet) {
+  if ((args.tables || args.output.verbose) && !args.output.quiet && !args.output.json) {
     std::cout << format_tables(project, names);
     std::cout << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
     for (const PassingDecision& d : solved.schedule.decisions) {

@@ -1,5 +1,7 @@
 #include <cpsm/plan/planner.hpp>
 
+#include <atomic>
+
 #include <chrono>
 #include <map>
 #include <stdexcept>
@@ -69,7 +71,7 @@ RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const Planne
 }
 
 std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
-                                  const Termination& termination) {
+                                  const Termination& termination, const ProgressFn& progress) {
   options.validate();
   // One environment per distinct radius, built once and shared read-only.
   std::map<double, Environment> environments;
@@ -79,6 +81,11 @@ std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions
     }
   }
   std::vector<RobotPath> paths(scenario.robots.size());
+  std::atomic<std::size_t> finished{0};
+  auto report = [&] {
+    const std::size_t done = ++finished;
+    if (progress) progress({"planning", done, scenario.robots.size()});
+  };
   tbb::parallel_for(std::size_t{0}, scenario.robots.size(), [&](std::size_t i) {
     const Robot& robot = scenario.robots[i];
     if (robot.path) {
@@ -86,10 +93,12 @@ std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions
       paths[i].status = PlanStatus::kGiven;
       paths[i].path = *robot.path;
       paths[i].length = path_length(*robot.path);
+      report();
       return;
     }
     paths[i] = plan_robot(environments.at(robot.radius), robot.start, robot.goal, options,
                           mix_seed(options.pso.pso.seed, i), termination);
+    report();
   });
   return paths;
 }

@@ -136,7 +136,7 @@ void improve(const Scenario& scenario, const SolveOptions& options, const std::v
 
 SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
   SolveResult result;
-  result.paths = plan_paths(scenario, options.planner);
+  result.paths = plan_paths(scenario, options.planner, {}, options.progress);
   for (std::size_t i = 0; i < result.paths.size(); ++i) {
     if (!has_path(result.paths[i].status)) {
       result.status = SolveStatus::kNoPath;
@@ -150,12 +150,16 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
   const std::vector<MotionLimits> limits = motion_limits(scenario);
   const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(scenario.robots.size());
   for (int attempt = 0;; ++attempt) {
+    if (options.progress) options.progress({attempt == 0 ? "scheduling" : "repairing", result.repairs.size(), 0});
     result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule);
     if (result.schedule.status == ScheduleStatus::kSolved) {
       result.status = SolveStatus::kSolved;
       result.message.clear();
       result.culprits.clear();
-      if (options.repair) improve(scenario, options, limits, result);
+      if (options.repair) {
+        if (options.progress) options.progress({"improving", 0, 0});
+        improve(scenario, options, limits, result);
+      }
       return result;
     }
     result.culprits = result.schedule.culprits;

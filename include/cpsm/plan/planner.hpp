@@ -1,6 +1,7 @@
 #pragma once
 // Paths for every robot of a scenario: the chosen method per robot, robots and PSO's m values run
 // in parallel on the TBB pool, results in robot order and independent of the thread count.
+#include <cpsm/plan/progress.hpp>
 #include <cpsm/plan/pso_planner.hpp>
 #include <cpsm/plan/visibility_planner.hpp>
 #include <cpsm/scenario/scenario.hpp>
@@ -34,8 +35,9 @@ struct RobotPath {
 };
 
 /// Plans each robot alone (the paper's Step 1). Robots with a given path keep it.
+/// `progress`, when set, hears of every robot finished (from worker threads).
 std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
-                                  const Termination& termination = {});
+                                  const Termination& termination = {}, const ProgressFn& progress = {});
 
 /// One robot, with an environment already built for its radius.
 RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const PlannerOptions& options,

@@ -17,6 +17,8 @@ struct SolveOptions {
   /// the other (side by side), keeping each change only if the makespan drops (or stays while the
   /// robots' total travel and waiting time drops). Attempts, >= 0; -1: twice the number of robots. Needs `repair`.
   int improvement_attempts = -1;
+  /// Hears of each robot planned, the scheduling, and each repair (thread-safe, see progress.hpp).
+  ProgressFn progress;
 };
 
 struct Repair {

@@ -1,0 +1,92 @@
+// The animation in a real browser: headless Chromium loads the self-contained page, is set to a
+// time, takes a screenshot, and the positions it drew are read back from the page and compared
+// with the plan's trajectories at that time. Skipped when Chromium is not installed, unless
+// CPSM_REQUIRE_BROWSER=1 (as in .ci/run), where its absence is a failure.
+#include <cpsm/io/plan_file.hpp>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+
+namespace cpsm {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace cpsm::testing_support;
+
+std::string chromium() {
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    if (run_command(fmt::format("command -v {}", name), "cpsm_which.log").status == 0) return name;
+  }
+  return {};
+}
+
+std::string browser_flags() {
+  return fmt::format("--headless --no-sandbox --disable-gpu --user-data-dir={} --virtual-time-budget=3000",
+                     temp("chromium-profile").string());
+}
+
+/// Where the plan puts a robot at time t: linear between knots, waiting before the first and
+/// after the last (the plan format's rule, written out again here on purpose).
+Vec2 position(const Trajectory& k, double t) {
+  if (t <= k.front().t) return k.front().p;
+  for (std::size_t q = 1; q < k.size(); ++q) {
+    if (t <= k[q].t) {
+      const double span = k[q].t - k[q - 1].t;
+      const double u = span > 0 ? (t - k[q - 1].t) / span : 1.0;
+      return k[q - 1].p + (k[q].p - k[q - 1].p) * u;
+    }
+  }
+  return k.back().p;
+}
+
+TEST(Browser, AnimationDrawsThePlanAtTheChosenTime) {
+  const std::string browser = chromium();
+  if (browser.empty()) {
+    const char* require = std::getenv("CPSM_REQUIRE_BROWSER");
+    if (require && std::string(require) == "1") FAIL() << "Chromium is required (CPSM_REQUIRE_BROWSER=1) but not found";
+    GTEST_SKIP() << "Chromium not installed";
+  }
+  const fs::path plan_file = temp("browser.json"), html = temp("browser.html");
+  const CommandResult solved = run("solve " + std::string(CPSM_SOURCE_DIR) + "/examples/paper.yaml --out " +
+                                   plan_file.string() + " --html " + html.string() + " -q");
+  ASSERT_EQ(solved.status, 0) << solved.output;
+  const PlanFile plan = load_plan(plan_file.string());
+  for (const double fraction : {0.0, 0.31, 0.62, 1.0}) {
+    const double t = fraction * plan.makespan;
+    const CommandResult dom = run_command(fmt::format("timeout 120 {} {} --dump-dom 'file://{}#t={:.17g}'", browser,
+                                                      browser_flags(), html.string(), t),
+                                          "cpsm_browser_dom.log");
+    ASSERT_EQ(dom.status, 0) << dom.output;
+    const std::string open = "<pre id=\"state\">";
+    const auto a = dom.output.find(open);
+    ASSERT_NE(a, std::string::npos) << dom.output.substr(0, 2000);
+    const auto b = dom.output.find("</pre>", a);
+    ASSERT_NE(b, std::string::npos);
+    const auto state = nlohmann::json::parse(dom.output.substr(a + open.size(), b - a - open.size()));
+    EXPECT_NEAR(state["t"].get<double>(), t, 1e-9);
+    ASSERT_EQ(state["robots"].size(), plan.robots.size());
+    for (std::size_t r = 0; r < plan.robots.size(); ++r) {
+      const Vec2 expected = position(plan.robots[r].trajectory, t);
+      EXPECT_EQ(state["robots"][r]["name"], plan.robots[r].name);
+      EXPECT_NEAR(state["robots"][r]["x"].get<double>(), expected.x, 1e-6) << plan.robots[r].name << " t=" << t;
+      EXPECT_NEAR(state["robots"][r]["y"].get<double>(), expected.y, 1e-6) << plan.robots[r].name << " t=" << t;
+    }
+  }
+  const fs::path shot = temp("browser.png");
+  fs::remove(shot);
+  const CommandResult screenshot =
+      run_command(fmt::format("timeout 120 {} {} --window-size=1100,800 --screenshot={} 'file://{}#t={:.17g}'",
+                              browser, browser_flags(), shot.string(), html.string(), 0.5 * plan.makespan),
+                  "cpsm_browser_shot.log");
+  ASSERT_EQ(screenshot.status, 0) << screenshot.output;
+  const std::string png = read(shot);
+  ASSERT_GT(png.size(), 10000u) << "screenshot too small to hold the map";
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+}  // namespace
+}  // namespace cpsm
