@@ -61,6 +61,7 @@ int run_verify(const std::string& path, const Output& output) {
     }
     std::cout << j.dump(2) << "\n";
   } else {
+    if (output.quiet && report.ok()) return 0;
     print_verify(report, plan, std::cout);
     std::cout << (report.ok() ? "OK: collision-free and within limits\n" : "FAILED\n");
   }

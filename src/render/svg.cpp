@@ -15,6 +15,18 @@ using svg::escape;
 using svg::Mapper;
 using svg::tick_step;
 
+namespace {
+
+/// What follows S and G at a robot's start and goal: the paper's S1, G1 for a robot named r1,
+/// else " name".
+std::string endpoint_tag(const std::string& name) {
+  const bool numbered = name.size() > 1 && name[0] == 'r' &&
+                        name.find_first_not_of("0123456789", 1) == std::string::npos;
+  return numbered ? name.substr(1) : " " + name;
+}
+
+}  // namespace
+
 std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
   Box world = plan.workspace.bounds;
   if (plan.workspace.boundary) {
@@ -110,8 +122,8 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
                      m.x(r.goal.x) - disc, m.y(r.goal.y) - disc, 2 * disc, 2 * disc, colour(i));
     s += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"{}\" font-weight=\"bold\">S{}</text>"
                      "<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"{}\" font-weight=\"bold\">G{}</text>\n</g>\n",
-                     m.x(r.start.x) + disc + 2, m.y(r.start.y) - disc - 2, colour(i), escape(r.name),
-                     m.x(r.goal.x) + disc + 2, m.y(r.goal.y) - disc - 2, colour(i), escape(r.name));
+                     m.x(r.start.x) + disc + 2, m.y(r.start.y) - disc - 2, colour(i), escape(endpoint_tag(r.name)),
+                     m.x(r.goal.x) + disc + 2, m.y(r.goal.y) - disc - 2, colour(i), escape(endpoint_tag(r.name)));
   }
   s += "</g>\n";
   if (!options.labels.empty()) {
