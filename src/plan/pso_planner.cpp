@@ -33,82 +33,119 @@ Frame make_frame(Vec2 start, Vec2 goal) {
 
 }  // namespace
 
-PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
-                             const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
-                             Path* polished_path, const Termination& termination) {
-  PsoSweepPoint point;
-  point.m = m;
-  const Frame frame = make_frame(start, goal);
-  const double d = frame.length / (m + 1);  // d_1 of eq. (5)
-  // y'min / y'max of each line: where the perpendicular line is inside bounds and boundary.
-  const Box& b = env.bounds();
-  const double reach = std::hypot(b.width(), b.height()) + frame.length;
+struct PsoPathProblem::Data {
+  const Environment* env = nullptr;
+  Vec2 start, goal;
+  int m = 0;
+  double penalty_weight = 0;
+  Frame frame;
+  double d = 0;  // d_1 of eq. (5): the spacing of the lines
   PsoBounds bounds;
-  double widest = 0.0;
-  for (int j = 1; j <= m; ++j) {
-    const Vec2 centre = frame.to_world(j * d, 0.0);
-    const auto extent = env.extent_along(centre - frame.lateral * reach,
-                                         centre + frame.lateral * reach, 0.0, 1.0);
-    if (!extent) return point;  // a line outside the space: no path for this m
-    const double lo = (extent->first - 0.5) * 2.0 * reach;
-    const double hi = (extent->second - 0.5) * 2.0 * reach;
-    bounds.lower.push_back(lo);
-    bounds.upper.push_back(hi);
-    widest = std::max({widest, std::abs(lo), std::abs(hi)});
-  }
-  // No feasible path is longer than this, so every infeasible particle scores worse.
-  const double upper = (m + 1) * std::hypot(d, 2.0 * widest) + 1.0;
-
-  auto waypoint = [&](std::span<const double> y, int j) {
+  double upper = 0;
+  bool representable = true;
+  double y_lo = 0, y_hi = 0;
+  std::vector<std::vector<std::pair<double, double>>> line_gaps;  // free y' intervals per line
+  Vec2 waypoint(std::span<const double> y, int j) const {
     if (j == 0) return start;
     if (j == m + 1) return goal;
     return frame.to_world(j * d, y[j - 1]);
-  };
-  const Fitness fitness = [&](std::span<const double> y) {
-    double length = 0.0, blocked = 0.0;
-    double previous = 0.0;
-    for (int j = 0; j <= m; ++j) {
-      const double next = j < m ? y[j] : 0.0;
-      length += std::sqrt(d * d + (next - previous) * (next - previous));  // eq. (5)
-      previous = next;
-      blocked += env.blocked_length(waypoint(y, j), waypoint(y, j + 1));
-    }
-    return blocked == 0.0 ? length : upper + length + params.penalty_weight * blocked;
-  };
+  }
+};
 
-  PsoParams pso = params.pso;
-  pso.seed = seed;
-  // Plausible starting paths: S -> one or two random via points -> G, read off on the lines.
-  // Shortest paths among polygons are such few-segment polylines far more often than the
-  // zig-zags that uniform sampling produces, so this seeds the swarm in many homotopy classes.
-  double y_lo = 0, y_hi = 0;
-  for (int j = 0; j < m; ++j) {
-    y_lo = std::min(y_lo, bounds.lower[j]);
-    y_hi = std::max(y_hi, bounds.upper[j]);
-  }
-  // The free gaps of every line, as y' intervals.
-  std::vector<std::vector<std::pair<double, double>>> line_gaps(m);
+PsoPathProblem::PsoPathProblem(const Environment& env, Vec2 start, Vec2 goal, int m, double penalty_weight) {
+  auto data = std::make_shared<Data>();
+  data->env = &env;
+  data->start = start;
+  data->goal = goal;
+  data->m = m;
+  data->penalty_weight = penalty_weight;
+  data->frame = make_frame(start, goal);
+  const Frame& frame = data->frame;
+  data->d = frame.length / (m + 1);
+  const double d = data->d;
+  // y'min / y'max of each line: where the perpendicular line is inside bounds and boundary.
+  const Box& b = env.bounds();
+  const double reach = std::hypot(b.width(), b.height()) + frame.length;
+  double widest = 0.0;
   for (int j = 1; j <= m; ++j) {
-    const Vec2 lo = frame.to_world(j * d, bounds.lower[j - 1]);
-    const Vec2 hi = frame.to_world(j * d, bounds.upper[j - 1]);
-    const double span = bounds.upper[j - 1] - bounds.lower[j - 1];
+    const Vec2 centre = frame.to_world(j * d, 0.0);
+    const auto extent = env.extent_along(centre - frame.lateral * reach, centre + frame.lateral * reach, 0.0, 1.0);
+    if (!extent) {  // a line outside the space: no path for this m
+      data->representable = false;
+      data_ = std::move(data);
+      return;
+    }
+    const double lo = (extent->first - 0.5) * 2.0 * reach;
+    const double hi = (extent->second - 0.5) * 2.0 * reach;
+    data->bounds.lower.push_back(lo);
+    data->bounds.upper.push_back(hi);
+    widest = std::max({widest, std::abs(lo), std::abs(hi)});
+  }
+  // No feasible path is longer than this, so every infeasible particle scores worse.
+  data->upper = (m + 1) * std::hypot(d, 2.0 * widest) + 1.0;
+  for (int j = 0; j < m; ++j) {
+    data->y_lo = std::min(data->y_lo, data->bounds.lower[j]);
+    data->y_hi = std::max(data->y_hi, data->bounds.upper[j]);
+  }
+  data->line_gaps.resize(m);
+  for (int j = 1; j <= m; ++j) {
+    const Vec2 lo = frame.to_world(j * d, data->bounds.lower[j - 1]);
+    const Vec2 hi = frame.to_world(j * d, data->bounds.upper[j - 1]);
+    const double span = data->bounds.upper[j - 1] - data->bounds.lower[j - 1];
     for (const auto& [t0, t1] : env.free_intervals(lo, hi)) {
-      line_gaps[j - 1].push_back({bounds.lower[j - 1] + t0 * span, bounds.lower[j - 1] + t1 * span});
+      data->line_gaps[j - 1].push_back({data->bounds.lower[j - 1] + t0 * span, data->bounds.lower[j - 1] + t1 * span});
     }
   }
-  const Sampler sampler = [&](std::span<double> out, const std::function<double()>& u) {
+  data_ = std::move(data);
+}
+
+bool PsoPathProblem::representable() const { return data_->representable; }
+const PsoBounds& PsoPathProblem::bounds() const { return data_->bounds; }
+double PsoPathProblem::infeasible_above() const { return data_->upper; }
+int PsoPathProblem::m() const { return data_->m; }
+
+double PsoPathProblem::evaluate(std::span<const double> y) const {
+  const Data& p = *data_;
+  double length = 0.0, blocked = 0.0;
+  double previous = 0.0;
+  for (int j = 0; j <= p.m; ++j) {
+    const double next = j < p.m ? y[j] : 0.0;
+    length += std::sqrt(p.d * p.d + (next - previous) * (next - previous));  // eq. (5)
+    previous = next;
+    blocked += p.env->blocked_length(p.waypoint(y, j), p.waypoint(y, j + 1));
+  }
+  return blocked == 0.0 ? length : p.upper + length + p.penalty_weight * blocked;
+}
+
+Fitness PsoPathProblem::fitness() const {
+  return [problem = *this](std::span<const double> y) { return problem.evaluate(y); };
+}
+
+Path PsoPathProblem::path(std::span<const double> y) const {
+  Path path;
+  for (int j = 0; j <= data_->m + 1; ++j) path.push_back(data_->waypoint(y, j));
+  return path;
+}
+
+Sampler PsoPathProblem::sampler() const {
+  return [data = data_](std::span<double> out, const std::function<double()>& u) {
+    const Data& p = *data;
+    const int m = p.m;
+    const double d = p.d;
+    const Frame& frame = p.frame;
+    const Environment& env = *p.env;
     if (u() < 0.5) {
       // A random walk through free space: on each line pick one of its free gaps, uniformly by
       // gap (so narrow passages are drawn as often as wide ones), and a point in it, retrying
       // until the segment from the previous waypoint is free. The paths are feasible or nearly
       // so, in whichever homotopy class the draws lead to.
-      Vec2 previous = start;
+      Vec2 previous = p.start;
       for (int j = 1; j <= m; ++j) {
-        const auto& gaps = line_gaps[j - 1];
+        const auto& gaps = p.line_gaps[j - 1];
         double y = 0.0;
         for (int attempt = 0; attempt < 8; ++attempt) {
           if (gaps.empty()) {
-            y = bounds.lower[j - 1] + (bounds.upper[j - 1] - bounds.lower[j - 1]) * u();
+            y = p.bounds.lower[j - 1] + (p.bounds.upper[j - 1] - p.bounds.lower[j - 1]) * u();
           } else {
             const auto& gap = gaps[std::min(gaps.size() - 1, static_cast<std::size_t>(u() * gaps.size()))];
             y = gap.first + (gap.second - gap.first) * u();
@@ -120,11 +157,14 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
       }
       return;
     }
+    // Plausible starting paths: S -> one or two random via points -> G, read off on the lines.
+    // Shortest paths among polygons are such few-segment polylines far more often than the
+    // zig-zags that uniform sampling produces, so this seeds the swarm in many homotopy classes.
     const int vias = u() < 0.5 ? 1 : 2;
     double vx[4] = {0, 0, 0, frame.length}, vy[4] = {0, 0, 0, 0};
     for (int k = 1; k <= vias; ++k) {
       vx[k] = u() * frame.length;
-      vy[k] = y_lo + (y_hi - y_lo) * u();
+      vy[k] = p.y_lo + (p.y_hi - p.y_lo) * u();
     }
     if (vias == 2 && vx[1] > vx[2]) {
       std::swap(vx[1], vx[2]);
@@ -142,19 +182,26 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
       out[j - 1] = vy[k] + (vy[k + 1] - vy[k]) * t;
     }
   };
-  const PsoResult result = minimize_pso(fitness, bounds, pso, termination, {}, sampler);
+}
+
+PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int m,
+                             const PsoPlannerParams& params, std::uint64_t seed, Path* best_path,
+                             Path* polished_path, const Termination& termination) {
+  PsoSweepPoint point;
+  point.m = m;
+  const PsoPathProblem problem(env, start, goal, m, params.penalty_weight);
+  if (!problem.representable()) return point;
+  const double upper = problem.infeasible_above();
+  PsoParams pso = params.pso;
+  pso.seed = seed;
+  const PsoResult result = minimize_pso(problem.fitness(), problem.bounds(), pso, termination, {}, problem.sampler());
   point.iterations = result.iterations;
   point.evaluations = result.evaluations;
   point.converged = result.converged;
   point.feasible = result.best_fitness < upper;
   if (!point.feasible) return point;
   point.length = result.best_fitness;
-  auto to_path = [&](const std::vector<double>& y) {
-    Path path;
-    for (int j = 0; j <= m + 1; ++j) path.push_back(waypoint(y, j));
-    return path;
-  };
-  if (best_path) *best_path = to_path(result.best);
+  if (best_path) *best_path = problem.path(result.best);
   point.polished_length = point.length;
   if (params.polish && polished_path) {
     // Each basin's best may lie in another homotopy class; the one whose polished path is
@@ -162,7 +209,7 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t b = 0; b < result.basin_bests.size(); ++b) {
       if (!(result.basin_best_fitness[b] < upper)) continue;
-      Path polished = shorten_path(env, to_path(result.basin_bests[b]));
+      Path polished = shorten_path(env, problem.path(result.basin_bests[b]));
       const double len = path_length(polished);
       if (len < best) {
         best = len;
@@ -171,7 +218,7 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
     }
     point.polished_length = best;
   } else if (polished_path) {
-    *polished_path = to_path(result.best);
+    *polished_path = problem.path(result.best);
   }
   return point;
 }

@@ -22,6 +22,9 @@
 #include <cpsm/plan/pso.hpp>
 #include <cpsm/plan/shorten.hpp>
 
+#include <memory>
+#include <span>
+
 namespace cpsm {
 
 struct PsoPlannerParams {
@@ -55,6 +58,27 @@ struct PsoPathResult {
   int best_m = 0;
   std::vector<PsoSweepPoint> sweep;  ///< one entry per m, in increasing m
   std::int64_t evaluations = 0;
+};
+
+/// The swarm's problem for one m: the box of the waypoints' lateral offsets (each line's
+/// y'min..y'max) and the fitness of eq. (5) with the penalty above. Exposed so that other
+/// optimisers run on exactly the same problem (bench/pagmo_compare.cpp). Cheap to copy; holds a
+/// reference to the environment, which must outlive it.
+class PsoPathProblem {
+ public:
+  PsoPathProblem(const Environment& env, Vec2 start, Vec2 goal, int m, double penalty_weight);
+  bool representable() const;  ///< false: some line lies outside the space (no path for this m)
+  int m() const;
+  const PsoBounds& bounds() const;
+  double evaluate(std::span<const double> offsets) const;  ///< thread-safe
+  Fitness fitness() const;
+  Sampler sampler() const;  ///< few-segment and free-gap random-walk starting paths
+  double infeasible_above() const;  ///< every infeasible particle scores more than this
+  Path path(std::span<const double> offsets) const;  ///< S, the m waypoints, G
+
+ private:
+  struct Data;
+  std::shared_ptr<const Data> data_;
 };
 
 /// The swarm for one m; `seed` is that swarm's own. `best_path` receives the swarm's best raw
