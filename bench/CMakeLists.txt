@@ -3,10 +3,23 @@
 add_executable(cpsm_bench cpsm_bench.cpp)
 target_link_libraries(cpsm_bench PRIVATE cpsm cpsm_scenes benchmark::benchmark TBB::tbb)
 
+# Programs that write raw CSV for docs/BENCHMARKS.md (bench/run_all).
+add_executable(schedule_compare schedule_compare.cpp)
+target_link_libraries(schedule_compare PRIVATE cpsm cpsm_scenes fmt::fmt TBB::tbb)
+add_executable(scale scale.cpp)
+target_link_libraries(scale PRIVATE cpsm cpsm_scenes fmt::fmt)
+
 find_package(ompl QUIET)
 if(ompl_FOUND OR OMPL_FOUND)
-  message(STATUS "OMPL ${OMPL_VERSION} found: building bench/ompl_compare")
-  add_executable(ompl_compare ompl_compare.cpp)
-  target_include_directories(ompl_compare SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-  target_link_libraries(ompl_compare PRIVATE cpsm cpsm_scenes ${OMPL_LIBRARIES} fmt::fmt TBB::tbb)
+  message(STATUS "OMPL ${OMPL_VERSION} found: building bench/planner_compare")
+  add_executable(planner_compare planner_compare.cpp)
+  target_include_directories(planner_compare SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(planner_compare PRIVATE cpsm cpsm_scenes ${OMPL_LIBRARIES} fmt::fmt TBB::tbb)
+endif()
+
+find_package(pagmo QUIET)
+if(pagmo_FOUND)
+  message(STATUS "pagmo2 found: building bench/pagmo_compare")
+  add_executable(pagmo_compare pagmo_compare.cpp)
+  target_link_libraries(pagmo_compare PRIVATE cpsm cpsm_scenes Pagmo::pagmo fmt::fmt)
 endif()

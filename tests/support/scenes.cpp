@@ -138,6 +138,50 @@ Workspace random_obstacle_field(std::uint64_t seed, double width, double height,
   return ws;
 }
 
+Scenario narrow_passage_scene(std::uint64_t seed) {
+  Rng rng(seed);
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    Scenario s;
+    s.source = "narrow_passage_scene";
+    s.workspace.bounds = {{0, 0}, {300, 200}};
+    // Three walls across the field, each with one gap 3-6 wide at a random height.
+    for (const double x : {75.0, 150.0, 225.0}) {
+      const double gap = rng.uniform(3, 6), y = rng.uniform(20, 180 - gap);
+      s.workspace.obstacles.push_back(RectangleShape{{x - 4, 0}, {x + 4, y}});
+      s.workspace.obstacles.push_back(RectangleShape{{x - 4, y + gap}, {x + 4, 200}});
+    }
+    Robot r;
+    r.name = "r1";
+    r.start = {rng.uniform(5, 40), rng.uniform(20, 180)};
+    r.goal = {rng.uniform(260, 295), rng.uniform(20, 180)};
+    s.robots.push_back(r);
+    const Environment env(s.workspace, 0.0);
+    if (!env.point_free(r.start) || !env.point_free(r.goal)) continue;
+    if (reference_path(s).length <= 0) continue;
+    return s;
+  }
+  throw std::runtime_error("narrow_passage_scene: no acceptable scene");
+}
+
+Scenario large_map_scene(std::uint64_t seed, int polygons, int sides) {
+  for (std::uint64_t k = 0; k < 1000; ++k) {
+    Scenario s;
+    s.source = "large_map_scene";
+    const double size = 1000.0 / std::sqrt(static_cast<double>(polygons)) * 0.35;
+    s.workspace = random_obstacle_field(seed * 1000 + k, 1000, 1000, polygons, sides, size);
+    Robot r;
+    r.name = "r1";
+    r.start = {10, 10};
+    r.goal = {990, 990};
+    s.robots.push_back(r);
+    const Environment env(s.workspace, 0.0);
+    if (!env.point_free(r.start) || !env.point_free(r.goal)) continue;
+    if (reference_path(s).length <= 0) continue;
+    return s;
+  }
+  throw std::runtime_error("large_map_scene: no acceptable scene");
+}
+
 namespace {
 
 Robot team_robot(std::string name, Vec2 start, Vec2 goal, double radius, double speed) {

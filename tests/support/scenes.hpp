@@ -28,6 +28,15 @@ Scenario random_cluttered_scene(std::uint64_t seed, const ClutterParams& params 
 /// clutter: the shortest path must first move away from the goal.
 Scenario u_trap_scene(std::uint64_t seed, double robot_radius = 0.0);
 
+/// Three walls across a 300x200 field, each with one gap 3-6 wide; a point robot from the left
+/// to the right through all three.
+Scenario narrow_passage_scene(std::uint64_t seed);
+
+/// A 1000x1000 map with `polygons` random convex polygons of `sides` sides (sized so that they
+/// cover a similar share of the map whatever their number); a point robot from (10, 10) to
+/// (990, 990).
+Scenario large_map_scene(std::uint64_t seed, int polygons, int sides = 6);
+
 /// A team for the scheduling tests: `robots` robots (radii 1-4, speeds 0.5-2, every third with
 /// an acceleration limit 0.2-1) with random starts and goals among 6 rectangles over 300x200.
 Scenario random_team(std::uint64_t seed, int robots);

@@ -1,0 +1,93 @@
+// Growth with the number of robots and of obstacles: one measurement per process, so that the
+// peak memory (getrusage) is that of this size alone. Planning: the default planner, all cores;
+// scheduling: the CPSM scheduler on the planned paths. One CSV line on stdout:
+//   kind,n,robots,obstacles,edges,zones,planning_seconds,scheduling_seconds,status,peak_rss_mb
+//   build/bench/scale robots N      (N robots, 100 hexagons over 1000x1000, fewer near the edges)
+//   build/bench/scale obstacles K   (K decagons over 1000x1000, 10 robots)
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/schedule/scheduler.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <iostream>
+#include <string>
+
+#include "scenes.hpp"
+
+using namespace cpsm;
+
+namespace {
+
+/// Half the robots cross from the left edge to the right edge, half from the top to the bottom,
+/// with starts and goals spaced along the middle of each edge, so that no robot starts or ends
+/// in another's way (those need path repair, which is not measured here). Obstacles keep clear
+/// of the edges.
+Scenario scale_scene(int robots, int polygons, int sides) {
+  Scenario s;
+  const double size = 1000.0 / std::sqrt(static_cast<double>(std::max(polygons, 1))) * 0.3;
+  s.workspace = scenes::random_obstacle_field(7, 1000, 1000, polygons, sides, size);
+  std::vector<Shape> kept;
+  for (const Shape& shape : s.workspace.obstacles) {
+    bool near_edge = false;
+    for (const Vec2& p : shape_ring(shape, 16)) near_edge |= p.x < 60 || p.x > 940 || p.y < 60 || p.y > 940;
+    if (!near_edge) kept.push_back(shape);
+  }
+  s.workspace.obstacles = std::move(kept);
+  const int across = (robots + 1) / 2, down = robots - across;
+  auto spot = [](int k, int count) { return 100 + 800.0 * (k + 0.5) / std::max(count, 1); };
+  for (int k = 0; k < robots; ++k) {
+    Robot r;
+    r.name = fmt::format("r{}", k + 1);
+    r.radius = 0.5;
+    if (k < across) {
+      r.start = {5, spot(k, across)};
+      r.goal = {995, spot((k * 7919) % across, across)};
+    } else {
+      const int q = k - across;
+      r.start = {spot(q, down), 995};
+      r.goal = {spot((q * 7919) % down, down), 5};
+    }
+    s.robots.push_back(r);
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: scale robots N | scale obstacles K\n";
+    return 2;
+  }
+  const std::string kind = argv[1];
+  const int n = std::stoi(argv[2]);
+  const Scenario s = kind == "robots" ? scale_scene(n, 100, 6) : scale_scene(10, n, 10);
+  std::size_t edges = 0;
+  for (const Shape& shape : s.workspace.obstacles) edges += shape_ring(shape, 16).size();
+  auto now = [] { return std::chrono::steady_clock::now(); };
+  const auto t0 = now();
+  const std::vector<RobotPath> paths = plan_paths(s, PlannerOptions{});
+  const auto t1 = now();
+  std::string status = "solved";
+  for (const RobotPath& p : paths) {
+    if (!has_path(p.status)) status = "no-path";
+  }
+  std::size_t zones = 0;
+  double scheduling = 0;
+  if (status == "solved") {
+    const auto t2 = now();
+    const ScheduleResult sched = schedule_paths(path_geometries(s, paths), motion_limits(s), {});
+    scheduling = std::chrono::duration<double>(now() - t2).count();
+    zones = sched.zones.size();
+    status = to_string(sched.status);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::cout << fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{},{:.1f}\n", kind, n, s.robots.size(),
+                           s.workspace.obstacles.size(), edges, zones,
+                           std::chrono::duration<double>(t1 - t0).count(), scheduling, status,
+                           usage.ru_maxrss / 1024.0);
+  return 0;
+}
