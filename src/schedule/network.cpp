@@ -111,6 +111,11 @@ std::size_t TimingNetwork::owner(std::size_t node) const {
   return static_cast<std::size_t>(it - lines_.begin()) - 1;
 }
 
+double TimingNetwork::position(std::size_t node) const {
+  const Timeline& l = lines_[owner(node)];
+  return l.s[node - l.offset];
+}
+
 std::size_t TimingNetwork::next(std::size_t node) const {
   const Timeline& l = lines_[owner(node)];
   return node + 1 < l.offset + l.s.size() ? node + 1 : total_;

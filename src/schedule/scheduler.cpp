@@ -101,29 +101,117 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
     // the order the robots get there, each the preferred way unless that would close a cycle
     // with those already fixed (then the other way): a network without cycles by construction.
     const std::vector<char> preferred = decide(free_fn);
-    std::vector<std::vector<std::size_t>> out(total);  // order edges so far (chains are implicit)
+    // The network must stay acyclic as orders are added: an online topological order (Pearce &
+    // Kelly, "A dynamic topological sort algorithm for directed acyclic graphs", JEA 2006)
+    // answers "would this edge close a cycle?" by searching only the nodes whose order lies
+    // between the edge's ends, so that this pass stays fast with a million nodes.
+    std::vector<std::vector<std::size_t>> out(total), in(total);  // order edges (chains implicit)
+    std::vector<std::size_t> ord(total), node_at(total);
+    {
+      std::vector<double> key(total);
+      for (std::size_t v = 0; v < total; ++v) {
+        const std::size_t r = network.owner(v);
+        key[v] = free_at(r, network.position(v));
+      }
+      std::iota(node_at.begin(), node_at.end(), 0);
+      // Free times increase along each robot's chain, so sorting by them is a topological order.
+      std::stable_sort(node_at.begin(), node_at.end(), [&](std::size_t a, std::size_t b) {
+        return key[a] < key[b] || (key[a] == key[b] && a < b);
+      });
+      for (std::size_t k = 0; k < total; ++k) ord[node_at[k]] = k;
+    }
     std::vector<std::uint32_t> seen(total, 0);
     std::uint32_t stamp = 0;
-    auto reaches = [&](std::size_t from, std::size_t target) {
+    std::vector<std::size_t> forward, backward, stack;
+    // Work budget (nodes searched and reordered): where waits reach across much of the network
+    // the reorders grow with it; past the budget the pass gives up for the global priority below.
+    std::size_t work = 0;
+    const std::size_t work_budget = 5 * total + 200'000;
+    auto previous = [&](std::size_t v) {
+      return v > 0 && network.owner(v - 1) == network.owner(v) ? v - 1 : total;
+    };
+    // Adds x -> y unless it closes a cycle (then returns false and changes nothing).
+    auto add_edge = [&](std::size_t x, std::size_t y) {
+      if (x == y) return false;
+      const std::size_t lb = ord[y], ub = ord[x];
+      if (lb > ub) {
+        out[x].push_back(y);
+        in[y].push_back(x);
+        return true;
+      }
       ++stamp;
-      std::vector<std::size_t> stack{from};
-      while (!stack.empty()) {
+      forward.clear();
+      stack.assign(1, y);
+      seen[y] = stamp;
+      while (!stack.empty()) {  // what y reaches, within the affected range
         const std::size_t u = stack.back();
         stack.pop_back();
-        if (u == target) return true;
-        if (seen[u] == stamp) continue;
-        seen[u] = stamp;
-        if (network.next(u) < total) stack.push_back(network.next(u));
-        for (std::size_t v : out[u]) stack.push_back(v);
+        forward.push_back(u);
+        auto visit = [&](std::size_t w) {
+          if (w == x) return true;
+          if (w < total && seen[w] != stamp && ord[w] < ub) {
+            seen[w] = stamp;
+            stack.push_back(w);
+          }
+          return false;
+        };
+        if (visit(network.next(u))) return false;
+        for (std::size_t w : out[u]) {
+          if (visit(w)) return false;
+        }
       }
-      return false;
+      backward.clear();
+      stack.assign(1, x);
+      seen[x] = stamp;
+      while (!stack.empty()) {  // what reaches x, within the affected range
+        const std::size_t u = stack.back();
+        stack.pop_back();
+        backward.push_back(u);
+        auto visit = [&](std::size_t w) {
+          if (w < total && seen[w] != stamp && ord[w] > lb) {
+            seen[w] = stamp;
+            stack.push_back(w);
+          }
+        };
+        visit(previous(u));
+        for (std::size_t w : in[u]) visit(w);
+      }
+      // Reorder: the backward set, then the forward set, into the same order slots.
+      auto by_ord = [&](std::size_t a, std::size_t b) { return ord[a] < ord[b]; };
+      std::sort(forward.begin(), forward.end(), by_ord);
+      std::sort(backward.begin(), backward.end(), by_ord);
+      work += forward.size() + backward.size();
+      std::vector<std::size_t> slots;
+      for (std::size_t v : backward) slots.push_back(ord[v]);
+      for (std::size_t v : forward) slots.push_back(ord[v]);
+      std::sort(slots.begin(), slots.end());
+      std::size_t k = 0;
+      for (std::size_t v : backward) ord[v] = slots[k++];
+      for (std::size_t v : forward) ord[v] = slots[k++];
+      out[x].push_back(y);
+      in[y].push_back(x);
+      return true;
     };
-    auto edges_of = [&](std::size_t z, bool first_is_i) { return network.order_edges(z, first_is_i); };
-    auto closes_cycle = [&](const std::vector<std::pair<std::size_t, std::size_t>>& e) {
-      for (const auto& [a, b] : e) {
-        if (reaches(b, a)) return true;
+    auto remove_edge = [&](std::size_t x, std::size_t y) {  // the last one added from x to y
+      out[x].erase(std::find(out[x].rbegin(), out[x].rend(), y).base() - 1);
+      in[y].erase(std::find(in[y].rbegin(), in[y].rend(), x).base() - 1);
+    };
+    const bool crossing_edges = st > 0 || params.model == ConflictModel::kNodes;
+    auto edges_of = [&](std::size_t z, bool first_is_i) {
+      auto e = network.order_edges(z, first_is_i);
+      // The network's ST edge bounds the arrival at the crossing: it ends at the node before.
+      if (crossing_edges && previous(e.back().second) < total) e.back().second = previous(e.back().second);
+      if (!crossing_edges) e.pop_back();
+      return e;
+    };
+    auto try_add = [&](const std::vector<std::pair<std::size_t, std::size_t>>& e) {
+      for (std::size_t k = 0; k < e.size(); ++k) {
+        if (!add_edge(e[k].first, e[k].second)) {
+          while (k-- > 0) remove_edge(e[k].first, e[k].second);
+          return false;
+        }
       }
-      return false;
+      return true;
     };
     std::vector<std::size_t> sequence(zones.size());
     std::iota(sequence.begin(), sequence.end(), 0);
@@ -134,18 +222,17 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
     });
     std::vector<char> i_first(zones.size(), 1);
     for (std::size_t z : sequence) {
-      bool choice = preferred[z];
-      auto e = edges_of(z, choice);
-      if (closes_cycle(e)) {
-        if (forced[z]) continue;  // leave it to the solve below to report the deadlock
-        choice = !choice;
-        e = edges_of(z, choice);
-        if (closes_cycle(e)) continue;
-      }
+      if (work > work_budget) break;
+      bool choice = forced[z] ? static_cast<bool>(forced_i_first[z]) : static_cast<bool>(preferred[z]);
       i_first[z] = choice;
-      for (const auto& [a, b] : e) out[a].push_back(b);
+      if (try_add(edges_of(z, choice))) continue;
+      if (forced[z]) continue;  // leave it to the solve below to report the deadlock
+      choice = !choice;
+      i_first[z] = choice;
+      try_add(edges_of(z, choice));  // when both close a cycle the solve below reports it
     }
-    Solution fallback = solve_network(i_first);
+    Solution fallback;
+    if (work <= work_budget) fallback = solve_network(i_first);
     if (!fallback.ok) {
       // Last resort: one global priority (the more critical robot first, then scenario order),
       // which cannot cycle except through forced orders.

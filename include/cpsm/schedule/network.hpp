@@ -57,6 +57,8 @@ class TimingNetwork {
   /// The node of robot r at arc position s (s must be one of its timeline points).
   std::size_t node(std::size_t r, double s) const;
   std::size_t owner(std::size_t node) const;
+  /// The arc position of a node along its robot's path.
+  double position(std::size_t node) const;
   /// The next node of the same robot, or node_count() at its end.
   std::size_t next(std::size_t node) const;
   /// When robot r passes arc position s in `solution` (the next timeline point at or after s).
