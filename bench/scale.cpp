@@ -2,7 +2,7 @@
 // peak memory (getrusage) is that of this size alone. Planning: the default planner, all cores;
 // scheduling: the CPSM scheduler on the planned paths. One CSV line on stdout:
 //   kind,n,robots,obstacles,edges,zones,planning_seconds,scheduling_seconds,status,peak_rss_mb
-//   build/bench/scale robots N      (N robots, 100 hexagons over 1000x1000, fewer near the edges)
+//   build/bench/scale robots N      (N robots, 100 hexagons over 1000x1000)
 //   build/bench/scale obstacles K   (K decagons over 1000x1000, 10 robots)
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/schedule/scheduler.hpp>
@@ -26,15 +26,15 @@ namespace {
 /// of the edges.
 Scenario scale_scene(int robots, int polygons, int sides) {
   Scenario s;
-  const double size = 1000.0 / std::sqrt(static_cast<double>(std::max(polygons, 1))) * 0.3;
-  s.workspace = scenes::random_obstacle_field(7, 1000, 1000, polygons, sides, size);
-  std::vector<Shape> kept;
-  for (const Shape& shape : s.workspace.obstacles) {
-    bool near_edge = false;
-    for (const Vec2& p : shape_ring(shape, 16)) near_edge |= p.x < 60 || p.x > 940 || p.y < 60 || p.y > 940;
-    if (!near_edge) kept.push_back(shape);
+  // The obstacles fill the interior, clear of the edges where robots start and end.
+  const double size = 880.0 / std::sqrt(static_cast<double>(std::max(polygons, 1))) * 0.3;
+  const Workspace field = scenes::random_obstacle_field(7, 880, 880, polygons, sides, size);
+  s.workspace.bounds = {{0, 0}, {1000, 1000}};
+  for (const Shape& shape : field.obstacles) {
+    Ring ring = shape_ring(shape, 16);
+    for (Vec2& p : ring) p = p + Vec2{60, 60};
+    s.workspace.obstacles.push_back(PolygonShape{ring});
   }
-  s.workspace.obstacles = std::move(kept);
   const int across = (robots + 1) / 2, down = robots - across;
   auto spot = [](int k, int count) { return 100 + 800.0 * (k + 0.5) / std::max(count, 1); };
   for (int k = 0; k < robots; ++k) {

@@ -16,15 +16,7 @@
 namespace cpsm {
 namespace {
 
-Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius = 2.5, double speed = 1.0) {
-  Robot r;
-  r.name = std::move(name);
-  r.start = start;
-  r.goal = goal;
-  r.radius = radius;
-  r.max_speed = speed;
-  return r;
-}
+using scenes::make_robot;
 
 struct Solved {
   SolveResult result;

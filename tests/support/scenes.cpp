@@ -182,9 +182,7 @@ Scenario large_map_scene(std::uint64_t seed, int polygons, int sides) {
   throw std::runtime_error("large_map_scene: no acceptable scene");
 }
 
-namespace {
-
-Robot team_robot(std::string name, Vec2 start, Vec2 goal, double radius, double speed) {
+Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius, double speed) {
   Robot r;
   r.name = std::move(name);
   r.start = start;
@@ -193,8 +191,6 @@ Robot team_robot(std::string name, Vec2 start, Vec2 goal, double radius, double 
   r.max_speed = speed;
   return r;
 }
-
-}  // namespace
 
 Scenario random_team(std::uint64_t seed, int robots) {
   std::mt19937_64 rng(seed);
@@ -208,7 +204,7 @@ Scenario random_team(std::uint64_t seed, int robots) {
     }
     const Environment probe(s.workspace, 4.0);
     while (static_cast<int>(s.robots.size()) < robots) {
-      Robot r = team_robot(fmt::format("r{}", s.robots.size() + 1), {u(5, 295), u(5, 195)}, {u(5, 295), u(5, 195)},
+      Robot r = make_robot(fmt::format("r{}", s.robots.size() + 1), {u(5, 295), u(5, 195)}, {u(5, 295), u(5, 195)},
                            u(1, 4), u(0.5, 2));
       if (s.robots.size() % 3 == 2) r.max_accel = u(0.2, 1.0);
       if (!probe.point_free(r.start) || !probe.point_free(r.goal)) continue;

@@ -37,6 +37,9 @@ Scenario narrow_passage_scene(std::uint64_t seed);
 /// (990, 990).
 Scenario large_map_scene(std::uint64_t seed, int polygons, int sides = 6);
 
+/// A disc robot with these limits (no acceleration limit).
+Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius = 2.5, double speed = 1.0);
+
 /// A team for the scheduling tests: `robots` robots (radii 1-4, speeds 0.5-2, every third with
 /// an acceleration limit 0.2-1) with random starts and goals among 6 rectangles over 300x200.
 Scenario random_team(std::uint64_t seed, int robots);
