@@ -40,6 +40,24 @@ TEST(Verify, CrossingAtDifferentTimesIsFine) {
   EXPECT_DOUBLE_EQ(r.makespan, 160);
 }
 
+TEST(Verify, EveryPairsSmallestGap) {
+  PlanFile p = base();
+  p.robots.push_back(robot("a", 1, {{0, {10, 10}}}));
+  p.robots.push_back(robot("b", 1, {{0, {20, 10}}}));
+  p.robots.push_back(robot("c", 1, {{0, {90, 10}}, {50, {90, 60}}}));
+  VerifyOptions options;
+  options.all_pairs = true;
+  const VerifyReport r = verify_plan(p, options);
+  ASSERT_EQ(r.pair_gaps.size(), 3u);
+  EXPECT_EQ(r.pair_gaps[0].a, 0u);
+  EXPECT_EQ(r.pair_gaps[0].b, 1u);
+  EXPECT_NEAR(r.pair_gaps[0].gap, 8, 1e-9);
+  EXPECT_NEAR(r.pair_gaps[1].gap, 78, 1e-9);  // a and c, closest at c's start
+  EXPECT_NEAR(r.pair_gaps[1].time, 0, 1e-9);
+  EXPECT_NEAR(r.pair_gaps[2].gap, 68, 1e-9);
+  EXPECT_TRUE(verify_plan(p).pair_gaps.empty());  // only on request
+}
+
 TEST(Verify, OverlapAtACrossing) {
   PlanFile p = base();
   p.robots.push_back(robot("a", 2, {{0, {0, 50}}, {100, {100, 50}}}));

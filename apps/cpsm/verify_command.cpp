@@ -25,6 +25,10 @@ void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream
   if (std::isfinite(report.min_boundary_clearance)) {
     out << fmt::format("smallest boundary clearance: {:.6g}\n", report.min_boundary_clearance);
   }
+  for (const PairGap& g : report.pair_gaps) {
+    out << fmt::format("  pair {} and {}: smallest gap {:.6g} at t={:.6g}\n", plan.robots[g.a].name,
+                       plan.robots[g.b].name, g.gap, g.time);
+  }
   for (std::size_t i = 0; i < plan.robots.size(); ++i) {
     out << fmt::format("  {:<10} arrives at {:.6g}\n", plan.robots[i].name, report.arrival[i]);
   }
@@ -42,7 +46,9 @@ int run_verify(const std::string& path, const Output& output) {
   } catch (const PlanFormatError& e) {
     return fail_input(e.what());
   }
-  const VerifyReport report = verify_plan(plan);
+  VerifyOptions options;
+  options.all_pairs = output.verbose;  // every pair's smallest gap, not only the closest pair
+  const VerifyReport report = verify_plan(plan, options);
   if (json) {
     nlohmann::ordered_json j;
     j["ok"] = report.ok();
@@ -52,6 +58,9 @@ int run_verify(const std::string& path, const Output& output) {
       j["closest_pair"] = {{"robots", {plan.robots[report.closest_pair->a].name, plan.robots[report.closest_pair->b].name}},
                            {"gap", report.closest_pair->gap},
                            {"time", report.closest_pair->time}};
+    }
+    for (const PairGap& g : report.pair_gaps) {
+      j["pairs"].push_back({{"robots", {plan.robots[g.a].name, plan.robots[g.b].name}}, {"gap", g.gap}, {"time", g.time}});
     }
     j["violations"] = nlohmann::ordered_json::array();
     for (const Violation& v : report.violations) {

@@ -325,6 +325,7 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     const auto [d, t] = closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
     const double gap = d - plan.robots[i].radius - plan.robots[j].radius;
     if (!report.closest_pair || gap < report.closest_pair->gap) report.closest_pair = PairGap{i, j, gap, t};
+    if (options.all_pairs) report.pair_gaps.push_back(PairGap{i, j, gap, t});
     if (gap < -tol) {
       const Vec2 where = Motion{&plan.robots[i].trajectory}.at(t);
       add({ViolationKind::kRobotOverlap, {plan.robots[i].name, plan.robots[j].name}, t, where, -gap,
@@ -335,13 +336,15 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       if (!well_formed[i] || !well_formed[j]) continue;
-      if (box_gap(i, j) <= 0) exact(i, j);
+      if (options.all_pairs || box_gap(i, j) <= 0) exact(i, j);
       else deferred.emplace_back(i, j);
     }
   }
   for (const auto& [i, j] : deferred) {
     if (!report.closest_pair || box_gap(i, j) < report.closest_pair->gap) exact(i, j);
   }
+  std::sort(report.pair_gaps.begin(), report.pair_gaps.end(),
+            [](const PairGap& a, const PairGap& b) { return a.a < b.a || (a.a == b.a && a.b < b.b); });
   std::stable_sort(report.violations.begin(), report.violations.end(),
                    [](const Violation& a, const Violation& b) { return a.time < b.time; });
   return report;

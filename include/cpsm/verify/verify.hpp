@@ -36,6 +36,9 @@ struct VerifyOptions {
   double tolerance = 1e-9;
   /// Also record the smallest gaps (costs nothing extra).
   std::size_t max_violations = 1000;
+  /// Also compute every pair's smallest gap exactly (else pairs whose swept boxes are farther
+  /// apart than the closest pair found are only bounded), into VerifyReport::pair_gaps.
+  bool all_pairs = false;
 };
 
 struct PairGap {
@@ -48,6 +51,7 @@ struct VerifyReport {
   std::vector<Violation> violations;
   bool ok() const { return violations.empty(); }
   std::optional<PairGap> closest_pair;       ///< smallest gap over all pairs and times
+  std::vector<PairGap> pair_gaps;            ///< every pair's smallest gap, with all_pairs
   double min_obstacle_clearance = 0.0;       ///< over robots and time; +inf with no obstacles
   std::string min_obstacle_robot;
   double min_boundary_clearance = 0.0;       ///< +inf without a boundary
