@@ -172,3 +172,48 @@ TEST(Schedule, MakespanIsTheLongestRobotWhenFloatsAllow) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(Schedule, CyclicFirstOrdersAreMadeAcyclic) {
+  // 100 robots on straight paths at the benchmark's density: the float rule's first orders wait
+  // on each other in cycles, so the cycle-avoiding pass (online topological order) decides them.
+  const int n = 100;
+  const double side = 40.0 * std::sqrt(static_cast<double>(n));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, side);
+  std::vector<PathGeometry> robots;
+  std::vector<MotionLimits> limits;
+  PlanFile plan;
+  plan.workspace.bounds = {{0, 0}, {side, side}};
+  while (static_cast<int>(robots.size()) < n) {
+    const Vec2 a{u(rng), u(rng)}, b{u(rng), u(rng)};
+    bool ok = distance(a, b) > side / 4;
+    for (const PlanRobot& r : plan.robots) {
+      ok = ok && distance(a, r.start) > 3 && distance(b, r.goal) > 3 && distance(a, r.goal) > 3 && distance(b, r.start) > 3;
+    }
+    if (!ok) continue;
+    robots.push_back(PathGeometry::of({a, b}, 1.0));
+    limits.push_back({1.0, std::nullopt});
+    PlanRobot r;
+    r.name = fmt::format("r{}", plan.robots.size() + 1);
+    r.radius = 1.0;
+    r.start = a;
+    r.goal = b;
+    r.path = {a, b};
+    plan.robots.push_back(r);
+  }
+  const ScheduleResult result = schedule_paths(robots, limits, {});
+  ASSERT_EQ(result.status, ScheduleStatus::kSolved) << result.message;
+  for (int r = 0; r < n; ++r) plan.robots[r].trajectory = result.trajectories[r];
+  const VerifyReport report = verify_plan(plan);
+  EXPECT_TRUE(report.ok()) << (report.ok() ? "" : report.violations.front().message);
+  double longest = 0;
+  for (double t : result.free_time) longest = std::max(longest, t);
+  std::cout << fmt::format("100 straight robots: {} zones, makespan / longest alone = {:.3f}\n", result.zones.size(),
+                           result.makespan / longest);
+}
+
+}  // namespace
+}  // namespace cpsm

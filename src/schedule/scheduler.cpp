@@ -140,42 +140,33 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
         return true;
       }
       ++stamp;
-      forward.clear();
-      stack.assign(1, y);
-      seen[y] = stamp;
-      while (!stack.empty()) {  // what y reaches, within the affected range
-        const std::size_t u = stack.back();
-        stack.pop_back();
-        forward.push_back(u);
-        auto visit = [&](std::size_t w) {
-          if (w == x) return true;
-          if (w < total && seen[w] != stamp && ord[w] < ub) {
-            seen[w] = stamp;
-            stack.push_back(w);
+      // Depth-first from `from` (ahead: along edges, else against them) inside the affected range, into
+      // `found`; false as soon as `target` is met (a cycle).
+      auto search = [&](std::size_t from, std::size_t target, bool ahead, std::vector<std::size_t>& found) {
+        found.clear();
+        stack.assign(1, from);
+        seen[from] = stamp;
+        while (!stack.empty()) {
+          const std::size_t u = stack.back();
+          stack.pop_back();
+          found.push_back(u);
+          auto visit = [&](std::size_t w) {
+            if (w == target) return false;
+            if (w < total && seen[w] != stamp && (ahead ? ord[w] < ub : ord[w] > lb)) {
+              seen[w] = stamp;
+              stack.push_back(w);
+            }
+            return true;
+          };
+          if (!visit(ahead ? network.next(u) : previous(u))) return false;
+          for (std::size_t w : ahead ? out[u] : in[u]) {
+            if (!visit(w)) return false;
           }
-          return false;
-        };
-        if (visit(network.next(u))) return false;
-        for (std::size_t w : out[u]) {
-          if (visit(w)) return false;
         }
-      }
-      backward.clear();
-      stack.assign(1, x);
-      seen[x] = stamp;
-      while (!stack.empty()) {  // what reaches x, within the affected range
-        const std::size_t u = stack.back();
-        stack.pop_back();
-        backward.push_back(u);
-        auto visit = [&](std::size_t w) {
-          if (w < total && seen[w] != stamp && ord[w] > lb) {
-            seen[w] = stamp;
-            stack.push_back(w);
-          }
-        };
-        visit(previous(u));
-        for (std::size_t w : in[u]) visit(w);
-      }
+        return true;
+      };
+      if (!search(y, x, true, forward)) return false;  // what y reaches: x closes a cycle
+      search(x, total, false, backward);               // what reaches x
       // Reorder: the backward set, then the forward set, into the same order slots.
       auto by_ord = [&](std::size_t a, std::size_t b) { return ord[a] < ord[b]; };
       std::sort(forward.begin(), forward.end(), by_ord);
