@@ -64,6 +64,8 @@ int run_render(const RenderArgs& args);
 
 /// Prints "cpsm: message" on stderr and returns 2 (bad input).
 int fail_input(const std::string& message);
+/// Loads a plan file; on failure says why (file and field) on stderr and returns false.
+bool read_plan(const std::string& path, PlanFile& plan);
 void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out);
 
 }  // namespace cpsm::cli

@@ -9,11 +9,7 @@ namespace cpsm::cli {
 
 int run_render(const RenderArgs& args) {
   PlanFile plan;
-  try {
-    plan = load_plan(args.plan);
-  } catch (const PlanFormatError& e) {
-    return fail_input(e.what());
-  }
+  if (!read_plan(args.plan, plan)) return 2;
   const std::filesystem::path source(args.plan);
   const std::filesystem::path dir = args.out_dir.empty() ? source.parent_path() : std::filesystem::path(args.out_dir);
   const std::string stem = args.prefix.empty() ? source.stem().string() : args.prefix;

@@ -10,11 +10,7 @@ namespace cpsm::cli {
 
 int run_simulate(const SimulateArgs& args) {
   PlanFile plan;
-  try {
-    plan = load_plan(args.plan);
-  } catch (const PlanFormatError& e) {
-    return fail_input(e.what());
-  }
+  if (!read_plan(args.plan, plan)) return 2;
   SimulateOptions options;
   try {
     for (const std::string& text : args.delays) options.delays.push_back(parse_delay(text));

@@ -38,14 +38,20 @@ void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream
   }
 }
 
+bool read_plan(const std::string& path, PlanFile& plan) {
+  try {
+    plan = load_plan(path);
+    return true;
+  } catch (const PlanFormatError& e) {
+    fail_input(e.what());
+    return false;
+  }
+}
+
 int run_verify(const std::string& path, const Output& output) {
   const bool json = output.json;
   PlanFile plan;
-  try {
-    plan = load_plan(path);
-  } catch (const PlanFormatError& e) {
-    return fail_input(e.what());
-  }
+  if (!read_plan(path, plan)) return 2;
   VerifyOptions options;
   options.all_pairs = output.verbose;  // every pair's smallest gap, not only the closest pair
   const VerifyReport report = verify_plan(plan, options);
