@@ -55,10 +55,9 @@ TEST(PlannerQuality, RandomClutteredScenes) {
     EXPECT_LE(o.auto_ratio, 1.01) << "seed " << seed;
     if (o.monotone) {
       EXPECT_GT(o.pso_ratio, 0) << "PSO found no path, seed " << seed;
-      // The issue asks for 2% on every monotone scene; measured here: 18 of 20 within 2%, the
-      // worst +4.7% (seed 15) and +3.1% (seed 20), where every swarm settles in the wrong
-      // homotopy class. Pinned at what is reached so that a regression fails.
-      EXPECT_LE(o.pso_ratio, 1.05) << "PSO, seed " << seed;
+      // The issue: within 2% on every monotone scene (measured: worst +1.7%, seed 15, whose
+      // shortest path threads a 3.5-wide opening next to the start).
+      EXPECT_LE(o.pso_ratio, 1.02) << "PSO, seed " << seed;
       pso.push_back(o.pso_ratio);
     }
     std::cout << fmt::format("scene {:2}: auto {:.4f}  pso {:.4f}  monotone {}\n", seed, o.auto_ratio,
@@ -71,7 +70,7 @@ TEST(PlannerQuality, RandomClutteredScenes) {
   std::cout << fmt::format("PSO: median {:.4f}, worst {:.4f}, {} of {} within 2%\n", median,
                            pso.back(), within2, pso.size());
   EXPECT_LE(median, 1.01);
-  EXPECT_GE(within2, static_cast<long>(pso.size()) - 2);
+  EXPECT_EQ(within2, static_cast<long>(pso.size()));
 }
 
 TEST(PlannerQuality, UTrapScenes) {

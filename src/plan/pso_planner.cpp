@@ -127,13 +127,61 @@ Path PsoPathProblem::path(std::span<const double> y) const {
   return path;
 }
 
-Sampler PsoPathProblem::sampler() const {
-  return [data = data_](std::span<double> out, const std::function<double()>& u) {
+Sampler PsoPathProblem::sampler(std::size_t directed_walks) const {
+  auto calls = std::make_shared<std::size_t>(0);
+  return [data = data_, calls, directed_walks](std::span<double> out, const std::function<double()>& u) {
     const Data& p = *data;
     const int m = p.m;
     const double d = p.d;
     const Frame& frame = p.frame;
     const Environment& env = *p.env;
+    if ((*calls)++ < directed_walks && u() < 0.5) {
+      // A walk that heads for the goal through what it sees: the first waypoint anywhere visible
+      // from S (one of the windows of visible points, drawn uniformly, so a narrow opening next
+      // to S is drawn as often as a wide one), every later one the visible point of its line
+      // nearest the straight line from the previous waypoint to G (or, one time in five, any
+      // visible point). Shortest paths are straight between the corners they bend round, so
+      // such walks fall into the shortest path's class far more often than uniform ones.
+      Vec2 previous = p.start;
+      double previous_y = 0.0;
+      std::vector<std::vector<double>> windows;
+      for (int j = 1; j <= m; ++j) {
+        windows.clear();
+        for (const auto& [lo, hi] : p.line_gaps[j - 1]) {
+          const int steps = 4 + static_cast<int>(48.0 * (hi - lo) / std::max(1e-9, p.y_hi - p.y_lo));
+          bool open = false;
+          for (int k = 0; k < steps; ++k) {
+            const double y = lo + (hi - lo) * (k + 0.5) / steps;
+            if (env.segment_free(previous, frame.to_world(j * d, y))) {
+              if (!open) windows.emplace_back();
+              windows.back().push_back(y);
+              open = true;
+            } else {
+              open = false;
+            }
+          }
+        }
+        double y;
+        if (windows.empty()) {
+          y = p.bounds.lower[j - 1] + (p.bounds.upper[j - 1] - p.bounds.lower[j - 1]) * u();
+        } else if (j == 1 || u() < 0.2) {
+          const auto& w = windows[std::min(windows.size() - 1, static_cast<std::size_t>(u() * windows.size()))];
+          y = w[std::min(w.size() - 1, static_cast<std::size_t>(u() * w.size()))];
+        } else {
+          const double target = previous_y * (1.0 - 1.0 / (m + 2 - j));  // towards G, on line j
+          y = windows.front().front();
+          for (const auto& w : windows) {
+            for (double c : w) {
+              if (std::abs(c - target) < std::abs(y - target)) y = c;
+            }
+          }
+        }
+        out[j - 1] = y;
+        previous_y = y;
+        previous = frame.to_world(j * d, y);
+      }
+      return;
+    }
     if (u() < 0.5) {
       // A random walk through free space: on each line pick one of its free gaps, uniformly by
       // gap (so narrow passages are drawn as often as wide ones), and a point in it, retrying
@@ -194,7 +242,26 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
   const double upper = problem.infeasible_above();
   PsoParams pso = params.pso;
   pso.seed = seed;
-  const PsoResult result = minimize_pso(problem.fitness(), problem.bounds(), pso, termination, {}, problem.sampler());
+  // The first swarm's feasible starting paths are polished as they are drawn: a path threading
+  // narrow openings can score worse raw (bent by the fixed lines) than a wider detour, so the
+  // swarm alone would leave its class before polishing could show it is the shorter one.
+  Path best_sample;
+  double best_sample_length = std::numeric_limits<double>::infinity();
+  const auto first_swarm = static_cast<std::size_t>(pso.particles);
+  const Sampler drawn = problem.sampler(first_swarm);
+  std::size_t draws = 0;
+  const Sampler sampler = [&](std::span<double> out, const std::function<double()>& u) {
+    drawn(out, u);
+    if (!params.polish || !polished_path || draws++ >= first_swarm) return;
+    if (!(problem.evaluate(out) < upper)) return;
+    Path polished = shorten_path(env, problem.path(out));
+    const double len = path_length(polished);
+    if (len < best_sample_length) {
+      best_sample_length = len;
+      best_sample = std::move(polished);
+    }
+  };
+  const PsoResult result = minimize_pso(problem.fitness(), problem.bounds(), pso, termination, {}, sampler);
   point.iterations = result.iterations;
   point.evaluations = result.evaluations;
   point.converged = result.converged;
@@ -215,6 +282,10 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
         best = len;
         *polished_path = std::move(polished);
       }
+    }
+    if (best_sample_length < best) {
+      best = best_sample_length;
+      *polished_path = std::move(best_sample);
     }
     point.polished_length = best;
   } else if (polished_path) {

@@ -12,8 +12,11 @@
 // so the swarm is pulled out of obstacles first and then shortened.
 //
 // Beyond the paper (each documented where it is set): the swarm starts from, and restarts to,
-// sampled few-segment paths (PsoParams.sampled_fraction, restart_stall_iterations), and each
-// m's best path is polished by shorten_path before the m values are compared (`polish`). The
+// sampled paths (few-segment paths, random walks through the free gaps of the lines, and, in the
+// first swarm, walks that head for the goal through what each waypoint sees;
+// PsoParams.sampled_fraction, restart_stall_iterations); each m's best path, and every feasible
+// path of the first swarm, is polished by shorten_path before the m values are compared
+// (`polish`). The
 // sweep keeps every m's raw eq. (5) length, the data of the paper's Fig. 2.
 // The encoding only represents paths that advance monotonically along S->G; paths that must
 // turn back (U-traps) are out of its reach and need the visibility planner.
@@ -72,7 +75,10 @@ class PsoPathProblem {
   const PsoBounds& bounds() const;
   double evaluate(std::span<const double> offsets) const;  ///< thread-safe
   Fitness fitness() const;
-  Sampler sampler() const;  ///< few-segment and free-gap random-walk starting paths
+  /// Few-segment and free-gap random-walk starting paths; of the first `directed_walks` draws,
+  /// half are walks that head for the goal through what each waypoint sees (dearer: meant for
+  /// the first swarm). The sampler counts its draws: use one per swarm.
+  Sampler sampler(std::size_t directed_walks = 0) const;
   double infeasible_above() const;  ///< every infeasible particle scores more than this
   Path path(std::span<const double> offsets) const;  ///< S, the m waypoints, G
 
