@@ -64,8 +64,10 @@ TEST(Pictures, SolveWritesMapChartsAndAnimation) {
   EXPECT_FALSE(fs::exists(temp("pic_paper-sweep.svg")));
   const std::string page = read(html);
   EXPECT_NE(page.find("<!DOCTYPE html>"), std::string::npos);
-  EXPECT_EQ(page.find("http://"), page.find("http://www.w3.org/2000/svg"));  // nothing fetched
-  EXPECT_EQ(page.find("https://"), std::string::npos);
+  // Nothing fetched: the only URL in the page is the SVG namespace name.
+  for (auto at = page.find("http"); at != std::string::npos; at = page.find("http", at + 1)) {
+    EXPECT_EQ(page.compare(at, 26, "http://www.w3.org/2000/svg"), 0) << page.substr(at, 60);
+  }
 }
 
 TEST(Pictures, SweepChartForPso) {

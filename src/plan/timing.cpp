@@ -134,4 +134,31 @@ double time_leaving(const Trajectory& trajectory, double s) {
   return trajectory.empty() ? 0.0 : trajectory.back().t;
 }
 
+Path traced_path(const Trajectory& trajectory) {
+  Path path;
+  for (const Knot& k : trajectory) {
+    if (!path.empty() && path.back() == k.p) continue;
+    if (path.size() >= 2) {
+      const Vec2 a = path[path.size() - 2], b = path.back();
+      const Vec2 ab = b - a, ak = k.p - a;
+      const double len = norm(k.p - a);
+      // b lies on the segment a-k (within rounding) and between its ends: drop it.
+      if (len > 0 && std::abs(cross(ak, ab)) <= 1e-9 * len * std::max(1.0, len) && dot(ab, ak) > 0 &&
+          dot(ab, ab) < dot(ak, ak)) {
+        path.back() = k.p;
+        continue;
+      }
+    }
+    path.push_back(k.p);
+  }
+  return path;
+}
+
+MotionLimits motion_limits(const PlanRobot& robot) {
+  MotionLimits l;
+  l.max_speed = robot.max_speed;
+  if (robot.max_accel && *robot.max_accel > 0) l.max_accel = robot.max_accel;
+  return l;
+}
+
 }  // namespace cpsm

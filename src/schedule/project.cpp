@@ -298,18 +298,10 @@ ProjectDiagram build_project(const PlanFile& plan, const ConflictParams& params)
   std::vector<PathGeometry> robots;
   std::vector<MotionLimits> limits;
   for (const PlanRobot& r : plan.robots) {
-    Path path = r.path;
-    if (path.empty()) {
-      for (const Knot& k : r.trajectory) {
-        if (path.empty() || !(path.back() == k.p)) path.push_back(k.p);
-      }
-    }
+    Path path = r.path.empty() ? traced_path(r.trajectory) : r.path;
     if (path.empty()) path.push_back(r.start);
     robots.push_back(PathGeometry::of(path, r.radius));
-    MotionLimits l;
-    l.max_speed = r.max_speed;
-    if (r.max_accel && *r.max_accel > 0) l.max_accel = r.max_accel;
-    limits.push_back(l);
+    limits.push_back(motion_limits(r));
   }
   return build_project(robots, limits, find_conflicts(robots, params));
 }

@@ -1,5 +1,6 @@
 #include <cpsm/sim/simulate.hpp>
 
+#include <cpsm/plan/pso.hpp>
 #include <cpsm/plan/timing.hpp>
 #include <cpsm/schedule/network.hpp>
 
@@ -30,29 +31,6 @@ double parse_number(const std::string& text, const std::string& what, const std:
   return value;
 }
 
-/// The path a trajectory moves along: its knots without repeats (waits) and without the knots
-/// in the middle of straight stretches (acceleration ramps are cut into many), so that the
-/// conflict zones are those of the geometric path.
-Path traced_path(const Trajectory& trajectory) {
-  Path path;
-  for (const Knot& k : trajectory) {
-    if (!path.empty() && path.back() == k.p) continue;
-    if (path.size() >= 2) {
-      const Vec2 a = path[path.size() - 2], b = path.back();
-      const Vec2 ab = b - a, ak = k.p - a;
-      const double len = norm(k.p - a);
-      // b lies on the segment a-k (within rounding) and between its ends: drop it.
-      if (len > 0 && std::abs(cross(ak, ab)) <= 1e-9 * len * std::max(1.0, len) && dot(ab, ak) > 0 &&
-          dot(ab, ab) < dot(ak, ak)) {
-        path.back() = k.p;
-        continue;
-      }
-    }
-    path.push_back(k.p);
-  }
-  return path;
-}
-
 /// Arc length covered by time t.
 double arc_at(const Trajectory& trajectory, double t) {
   double covered = 0;
@@ -68,14 +46,8 @@ double arc_at(const Trajectory& trajectory, double t) {
   return covered;
 }
 
-std::uint64_t splitmix(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double unit(std::uint64_t& state) { return static_cast<double>(splitmix(state) >> 11) * 0x1.0p-53; }
+/// Uniform in [0, 1) from the k-th draw of the stream `seed` (SplitMix64, as everywhere in cpsm).
+double unit(std::uint64_t seed, std::uint64_t& k) { return static_cast<double>(mix_seed(seed, k++) >> 11) * 0x1.0p-53; }
 
 }  // namespace
 
@@ -95,15 +67,15 @@ Delay parse_delay(const std::string& text) {
 std::vector<Delay> random_delays(const PlanFile& plan, int count, std::uint64_t seed, double max_fraction) {
   std::vector<Delay> out;
   if (plan.robots.empty() || count <= 0) return out;
-  std::uint64_t state = seed ^ 0x5deece66dULL;
+  std::uint64_t draw = 0;
   const double span = std::max(plan.makespan, 1.0);
   const double lo = 0.02, hi = std::max(lo, max_fraction);
   for (int k = 0; k < count; ++k) {
     Delay d;
-    const auto r = std::min(plan.robots.size() - 1, static_cast<std::size_t>(unit(state) * plan.robots.size()));
+    const auto r = std::min(plan.robots.size() - 1, static_cast<std::size_t>(unit(seed, draw) * plan.robots.size()));
     d.robot = plan.robots[r].name;
-    d.at = unit(state) * span;
-    d.duration = (lo + (hi - lo) * unit(state)) * span;
+    d.at = unit(seed, draw) * span;
+    d.duration = (lo + (hi - lo) * unit(seed, draw)) * span;
     out.push_back(d);
   }
   return out;
@@ -118,10 +90,7 @@ SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) 
   for (const PlanRobot& r : plan.robots) {
     if (r.trajectory.empty()) throw std::invalid_argument(fmt::format("robot {}: empty trajectory", r.name));
     robots.push_back(PathGeometry::of(traced_path(r.trajectory), r.radius));
-    MotionLimits l;
-    l.max_speed = r.max_speed;
-    if (r.max_accel && *r.max_accel > 0) l.max_accel = r.max_accel;
-    limits.push_back(l);
+    limits.push_back(motion_limits(r));
     result.planned_arrival.push_back(r.trajectory.back().t);
     result.planned_makespan = std::max(result.planned_makespan, r.trajectory.back().t);
   }

@@ -34,4 +34,12 @@ double time_reaching(const Trajectory& trajectory, double s);
 /// last knot's time at or beyond the end).
 double time_leaving(const Trajectory& trajectory, double s);
 
+/// The path a trajectory moves along: its knots without repeats (waits) and without the knots in
+/// the middle of straight stretches (acceleration ramps are cut into many), so that conflicts
+/// found on it are those of the geometric path.
+Path traced_path(const Trajectory& trajectory);
+
+/// A plan robot's limits (a max_accel of 0 or none: speed may change at once).
+MotionLimits motion_limits(const PlanRobot& robot);
+
 }  // namespace cpsm
