@@ -1,6 +1,7 @@
 #pragma once
 // The subcommands of the cpsm program; each returns the process's exit status:
 // 0 success, 1 no collision-free plan (or a failed check), 2 bad input.
+#include <cpsm/io/output.hpp>
 #include <cpsm/io/plan_file.hpp>
 #include <cpsm/schedule/project.hpp>
 #include <cpsm/verify/verify.hpp>
@@ -51,11 +52,12 @@ struct PictureFiles {
   static PictureFiles beside(const std::string& map_svg);
 };
 
-/// Draws and writes the wanted pictures (each atomically); returns the files written. Throws
-/// on a file that cannot be written.
-std::vector<std::string> write_pictures(const PlanFile& plan, const ProjectDiagram& project,
-                                        const PictureFiles& files, std::optional<double> safe_time,
-                                        const std::string& title);
+/// Reserves the wanted pictures' paths in `out` (PNGs beside the SVGs where asked), before any
+/// work; throws OutputError naming `option` for a path that cannot be written.
+void reserve_pictures(OutputSet& out, const PictureFiles& files, const std::string& option);
+/// Draws the wanted pictures and stages them in `out` (written by its commit()).
+void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& project,
+                    const PictureFiles& files, std::optional<double> safe_time, const std::string& title);
 
 int run_solve(const SolveArgs& args);
 int run_verify(const std::string& path, const Output& output);

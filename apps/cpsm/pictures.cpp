@@ -20,19 +20,28 @@ PictureFiles PictureFiles::beside(const std::string& map_svg) {
   return f;
 }
 
-std::vector<std::string> write_pictures(const PlanFile& plan, const ProjectDiagram& project,
-                                        const PictureFiles& files, std::optional<double> safe_time,
-                                        const std::string& title) {
-  std::vector<std::string> written;
-  auto write_svg = [&](const std::string& path, const std::string& svg) {
+namespace {
+std::string png_beside(const std::string& svg) {
+  return std::filesystem::path(svg).replace_extension(".png").string();
+}
+}  // namespace
+
+void reserve_pictures(OutputSet& out, const PictureFiles& files, const std::string& option) {
+  for (const std::string* svg : {&files.map, &files.sweep, &files.project, &files.schedule}) {
+    if (svg->empty()) continue;
+    out.reserve(*svg, option);
+    if (files.png) out.reserve(png_beside(*svg), option);
+  }
+  if (!files.html.empty()) out.reserve(files.html, option);
+}
+
+void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& project,
+                    const PictureFiles& files, std::optional<double> safe_time, const std::string& title) {
+  auto stage_svg = [&](const std::string& path, std::string svg) {
     if (path.empty() || svg.empty()) return;
-    write_file_atomically(path, svg);
-    written.push_back(path);
-    if (files.png) {
-      const std::filesystem::path png = std::filesystem::path(path).replace_extension(".png");
-      write_file_atomically(png.string(), svg_to_png(svg));
-      written.push_back(png.string());
-    }
+    std::string png = files.png ? svg_to_png(svg) : std::string();
+    out.stage(path, std::move(svg));
+    if (files.png) out.stage(png_beside(path), std::move(png));
   };
   std::vector<std::string> names;
   for (const PlanRobot& r : plan.robots) names.push_back(r.name);
@@ -41,17 +50,13 @@ std::vector<std::string> write_pictures(const PlanFile& plan, const ProjectDiagr
   for (const ProjectNode& n : project.nodes) {
     if (n.robots.size() > 1) map.labels.push_back({n.name, n.where});
   }
-  write_svg(files.map, render_plan_svg(plan, map));
-  write_svg(files.sweep, render_sweep_svg(plan));
-  write_svg(files.project, render_project_svg(project, names));
+  stage_svg(files.map, render_plan_svg(plan, map));
+  stage_svg(files.sweep, render_sweep_svg(plan));
+  stage_svg(files.project, render_project_svg(project, names));
   ScheduleChartOptions chart;
   chart.safe_time = safe_time;
-  write_svg(files.schedule, render_schedule_svg(plan, project, chart));
-  if (!files.html.empty()) {
-    write_file_atomically(files.html, render_animation_html(plan, project, title));
-    written.push_back(files.html);
-  }
-  return written;
+  stage_svg(files.schedule, render_schedule_svg(plan, project, chart));
+  if (!files.html.empty()) out.stage(files.html, render_animation_html(plan, project, title));
 }
 
 }  // namespace cpsm::cli

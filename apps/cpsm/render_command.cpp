@@ -22,9 +22,17 @@ int run_render(const RenderArgs& args) {
   files.schedule = (dir / (stem + "-schedule.svg")).string();
   files.html = (dir / (stem + ".html")).string();
   files.png = args.png;
+  OutputSet outputs({args.plan});
+  try {
+    reserve_pictures(outputs, files, args.out_dir.empty() ? "render" : "--out-dir");
+  } catch (const OutputError& e) {
+    return fail_input(e.what());
+  }
   std::vector<std::string> written;
   try {
-    written = write_pictures(plan, build_project(plan), files, args.safe_time ? args.safe_time : plan.safe_time, source.filename().string());
+    stage_pictures(outputs, plan, build_project(plan), files, args.safe_time ? args.safe_time : plan.safe_time,
+                   source.filename().string());
+    written = outputs.commit();
   } catch (const std::exception& e) {
     std::cerr << "cpsm: " << e.what() << "\n";
     return 1;

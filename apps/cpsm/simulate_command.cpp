@@ -9,6 +9,14 @@
 namespace cpsm::cli {
 
 int run_simulate(const SimulateArgs& args) {
+  OutputSet outputs({args.plan});
+  if (!args.out.empty()) {
+    try {
+      outputs.reserve(args.out, "--out");
+    } catch (const OutputError& e) {
+      return fail_input(e.what());
+    }
+  }
   PlanFile plan;
   if (!read_plan(args.plan, plan)) return 2;
   SimulateOptions options;
@@ -99,7 +107,8 @@ int run_simulate(const SimulateArgs& args) {
   }
   if (ok && !args.out.empty()) {
     try {
-      write_file_atomically(args.out, plan_to_json(sim.executed));
+      outputs.stage(args.out, plan_to_json(sim.executed));
+      outputs.commit();
     } catch (const std::exception& e) {
       std::cerr << "cpsm: " << e.what() << "\n";
       return 1;

@@ -16,6 +16,17 @@
 namespace cpsm::cli {
 
 int run_solve(const SolveArgs& args) {
+  // Every output path is checked before any work, so that a bad one costs nothing.
+  OutputSet outputs({args.scenario});
+  PictureFiles files = args.svg.empty() ? PictureFiles{} : PictureFiles::beside(args.svg);
+  if (!args.sweep_svg.empty()) files.sweep = args.sweep_svg;
+  files.html = args.html;
+  try {
+    outputs.reserve(args.out, "--out");
+    reserve_pictures(outputs, files, "--svg/--html");
+  } catch (const OutputError& e) {
+    return fail_input(e.what());
+  }
   Scenario scenario;
   try {
     scenario = load_scenario(args.scenario);
@@ -177,11 +188,10 @@ int run_solve(const SolveArgs& args) {
   summary["schedule"] = plan.schedule;
   std::vector<std::string> pictures;
   try {
-    write_file_atomically(args.out, plan_json.dump(1) + "\n");
-    PictureFiles files = args.svg.empty() ? PictureFiles{} : PictureFiles::beside(args.svg);
-    if (!args.sweep_svg.empty()) files.sweep = args.sweep_svg;
-    files.html = args.html;
-    pictures = write_pictures(plan, project, files, solve_options.schedule.safe_time, args.scenario);
+    outputs.stage(args.out, plan_json.dump(1) + "\n");
+    stage_pictures(outputs, plan, project, files, solve_options.schedule.safe_time, args.scenario);
+    pictures = outputs.commit();
+    pictures.erase(pictures.begin());  // the plan itself
   } catch (const std::exception& e) {
     std::cerr << "cpsm: " << e.what() << "\n";
     return 1;

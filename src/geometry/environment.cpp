@@ -1,4 +1,5 @@
 #include <cpsm/geometry/environment.hpp>
+#include <cpsm/geometry/limits.hpp>
 
 // Boost.Geometry's buffer trips GCC 12's -Wmaybe-uninitialized inside its own headers.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -84,6 +85,55 @@ void add_corners(const Ring& ring, bool free_inside, std::vector<Corner>& out) {
   }
 }
 
+/// Obstacles that touch or overlap are one obstacle: a point robot must not slip along the edge
+/// two of them share. Groups the regions whose boxes meet (sweep over x, union-find) and
+/// replaces each group of two or more by the union of its members.
+std::vector<Region> merge_touching(std::vector<Region> regions, double tol) {
+  const std::size_t n = regions.size();
+  std::vector<std::size_t> parent(n), order(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = order[i] = i;
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return regions[a].box.min.x < regions[b].box.min.x;
+  });
+  bool any = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Box& a = regions[order[k]].box;
+    for (std::size_t l = k + 1; l < n && regions[order[l]].box.min.x <= a.max.x + tol; ++l) {
+      const Box& b = regions[order[l]].box;
+      if (b.min.y <= a.max.y + tol && a.min.y <= b.max.y + tol) {
+        parent[find(order[l])] = find(order[k]);
+        any = true;
+      }
+    }
+  }
+  if (!any) return regions;
+  std::vector<std::vector<std::size_t>> groups(n);
+  for (std::size_t i = 0; i < n; ++i) groups[find(i)].push_back(i);
+  std::vector<Region> out;
+  for (const auto& group : groups) {
+    if (group.size() == 1) out.push_back(std::move(regions[group[0]]));
+    if (group.size() < 2) continue;
+    BMulti merged;
+    for (std::size_t i : group) {
+      BPolygon poly = to_boost(regions[i].outer);
+      for (const Ring& h : regions[i].holes) {
+        BPolygon hole = to_boost(h);
+        poly.inners().emplace_back(hole.outer().rbegin(), hole.outer().rend());
+      }
+      bg::correct(poly);
+      BMulti next;
+      bg::union_(merged, poly, next);
+      merged = std::move(next);
+    }
+    for (Region& r : from_boost(merged)) out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Ring> thicken_polyline(const std::vector<Vec2>& polyline, double radius,
@@ -146,8 +196,11 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     : radius_(radius), bounds_(workspace.bounds), index_(std::make_unique<Index>()) {
   params.validate();
   if (!(radius >= 0.0)) throw std::invalid_argument("Environment: radius must be >= 0");
-  const double scale = std::max({bounds_.width(), bounds_.height(), 1.0});
-  tolerance_ = 1e-9 * scale;
+  // Tolerances follow what the scene holds, not its bounds (which may be far larger).
+  SceneScale scene = scene_scale(workspace);
+  scene.add_length(radius);
+  tolerance_ = std::max(scene.tolerance(), std::numeric_limits<double>::min());
+  const double scale = std::max(scene.extent(), tolerance_);
   const int n = params.segments_per_circle;
 
   for (const Shape& shape : workspace.obstacles) {
@@ -168,6 +221,7 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
       for (Region& r : from_boost(offset(ring, radius, n))) obstacles_.push_back(std::move(r));
     }
   }
+  if (radius == 0.0) obstacles_ = merge_touching(std::move(obstacles_), tolerance_);
   if (workspace.boundary) {
     has_boundary_ = true;
     Ring ring = normalized_ccw(*workspace.boundary);
@@ -190,9 +244,6 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     add_corners(r.outer, /*free_inside=*/false, corners_);
     for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/true, corners_);
   }
-  const Ring box_ring{bounds_.min, {bounds_.max.x, bounds_.min.y}, bounds_.max,
-                      {bounds_.min.x, bounds_.max.y}};
-  add_ring_edges(box_ring);
   for (const Region& r : containers_) {
     add_ring_edges(r.outer);
     for (const Ring& h : r.holes) add_ring_edges(h);
@@ -201,7 +252,18 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   }
   Index& g = *index_;
   const double pad = std::max(tolerance_ * 16, 1e-6 * scale);
-  g.domain = {{bounds_.min.x - pad, bounds_.min.y - pad}, {bounds_.max.x + pad, bounds_.max.y + pad}};
+  // The grid covers the edges (the bounds are clipped analytically in sweep()).
+  Box edge_box{{0.0, 0.0}, {0.0, 0.0}};
+  if (!g.edges.empty()) {
+    edge_box = {g.edges[0].a, g.edges[0].a};
+    for (const Edge& e : g.edges) {
+      for (const Vec2 p : {e.a, e.b}) {
+        edge_box.min = {std::min(edge_box.min.x, p.x), std::min(edge_box.min.y, p.y)};
+        edge_box.max = {std::max(edge_box.max.x, p.x), std::max(edge_box.max.y, p.y)};
+      }
+    }
+  }
+  g.domain = {{edge_box.min.x - pad, edge_box.min.y - pad}, {edge_box.max.x + pad, edge_box.max.y + pad}};
   // About two cells per edge, square cells.
   const double area = g.domain.width() * g.domain.height();
   const double cells = std::clamp(2.0 * static_cast<double>(g.edges.size()), 16.0, 4.0e6);
@@ -366,6 +428,16 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
       }
     }
   };
+  // Where the segment crosses the bounds (not walls, so not edges of the index).
+  {
+    const double p[4] = {-r.x, r.x, -r.y, r.y};
+    const double q[4] = {a.x - bounds_.min.x, bounds_.max.x - a.x, a.y - bounds_.min.y, bounds_.max.y - a.y};
+    for (int i = 0; i < 4; ++i) {
+      if (p[i] == 0.0) continue;
+      const double t = q[i] / p[i];
+      if (t > 0.0 && t < 1.0) cuts.push_back(t);
+    }
+  }
   visit_cells(g, a, b, [&](std::size_t c) {
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
   });

@@ -1,6 +1,9 @@
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/io/plan_file.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -41,6 +44,118 @@ ordered shape_json(const Shape& shape) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Collects problems up to a cap; `number` and `point` check finiteness and the ranges.
+struct ProblemList {
+  std::vector<PlanProblem> list;
+  std::size_t cap;
+  bool full() const { return list.size() >= cap; }
+  void add(std::string field, std::string message) {
+    if (!full()) list.push_back({std::move(field), std::move(message)});
+  }
+  bool coordinate(double v, const std::string& field) {
+    if (!std::isfinite(v)) {
+      add(field, "expected a finite number");
+      return false;
+    }
+    if (std::abs(v) > limits::kMaxCoordinate) {
+      add(field, fmt::format("{} is beyond the supported range of +-{:g}", v, limits::kMaxCoordinate));
+      return false;
+    }
+    return true;
+  }
+  bool point(Vec2 p, const std::string& field) {
+    const bool x = coordinate(p.x, field + "[0]");
+    const bool y = coordinate(p.y, field + "[1]");
+    return x && y;
+  }
+  void ring(const Ring& ring, const std::string& field) {
+    bool finite = true;
+    for (std::size_t i = 0; i < ring.size(); ++i) finite = point(ring[i], fmt::format("{}[{}]", field, i)) && finite;
+    if (ring.size() < 3) {
+      add(field, "a polygon needs at least three points");
+    } else if (finite && !is_simple(ring)) {
+      add(field, "the polygon is not simple (it intersects itself, has repeated points or no area)");
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<PlanProblem> plan_problems(const PlanFile& plan, std::size_t max_problems) {
+  ProblemList out{{}, std::max<std::size_t>(1, max_problems)};
+  const Box& b = plan.workspace.bounds;
+  const bool bounds_ok = out.point(b.min, "bounds.min") && out.point(b.max, "bounds.max");
+  if (bounds_ok && !(b.min.x < b.max.x && b.min.y < b.max.y)) {
+    out.add("bounds", "inverted or empty bounds: expected xmin < xmax and ymin < ymax");
+  }
+  SceneScale scene = scene_scale(plan.workspace);
+  if (plan.workspace.boundary) out.ring(*plan.workspace.boundary, "boundary");
+  for (std::size_t i = 0; i < plan.workspace.obstacles.size() && !out.full(); ++i) {
+    const std::string f = fmt::format("obstacles[{}]", i);
+    const Shape& shape = plan.workspace.obstacles[i];
+    if (const auto* poly = std::get_if<PolygonShape>(&shape)) {
+      out.ring(poly->points, f + ".points");
+    } else if (const auto* c = std::get_if<CircleShape>(&shape)) {
+      out.point(c->center, f + ".center");
+      if (out.coordinate(c->radius, f + ".radius") && !(c->radius > 0)) out.add(f + ".radius", "the radius must be > 0");
+    } else {
+      const auto& r = std::get<RectangleShape>(shape);
+      if (out.point(r.min, f + ".min") && out.point(r.max, f + ".max") &&
+          !(r.min.x < r.max.x && r.min.y < r.max.y)) {
+        out.add(f, "min must be below and left of max");
+      }
+    }
+  }
+  if (plan.robots.empty()) out.add("robots", "no robots");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < plan.robots.size() && !out.full(); ++i) {
+    const PlanRobot& r = plan.robots[i];
+    const std::string f = fmt::format("robots[{}]", i);
+    if (const std::string why = limits::name_problem(r.name); !why.empty()) {
+      out.add(f + ".name", why);
+    } else if (!names.insert(r.name).second) {
+      out.add(f + ".name", fmt::format("two robots are named '{}'", r.name));
+    }
+    if (out.coordinate(r.radius, f + ".radius")) {
+      if (r.radius < 0) out.add(f + ".radius", "the radius must be >= 0");
+      scene.add_length(r.radius);
+    }
+    if (!std::isfinite(r.max_speed) || r.max_speed < limits::kMinRate || r.max_speed > limits::kMaxRate) {
+      out.add(f + ".max_speed", fmt::format("expected a speed in [{:g}, {:g}]", limits::kMinRate, limits::kMaxRate));
+    }
+    if (r.max_accel && (!std::isfinite(*r.max_accel) || *r.max_accel < 0 || *r.max_accel > limits::kMaxRate)) {
+      out.add(f + ".max_accel", fmt::format("expected null or an acceleration in [0, {:g}]", limits::kMaxRate));
+    }
+    if (out.point(r.start, f + ".start")) scene.add(r.start);
+    if (out.point(r.goal, f + ".goal")) scene.add(r.goal);
+    for (std::size_t k = 0; k < r.path.size(); ++k) out.point(r.path[k], fmt::format("{}.path[{}]", f, k));
+    if (r.trajectory.empty()) out.add(f + ".trajectory", "the trajectory is empty");
+    for (std::size_t k = 0; k < r.trajectory.size() && !out.full(); ++k) {
+      const Knot& kn = r.trajectory[k];
+      const std::string fk = fmt::format("{}.trajectory[{}]", f, k);
+      if (!std::isfinite(kn.t) || std::abs(kn.t) > limits::kMaxTime) {
+        out.add(fk + "[0]", fmt::format("expected a finite time within +-{:g}", limits::kMaxTime));
+      } else if (k > 0 && std::isfinite(r.trajectory[k - 1].t) && kn.t < r.trajectory[k - 1].t) {
+        out.add(fk + "[0]", fmt::format("time decreases ({} after {})", kn.t, r.trajectory[k - 1].t));
+      }
+      if (out.coordinate(kn.p.x, fk + "[1]") && out.coordinate(kn.p.y, fk + "[2]")) scene.add(kn.p);
+    }
+  }
+  if (!std::isfinite(plan.makespan)) out.add("makespan", "expected a finite number");
+  if (plan.safe_time && !(std::isfinite(*plan.safe_time) && *plan.safe_time >= 0)) {
+    out.add("schedule.safe_time", "expected a finite number >= 0");
+  }
+  if (out.list.empty() && scene.extent() > 0 &&
+      scene.magnitude > limits::kMaxMagnitudeOverExtent * scene.extent()) {
+    out.add("(coordinates)", fmt::format("coordinates up to {:g} for a scene {:g} across: doubles cannot resolve "
+                                         "its features there (at most {:g} times the extent); move it nearer the origin",
+                                         scene.magnitude, scene.extent(), limits::kMaxMagnitudeOverExtent));
+  }
+  return out.list;
+}
 
 std::string plan_to_json(const PlanFile& plan) {
   ordered o;
@@ -118,15 +233,121 @@ struct JsonReader {
   }
 };
 
+/// cpsm's `project` section names robots; a name that is not one of the plan's is malformed.
+void check_robot_references(const json& root, const PlanFile& plan, const JsonReader& in) {
+  if (!root.contains("project") || !root["project"].is_object()) return;
+  std::set<std::string> names;
+  for (const PlanRobot& r : plan.robots) names.insert(r.name);
+  auto check = [&](const json& name, const std::string& field) {
+    if (!name.is_string() || !names.count(name.get<std::string>())) {
+      in.fail(field, fmt::format("names no robot of the plan ({})", name.dump()));
+    }
+  };
+  const json& project = root["project"];
+  auto each = [&](const char* list, auto&& f) {
+    if (project.contains(list) && project[list].is_array()) {
+      for (std::size_t i = 0; i < project[list].size(); ++i) f(project[list][i], fmt::format("project.{}[{}]", list, i));
+    }
+  };
+  each("nodes", [&](const json& node, const std::string& f) {
+    if (node.is_object() && node.contains("robots") && node["robots"].is_array()) {
+      for (std::size_t k = 0; k < node["robots"].size(); ++k) check(node["robots"][k], fmt::format("{}.robots[{}]", f, k));
+    }
+  });
+  each("activities", [&](const json& a, const std::string& f) {
+    if (a.is_object() && a.contains("robot")) check(a["robot"], f + ".robot");
+  });
+  each("passing", [&](const json& p, const std::string& f) {
+    if (p.is_object() && p.contains("robots") && p["robots"].is_array()) {
+      for (std::size_t k = 0; k < p["robots"].size(); ++k) check(p["robots"][k], fmt::format("{}.robots[{}]", f, k));
+    }
+  });
+  if (project.contains("critical_robot")) check(project["critical_robot"], "project.critical_robot");
+}
+
+}  // namespace
+
+namespace {
+
+/// The 1-based line of a 1-based byte position.
+std::size_t line_at(const std::string& text, std::size_t byte) {
+  const std::size_t end = std::min(text.size(), byte > 0 ? byte - 1 : 0);
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+}
+
+/// json::parse that refuses a key repeated in one object (JSON tools disagree on which one
+/// wins, so a plan with one is ambiguous), naming the field.
+json parse_strict(const std::string& text, const std::string& source) {
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;
+    std::string key, path;
+    std::set<std::string> keys;
+  };
+  struct Duplicate {
+    std::string field;
+  };
+  std::vector<Frame> stack;
+  auto child_path = [&]() -> std::string {
+    if (stack.empty()) return "";
+    const Frame& top = stack.back();
+    if (top.array) return fmt::format("{}[{}]", top.path, top.index);
+    return top.path.empty() ? top.key : top.path + "." + top.key;
+  };
+  auto element_done = [&] {
+    if (!stack.empty() && stack.back().array) ++stack.back().index;
+  };
+  json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start: {
+        Frame f;
+        f.array = event == json::parse_event_t::array_start;
+        f.path = child_path();
+        stack.push_back(std::move(f));
+        break;
+      }
+      case json::parse_event_t::key: {
+        Frame& top = stack.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second) throw Duplicate{child_path()};
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        stack.pop_back();
+        element_done();
+        break;
+      case json::parse_event_t::value:
+        element_done();
+        break;
+    }
+    return true;
+  };
+  try {
+    return json::parse(text, callback);
+  } catch (const Duplicate& d) {
+    throw PlanFormatError(fmt::format("{}: {}: the key appears twice in one object", source, d.field));
+  } catch (const json::parse_error& e) {
+    throw PlanFormatError(fmt::format("{}:{}: JSON syntax error: {}", source, line_at(text, e.byte), e.what()));
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double ("1e400"): the message quotes it, so find its line.
+    const std::string what = e.what();
+    const auto open = what.find('\''), close = what.rfind('\'');
+    const std::string literal = open != std::string::npos && close > open ? what.substr(open + 1, close - open - 1) : "";
+    const auto at = literal.empty() ? std::string::npos : text.find(literal);
+    throw PlanFormatError(fmt::format("{}{}: the number {} is out of the range of a double", source,
+                                      at == std::string::npos ? "" : fmt::format(":{}", line_at(text, at + 1)),
+                                      literal.empty() ? "(unknown)" : literal));
+  } catch (const json::exception& e) {
+    throw PlanFormatError(fmt::format("{}: {}", source, e.what()));
+  }
+}
+
 }  // namespace
 
 PlanFile plan_from_json(const std::string& text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw PlanFormatError(fmt::format("{}: JSON syntax error: {}", source, e.what()));
-  }
+  const json root = parse_strict(text, source);
   JsonReader in{source};
   PlanFile plan;
   if (!root.is_object()) in.fail("(root)", "expected an object");
@@ -162,8 +383,9 @@ PlanFile plan_from_json(const std::string& text, const std::string& source) {
     const std::string f = fmt::format("robots[{}]", i);
     const json& r = robots[i];
     PlanRobot robot;
-    robot.name = r.contains("name") && r["name"].is_string() ? r["name"].get<std::string>()
-                                                              : fmt::format("r{}", i + 1);
+    if (!r.is_object()) in.fail(f, "expected an object");
+    if (r.contains("name") && !r["name"].is_string()) in.fail(f + ".name", "expected a string");
+    robot.name = r.contains("name") ? r["name"].get<std::string>() : fmt::format("r{}", i + 1);
     robot.radius = r.contains("radius") ? in.number(r["radius"], f + ".radius") : 0.0;
     robot.max_speed = r.contains("max_speed") ? in.number(r["max_speed"], f + ".max_speed") : 1.0;
     if (r.contains("max_accel") && !r["max_accel"].is_null()) {
@@ -171,6 +393,9 @@ PlanFile plan_from_json(const std::string& text, const std::string& source) {
     }
     robot.start = in.point(in.at(r, "start", f), f + ".start");
     robot.goal = in.point(in.at(r, "goal", f), f + ".goal");
+    if (r.contains("max_accel") && !r["max_accel"].is_null() && !r["max_accel"].is_number()) {
+      in.fail(f + ".max_accel", "expected null or a number");
+    }
     if (r.contains("path")) robot.path = in.points(r["path"], f + ".path");
     const json& traj = in.at(r, "trajectory", f);
     if (!traj.is_array() || traj.empty()) in.fail(f + ".trajectory", "expected a non-empty list of [t, x, y]");
@@ -207,6 +432,10 @@ PlanFile plan_from_json(const std::string& text, const std::string& source) {
     if (sched.contains("safe_time") && sched["safe_time"].is_number()) plan.safe_time = sched["safe_time"].get<double>();
   }
   if (root.contains("seed") && root["seed"].is_number_unsigned()) plan.seed = root["seed"].get<std::uint64_t>();
+  if (const auto problems = plan_problems(plan, 1); !problems.empty()) {
+    in.fail(problems.front().field, problems.front().message);
+  }
+  check_robot_references(root, plan, in);
   return plan;
 }
 
@@ -216,24 +445,6 @@ PlanFile load_plan(const std::string& path) {
   std::ostringstream text;
   text << file.rdbuf();
   return plan_from_json(text.str(), path);
-}
-
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write the file");
-    out << contents;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  std::filesystem::rename(temp, target);
 }
 
 }  // namespace cpsm

@@ -137,12 +137,19 @@ constexpr const char* kPlayer = R"JS(
 })();
 )JS";
 
-/// JSON inside a <script> element: "</" would end it.
-std::string script_safe(std::string text) {
+/// JSON inside a <script> element: "</script", "<!--" and "<script" would change how the HTML
+/// parser reads the element (a name like "<!--<script>" keeps it open to the end of the page).
+/// JSON has '<', '>' and '&' only inside strings, where \u escapes mean the same characters.
+std::string script_safe(const std::string& text) {
   std::string out;
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    if (text[k] == '<' && k + 1 < text.size() && text[k + 1] == '/') out += "<\\";
-    else out += text[k];
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '<': out += "\\u003c"; break;
+      case '>': out += "\\u003e"; break;
+      case '&': out += "\\u0026"; break;
+      default: out += c;
+    }
   }
   return out;
 }

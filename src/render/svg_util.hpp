@@ -1,5 +1,6 @@
 #pragma once
 // Small pieces shared by the SVG writers (internal).
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/geometry/vec2.hpp>
 #include <cpsm/geometry/workspace.hpp>
 
@@ -16,7 +17,10 @@ inline const char* colour(std::size_t i) {
   return colours[i % std::size(colours)];
 }
 
-inline std::string escape(const std::string& s) {
+/// Text for XML content and attributes: markup characters escaped, invalid UTF-8 and control
+/// characters (not allowed in XML 1.0) replaced, so that every SVG is well-formed.
+inline std::string escape(const std::string& text) {
+  const std::string s = limits::printable(text);
   std::string out;
   for (char c : s) {
     switch (c) {

@@ -1,4 +1,5 @@
 #include <cpsm/geometry/environment.hpp>
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
 #include <cmath>
@@ -76,6 +77,8 @@ class Reader {
   double number(const std::string& field, const YAML::Node& node) {
     remember(field, node);
     if (!node.IsScalar()) fail(field, node, "expected a number");
+    // A quoted scalar ("10") is a string, in YAML as in JSON: not a number.
+    if (node.Tag() != "?") fail(field, node, fmt::format("expected a number, got the string \"{}\"", node.Scalar()));
     double value;
     try {
       value = node.as<double>();
@@ -83,6 +86,22 @@ class Reader {
       fail(field, node, fmt::format("expected a number, got '{}'", node.Scalar()));
     }
     if (!std::isfinite(value)) fail(field, node, "expected a finite number");
+    return value;
+  }
+  /// A coordinate or a length: finite and within limits::kMaxCoordinate.
+  double coordinate(const std::string& field, const YAML::Node& node) {
+    const double value = number(field, node);
+    if (std::abs(value) > limits::kMaxCoordinate) {
+      fail(field, node, fmt::format("{} is beyond the supported range of +-{:g}", value, limits::kMaxCoordinate));
+    }
+    return value;
+  }
+  /// A speed or an acceleration within [lowest, limits::kMaxRate].
+  double rate(const std::string& field, const YAML::Node& node, double lowest, const char* what) {
+    const double value = number(field, node);
+    if (!(value >= lowest && value <= limits::kMaxRate)) {
+      fail(field, node, fmt::format("{} must be in [{:g}, {:g}]", what, lowest, limits::kMaxRate));
+    }
     return value;
   }
   long long integer(const std::string& field, const YAML::Node& node) {
@@ -97,7 +116,7 @@ class Reader {
     if (!node.IsSequence() || node.size() != 2) {
       fail(field, node, "expected a point [x, y] of two finite numbers");
     }
-    return {number(field + "[0]", node[0]), number(field + "[1]", node[1])};
+    return {coordinate(field + "[0]", node[0]), coordinate(field + "[1]", node[1])};
   }
   Ring ring(const std::string& field, const YAML::Node& node) {
     remember(field, node);
@@ -138,7 +157,7 @@ Shape read_obstacle(Reader& in, const std::string& field, const YAML::Node& node
     in.reject_unknown(f, c, {"center", "radius"});
     if (!c["center"]) in.fail(f + ".center", c, "missing field");
     if (!c["radius"]) in.fail(f + ".radius", c, "missing field");
-    CircleShape circle{in.point(f + ".center", c["center"]), in.number(f + ".radius", c["radius"])};
+    CircleShape circle{in.point(f + ".center", c["center"]), in.coordinate(f + ".radius", c["radius"])};
     if (circle.radius <= 0) in.fail(f + ".radius", c["radius"], "the radius must be > 0");
     return circle;
   }
@@ -165,25 +184,26 @@ Robot read_robot(Reader& in, const std::string& field, const YAML::Node& node, s
   Robot robot;
   robot.name = node["name"] ? in.string(field + ".name", node["name"])
                             : fmt::format("r{}", index + 1);
-  if (robot.name.empty()) in.fail(field + ".name", node["name"], "the name is empty");
+  if (const std::string why = limits::name_problem(robot.name); !why.empty()) {
+    in.fail(field + ".name", node["name"], why);
+  }
   if (!node["start"]) in.fail(field + ".start", node, "missing field");
   if (!node["goal"]) in.fail(field + ".goal", node, "missing field");
   robot.start = in.point(field + ".start", node["start"]);
   robot.goal = in.point(field + ".goal", node["goal"]);
   if (node["radius"]) {
-    robot.radius = in.number(field + ".radius", node["radius"]);
+    robot.radius = in.coordinate(field + ".radius", node["radius"]);
     if (robot.radius < 0) in.fail(field + ".radius", node["radius"], "the radius must be >= 0");
   }
   if (node["max_speed"]) {
-    robot.max_speed = in.number(field + ".max_speed", node["max_speed"]);
-    if (!(robot.max_speed > 0)) {
-      in.fail(field + ".max_speed", node["max_speed"], "the speed must be > 0");
-    }
+    const double v = in.number(field + ".max_speed", node["max_speed"]);
+    if (!(v > 0)) in.fail(field + ".max_speed", node["max_speed"], "the speed must be > 0");
+    robot.max_speed = in.rate(field + ".max_speed", node["max_speed"], limits::kMinRate, "the speed");
   }
   if (node["max_accel"] && !node["max_accel"].IsNull()) {
     const double a = in.number(field + ".max_accel", node["max_accel"]);
     if (a < 0) in.fail(field + ".max_accel", node["max_accel"], "the acceleration must be >= 0");
-    if (a > 0) robot.max_accel = a;
+    if (a > 0) robot.max_accel = in.rate(field + ".max_accel", node["max_accel"], limits::kMinRate, "the acceleration");
   }
   if (node["path"]) {
     const std::string f = field + ".path";
@@ -281,6 +301,46 @@ void validate_with(const Scenario& s, const LineMap* lines) {
     fail("schedule.safe_time", "must be >= 0");
   }
 
+  // Numbers in range (the reader checks them as it reads; scenarios built in code too), and
+  // coordinates that doubles still resolve at the scene's extent.
+  auto in_range = [](double v) { return std::isfinite(v) && std::abs(v) <= limits::kMaxCoordinate; };
+  for (const double v : {b.min.x, b.min.y, b.max.x, b.max.y}) {
+    if (!in_range(v)) fail("bounds", fmt::format("expected finite numbers within +-{:g}", limits::kMaxCoordinate));
+  }
+  SceneScale scene = scene_scale(s.workspace);
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const Robot& r = s.robots[i];
+    const std::string f = fmt::format("robots[{}]", i);
+    if (const std::string why = limits::name_problem(r.name); !why.empty()) fail(f + ".name", why);
+    for (const auto& [which, p] : {std::pair{"start", r.start}, std::pair{"goal", r.goal}}) {
+      if (!in_range(p.x) || !in_range(p.y)) {
+        fail(f + "." + which, fmt::format("expected finite numbers within +-{:g}", limits::kMaxCoordinate));
+      }
+      scene.add(p);
+    }
+    if (!in_range(r.radius)) fail(f + ".radius", fmt::format("expected a finite number within {:g}", limits::kMaxCoordinate));
+    scene.add_length(r.radius);
+    if (!(r.max_speed >= limits::kMinRate && r.max_speed <= limits::kMaxRate)) {
+      fail(f + ".max_speed", fmt::format("the speed must be in [{:g}, {:g}]", limits::kMinRate, limits::kMaxRate));
+    }
+    if (r.max_accel && !(*r.max_accel >= 0 && *r.max_accel <= limits::kMaxRate)) {
+      fail(f + ".max_accel", fmt::format("must be in [0, {:g}]", limits::kMaxRate));
+    }
+    if (r.path) {
+      for (std::size_t k = 0; k < r.path->size(); ++k) {
+        if (!in_range((*r.path)[k].x) || !in_range((*r.path)[k].y)) {
+          fail(fmt::format("{}.path[{}]", f, k), fmt::format("expected finite numbers within +-{:g}", limits::kMaxCoordinate));
+        }
+        scene.add((*r.path)[k]);
+      }
+    }
+  }
+  if (scene.extent() > 0 && scene.magnitude > limits::kMaxMagnitudeOverExtent * scene.extent()) {
+    fail("", fmt::format("coordinates up to {:g} for a scene {:g} across: doubles cannot resolve its features "
+                         "there (at most {:g} times its extent); move the scene nearer the origin",
+                         scene.magnitude, scene.extent(), limits::kMaxMagnitudeOverExtent));
+  }
+
   std::map<double, Environment> environments;
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     const Robot& r = s.robots[i];
@@ -347,8 +407,8 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
   if (const YAML::Node b = root["bounds"]) {
     in.remember("bounds", b);
     if (!b.IsSequence() || b.size() != 4) in.fail("bounds", b, "expected [xmin, ymin, xmax, ymax]");
-    s.workspace.bounds = {{in.number("bounds[0]", b[0]), in.number("bounds[1]", b[1])},
-                          {in.number("bounds[2]", b[2]), in.number("bounds[3]", b[3])}};
+    s.workspace.bounds = {{in.coordinate("bounds[0]", b[0]), in.coordinate("bounds[1]", b[1])},
+                          {in.coordinate("bounds[2]", b[2]), in.coordinate("bounds[3]", b[3])}};
     if (!(s.workspace.bounds.min.x < s.workspace.bounds.max.x &&
           s.workspace.bounds.min.y < s.workspace.bounds.max.y)) {
       in.fail("bounds", b, "inverted or empty bounds: expected xmin < xmax and ymin < ymax");
@@ -380,7 +440,9 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
     in.reject_unknown("schedule", schedule, {"safe_time"});
     if (schedule["safe_time"] && !schedule["safe_time"].IsNull()) {
       const double st = in.number("schedule.safe_time", schedule["safe_time"]);
-      if (st < 0) in.fail("schedule.safe_time", schedule["safe_time"], "must be >= 0");
+      if (st < 0 || st > limits::kMaxTime) {
+        in.fail("schedule.safe_time", schedule["safe_time"], fmt::format("must be in [0, {:g}]", limits::kMaxTime));
+      }
       s.schedule.safe_time = st;
     }
   }
@@ -389,10 +451,40 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
 
 }  // namespace
 
+namespace {
+
+/// A key repeated in one mapping is bad input: YAML readers disagree on which one wins (and a
+/// second `robots:` list would silently replace or be replaced by the first).
+void reject_duplicate_keys(const YAML::Node& node, const std::string& field, const std::string& source) {
+  if (node.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& item : node) {
+      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "(a non-scalar key)";
+      const std::string f = field.empty() ? key : field + "." + key;
+      if (!keys.insert(key).second) {
+        throw ScenarioError(source, f, Reader::line_of(item.first), "the key appears twice in one mapping");
+      }
+      reject_duplicate_keys(item.second, f, source);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      reject_duplicate_keys(node[i], fmt::format("{}[{}]", field, i), source);
+    }
+  }
+}
+
+}  // namespace
+
 Scenario parse_scenario(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      throw ScenarioError(source, "", Reader::line_of(documents[1]),
+                          "a second YAML document: a scenario is one document");
+    }
+    if (!documents.empty()) root = documents.front();
+    reject_duplicate_keys(root, "", source);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
                         "YAML syntax error: " + e.msg);

@@ -1,5 +1,9 @@
 #include <cpsm/verify/verify.hpp>
 
+#include <cpsm/io/plan_file.hpp>
+
+// Boost.Geometry's union trips GCC 12's -Wmaybe-uninitialized inside its own headers.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <algorithm>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
@@ -126,62 +130,342 @@ std::pair<double, double> closest_approach(const Trajectory& ta, const Trajector
   return {best, when};
 }
 
-struct Obstacle {
-  bool circle = false;
-  Vec2 center;
-  double radius = 0;
-  BPolygon polygon;
-  std::vector<Vec2> ring;
+/// A ring edge, for distances to a polygon's boundary.
+struct Edge {
+  Vec2 a, b;
 };
+
+double point_edge_distance(Vec2 p, const Edge& e) {
+  const Vec2 v{e.b.x - e.a.x, e.b.y - e.a.y};
+  const double l2 = v.x * v.x + v.y * v.y;
+  const double u = l2 > 0 ? std::clamp(((p.x - e.a.x) * v.x + (p.y - e.a.y) * v.y) / l2, 0.0, 1.0) : 0.0;
+  return std::hypot(p.x - e.a.x - v.x * u, p.y - e.a.y - v.y * u);
+}
+
+/// The largest distance to the edges over the segment [p, q], which lies on one side of them
+/// (wholly inside a polygon, or wholly outside the boundary): its depth. Each point-to-edge
+/// distance is convex along the segment, so on an interval it is at most the larger of its end
+/// values; branch and bound on that bound converges to the exact maximum. Returns the depth
+/// found (a lower bound), an upper bound within `eps` of it, and the parameter where.
+struct DepthResult {
+  double depth = 0, upper = 0, t = 0;
+};
+DepthResult max_edge_distance(Vec2 p, Vec2 q, const std::vector<Edge>& all_edges, double eps) {
+  const BSegment piece(bp(p), bp(q));
+  auto at = [&](double t) { return Vec2{p.x + (q.x - p.x) * t, p.y + (q.y - p.y) * t}; };
+  // Only edges that can be the nearest somewhere on the piece matter: those no farther from
+  // the piece than the smallest max-of-end-distances bound.
+  double bound0 = kInf;
+  for (const Edge& e : all_edges) {
+    bound0 = std::min(bound0, std::max(point_edge_distance(p, e), point_edge_distance(q, e)));
+  }
+  std::vector<Edge> edges;
+  for (const Edge& e : all_edges) {
+    if (bg::distance(piece, BSegment(bp(e.a), bp(e.b))) <= bound0) edges.push_back(e);
+  }
+  struct Interval {
+    double ta, tb;
+    std::vector<double> fa, fb;
+  };
+  auto eval = [&](double t, std::vector<double>& f) {
+    const Vec2 x = at(t);
+    f.resize(edges.size());
+    double m = kInf;
+    for (std::size_t e = 0; e < edges.size(); ++e) m = std::min(m, f[e] = point_edge_distance(x, edges[e]));
+    return m;
+  };
+  auto upper_of = [&](const Interval& in) {
+    double u = kInf;
+    for (std::size_t e = 0; e < edges.size(); ++e) u = std::min(u, std::max(in.fa[e], in.fb[e]));
+    return u;
+  };
+  DepthResult best;
+  Interval root{0.0, 1.0, {}, {}};
+  const double f0 = eval(0.0, root.fa), f1 = eval(1.0, root.fb);
+  best.depth = std::max(f0, f1);
+  best.t = f0 >= f1 ? 0.0 : 1.0;
+  std::vector<Interval> stack{std::move(root)};
+  double unresolved = best.depth;  // largest upper bound of intervals dropped unrefined
+  int budget = 20000;
+  while (!stack.empty()) {
+    Interval in = std::move(stack.back());
+    stack.pop_back();
+    const double u = upper_of(in);
+    if (u <= best.depth + eps) continue;
+    if (--budget < 0 || in.tb - in.ta < 1e-15) {
+      unresolved = std::max(unresolved, u);
+      continue;
+    }
+    const double tm = 0.5 * (in.ta + in.tb);
+    std::vector<double> fm;
+    const double m = eval(tm, fm);
+    if (m > best.depth) {
+      best.depth = m;
+      best.t = tm;
+    }
+    stack.push_back({in.ta, tm, std::move(in.fa), fm});
+    stack.push_back({tm, in.tb, std::move(fm), std::move(in.fb)});
+  }
+  best.upper = std::max(best.depth + eps, unresolved);
+  return best;
+}
+
+/// The parts of the segment [a, b] that lie in `area` (intersection) or outside it
+/// (difference), as parameter intervals along [a, b].
+template <bool Inside>
+std::vector<std::pair<Vec2, Vec2>> pieces(Vec2 a, Vec2 b, const BPolygon& area) {
+  bg::model::multi_linestring<BLine> out;
+  const BLine line{bp(a), bp(b)};
+  if constexpr (Inside) {
+    bg::intersection(line, area, out);
+  } else {
+    bg::difference(line, area, out);
+  }
+  std::vector<std::pair<Vec2, Vec2>> result;
+  for (const BLine& l : out) {
+    for (std::size_t k = 0; k + 1 < l.size(); ++k) {
+      result.push_back({{l[k].x(), l[k].y()}, {l[k + 1].x(), l[k + 1].y()}});
+    }
+  }
+  return result;
+}
+
+double param_on(Vec2 a, Vec2 b, Vec2 p) {
+  const Vec2 v{b.x - a.x, b.y - a.y};
+  const double l2 = v.x * v.x + v.y * v.y;
+  return l2 > 0 ? std::clamp(((p.x - a.x) * v.x + (p.y - a.y) * v.y) / l2, 0.0, 1.0) : 0.0;
+}
+
+/// The least signed distance from the segment [a, b] to a region (negative inside: the depth)
+/// and where along the segment; `upper_depth` bounds the depth (-distance) from above, so that
+/// the decision errs towards failing where the search for the deepest point stopped short.
+struct SignedDistance {
+  double distance = kInf;
+  double u = 0;
+  double upper_depth = 0;
+};
+
+std::vector<Edge> edges_of(const BPolygon& poly) {
+  std::vector<Edge> edges;
+  auto add = [&](const auto& ring) {
+    for (std::size_t k = 0; k + 1 < ring.size(); ++k) {
+      edges.push_back({{ring[k].x(), ring[k].y()}, {ring[k + 1].x(), ring[k + 1].y()}});
+    }
+  };
+  add(poly.outer());
+  for (const auto& inner : poly.inners()) add(inner);
+  return edges;
+}
+
+/// The nearest point of [a, b] to the edges, as a parameter, and the distance.
+std::pair<double, double> nearest_to_edges(Vec2 a, Vec2 b, const std::vector<Edge>& edges) {
+  double best = kInf, u = 0;
+  for (const Edge& e : edges) {
+    const double t = closest_param(a, b, e.a, e.b);
+    const Vec2 p{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
+    const double d = point_edge_distance(p, e);
+    if (d < best) {
+      best = d;
+      u = t;
+    }
+  }
+  return {best, u};
+}
+
+/// A polygonal obstacle (a union of obstacles that touch or overlap) and its edges.
+struct PolygonObstacle {
+  BPolygon polygon;
+  std::vector<Edge> edges;
+  bg::model::box<BPoint> box;
+  std::vector<std::size_t> sources;  ///< indices into the plan's obstacles
+};
+
+SignedDistance to_obstacle(Vec2 a, Vec2 b, const PolygonObstacle& ob, double eps) {
+  SignedDistance sd;
+  const bool point = a == b;
+  const bool enters = point ? bg::covered_by(bp(a), ob.polygon)
+                            : bg::intersects(BSegment(bp(a), bp(b)), ob.polygon);
+  const auto [d, u] = nearest_to_edges(a, b, ob.edges);
+  if (!enters) return {d, u, -d};
+  sd = {0.0, u, 0.0};  // touching at least
+  const auto inside = point ? std::vector<std::pair<Vec2, Vec2>>{{a, a}} : pieces<true>(a, b, ob.polygon);
+  for (const auto& [p, q] : inside) {
+    const DepthResult r = max_edge_distance(p, q, ob.edges, eps);
+    sd.upper_depth = std::max(sd.upper_depth, r.upper);
+    if (-r.depth < sd.distance) {
+      sd.distance = -r.depth;
+      sd.u = param_on(a, b, Vec2{p.x + (q.x - p.x) * r.t, p.y + (q.y - p.y) * r.t});
+    }
+  }
+  return sd;
+}
+
+/// The least signed distance from [a, b] to the outside of the boundary (negative outside).
+SignedDistance to_boundary_wall(Vec2 a, Vec2 b, const BPolygon& boundary, const std::vector<Edge>& edges,
+                                double eps) {
+  const bool point = a == b;
+  const bool inside = point ? bg::covered_by(bp(a), boundary) : bg::covered_by(BLine{bp(a), bp(b)}, boundary);
+  const auto [d, u] = nearest_to_edges(a, b, edges);
+  if (inside) return {d, u, -d};
+  SignedDistance sd{0.0, u, 0.0};
+  const auto outside = point ? std::vector<std::pair<Vec2, Vec2>>{{a, a}} : pieces<false>(a, b, boundary);
+  for (const auto& [p, q] : outside) {
+    const DepthResult r = max_edge_distance(p, q, edges, eps);
+    sd.upper_depth = std::max(sd.upper_depth, r.upper);
+    if (-r.depth < sd.distance) {
+      sd.distance = -r.depth;
+      sd.u = param_on(a, b, Vec2{p.x + (q.x - p.x) * r.t, p.y + (q.y - p.y) * r.t});
+    }
+  }
+  return sd;
+}
+
+/// Groups the polygonal obstacles whose boxes meet and unites each group (Boost.Geometry
+/// union_): obstacles that touch or overlap are one obstacle, so a point robot cannot pass
+/// along the edge two of them share.
+std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>> polygons, double tol) {
+  const std::size_t n = polygons.size();
+  std::vector<bg::model::box<BPoint>> boxes(n);
+  for (std::size_t i = 0; i < n; ++i) boxes[i] = bg::return_envelope<bg::model::box<BPoint>>(polygons[i].first);
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<std::size_t> by_x(n);
+  std::iota(by_x.begin(), by_x.end(), 0);
+  std::sort(by_x.begin(), by_x.end(), [&](std::size_t a, std::size_t b) {
+    return boxes[a].min_corner().x() < boxes[b].min_corner().x();
+  });
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& a = boxes[by_x[k]];
+    for (std::size_t l = k + 1; l < n && boxes[by_x[l]].min_corner().x() <= a.max_corner().x() + tol; ++l) {
+      const auto& b = boxes[by_x[l]];
+      if (b.min_corner().y() <= a.max_corner().y() + tol && a.min_corner().y() <= b.max_corner().y() + tol &&
+          bg::distance(polygons[by_x[k]].first, polygons[by_x[l]].first) <= tol) {
+        parent[find(by_x[l])] = find(by_x[k]);
+      }
+    }
+  }
+  std::vector<std::vector<std::size_t>> groups(n);
+  for (std::size_t i = 0; i < n; ++i) groups[find(i)].push_back(i);
+  std::vector<PolygonObstacle> out;
+  for (const auto& group : groups) {
+    if (group.empty()) continue;
+    bg::model::multi_polygon<BPolygon> merged;
+    std::vector<std::size_t> sources;
+    for (std::size_t i : group) {
+      bg::model::multi_polygon<BPolygon> next;
+      bg::union_(merged, polygons[i].first, next);
+      merged = std::move(next);
+      sources.push_back(polygons[i].second);
+    }
+    for (BPolygon& poly : merged) {
+      PolygonObstacle o;
+      o.edges = edges_of(poly);
+      o.box = bg::return_envelope<bg::model::box<BPoint>>(poly);
+      o.polygon = std::move(poly);
+      o.sources = sources;
+      out.push_back(std::move(o));
+    }
+  }
+  return out;
+}
+
+std::string obstacle_name(const std::vector<std::size_t>& sources) {
+  if (sources.size() == 1) return fmt::format("obstacles[{}]", sources[0]);
+  std::string list;
+  for (std::size_t i : sources) list += (list.empty() ? "" : ", ") + std::to_string(i);
+  return fmt::format("obstacles[{}] (touching: one obstacle)", list);
+}
+
+/// The verifier's own measure of a plan's scale (extent of everything in it, largest
+/// coordinate), so that its tolerance follows the scene and not the bounds.
+std::pair<double, double> plan_scale(const PlanFile& plan) {
+  double lo_x = kInf, lo_y = kInf, hi_x = -kInf, hi_y = -kInf, magnitude = 0, longest = 0;
+  auto add = [&](Vec2 p) {
+    lo_x = std::min(lo_x, p.x);
+    lo_y = std::min(lo_y, p.y);
+    hi_x = std::max(hi_x, p.x);
+    hi_y = std::max(hi_y, p.y);
+    magnitude = std::max({magnitude, std::abs(p.x), std::abs(p.y)});
+  };
+  for (const Shape& s : plan.workspace.obstacles) {
+    if (const auto* c = std::get_if<CircleShape>(&s)) {
+      add({c->center.x - c->radius, c->center.y - c->radius});
+      add({c->center.x + c->radius, c->center.y + c->radius});
+    } else if (const auto* r = std::get_if<RectangleShape>(&s)) {
+      add(r->min);
+      add(r->max);
+    } else {
+      for (const Vec2& p : std::get<PolygonShape>(s).points) add(p);
+    }
+  }
+  if (plan.workspace.boundary) {
+    for (const Vec2& p : *plan.workspace.boundary) add(p);
+  }
+  for (const PlanRobot& r : plan.robots) {
+    longest = std::max(longest, r.radius);
+    add(r.start);
+    add(r.goal);
+    for (const Knot& k : r.trajectory) add(k.p);
+  }
+  const double extent = std::max({hi_x - lo_x, hi_y - lo_y, longest, 0.0});
+  return {extent, magnitude};
+}
 
 }  // namespace
 
 VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   VerifyReport report;
-  const Box& bounds = plan.workspace.bounds;
-  const double scale = std::max({1.0, bounds.max.x - bounds.min.x, bounds.max.y - bounds.min.y});
-  const double tol = options.tolerance * scale;
+  report.min_obstacle_clearance = kInf;
+  report.min_boundary_clearance = kInf;
+  for (const PlanRobot& r : plan.robots) {
+    report.arrival.push_back(r.trajectory.empty() ? 0.0 : r.trajectory.back().t);
+    if (std::isfinite(report.arrival.back())) report.makespan = std::max(report.makespan, report.arrival.back());
+  }
   auto add = [&](Violation v) {
     if (report.violations.size() < options.max_violations) report.violations.push_back(std::move(v));
   };
-
-  std::vector<Obstacle> obstacles;
-  for (const Shape& s : plan.workspace.obstacles) {
-    Obstacle o;
-    if (const auto* c = std::get_if<CircleShape>(&s)) {
-      o.circle = true;
-      o.center = c->center;
-      o.radius = c->radius;
-    } else if (const auto* r = std::get_if<RectangleShape>(&s)) {
-      o.ring = {r->min, {r->max.x, r->min.y}, r->max, {r->min.x, r->max.y}};
-      o.polygon = polygon_of(o.ring);
-    } else {
-      o.ring = std::get<PolygonShape>(s).points;
-      o.polygon = polygon_of(o.ring);
+  // A malformed plan (negative radius, non-finite numbers, bad polygons, ...) is not verified.
+  if (const auto problems = plan_problems(plan, options.max_violations); !problems.empty()) {
+    for (const PlanProblem& p : problems) {
+      add({ViolationKind::kMalformed, {}, 0, {}, 0, fmt::format("{}: {}", p.field, p.message)});
     }
-    obstacles.push_back(std::move(o));
+    return report;
   }
+  const Box& bounds = plan.workspace.bounds;
+  const auto [extent, magnitude] = plan_scale(plan);
+  const double tol = options.tolerance * extent + 16 * std::numeric_limits<double>::epsilon() * magnitude;
+  report.tolerance = tol;
+  const double depth_eps = tol / 8;
+
+  std::vector<std::pair<Vec2, double>> circles;  // centre, radius
+  std::vector<std::size_t> circle_sources;
+  std::vector<std::pair<BPolygon, std::size_t>> polygons;
+  for (std::size_t i = 0; i < plan.workspace.obstacles.size(); ++i) {
+    const Shape& s = plan.workspace.obstacles[i];
+    if (const auto* c = std::get_if<CircleShape>(&s)) {
+      circles.push_back({c->center, c->radius});
+      circle_sources.push_back(i);
+    } else if (const auto* r = std::get_if<RectangleShape>(&s)) {
+      polygons.push_back({polygon_of({r->min, {r->max.x, r->min.y}, r->max, {r->min.x, r->max.y}}), i});
+    } else {
+      polygons.push_back({polygon_of(std::get<PolygonShape>(s).points), i});
+    }
+  }
+  const std::vector<PolygonObstacle> obstacles = united(std::move(polygons), tol);
   std::optional<BPolygon> boundary;
-  BLine boundary_line;
+  std::vector<Edge> boundary_edges;
   if (plan.workspace.boundary) {
     boundary = polygon_of(*plan.workspace.boundary);
-    boundary_line.assign(boundary->outer().begin(), boundary->outer().end());
+    boundary_edges = edges_of(*boundary);
   }
 
-  report.min_obstacle_clearance = kInf;
-  report.min_boundary_clearance = kInf;
-  std::vector<char> well_formed(plan.robots.size(), 1);
   for (std::size_t i = 0; i < plan.robots.size(); ++i) {
     const PlanRobot& r = plan.robots[i];
     const Trajectory& k = r.trajectory;
-    if (k.empty()) {
-      well_formed[i] = 0;
-      add({ViolationKind::kMalformed, {r.name}, 0, {}, 0, fmt::format("{}: empty trajectory", r.name)});
-      report.arrival.push_back(0);
-      continue;
-    }
-    report.arrival.push_back(k.back().t);
-    report.makespan = std::max(report.makespan, k.back().t);
     if (std::hypot(k.front().p.x - r.start.x, k.front().p.y - r.start.y) > tol) {
       add({ViolationKind::kStart, {r.name}, k.front().t, k.front().p,
            std::hypot(k.front().p.x - r.start.x, k.front().p.y - r.start.y),
@@ -197,9 +481,8 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     double prev_speed = 0.0, prev_dt = 0.0;
     for (std::size_t n = 0; n < k.size(); ++n) {
       const Knot& kn = k[n];
-      if (!bounds.contains(kn.p) &&
-          (kn.p.x < bounds.min.x - tol || kn.p.x > bounds.max.x + tol || kn.p.y < bounds.min.y - tol ||
-           kn.p.y > bounds.max.y + tol)) {
+      if (kn.p.x < bounds.min.x - tol || kn.p.x > bounds.max.x + tol || kn.p.y < bounds.min.y - tol ||
+          kn.p.y > bounds.max.y + tol) {
         add({ViolationKind::kBounds, {r.name}, kn.t, kn.p, 0,
              fmt::format("{} is outside the bounds at t={} ({}, {})", r.name, kn.t, kn.p.x, kn.p.y)});
       }
@@ -207,28 +490,20 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
       const Knot& a = k[n - 1];
       const double dt = kn.t - a.t;
       const double len = std::hypot(kn.p.x - a.p.x, kn.p.y - a.p.y);
-      if (dt < 0) {
-        well_formed[i] = 0;
-        add({ViolationKind::kMalformed, {r.name}, kn.t, kn.p, -dt,
-             fmt::format("{}: time decreases at knot {} ({} after {})", r.name, n, kn.t, a.t)});
-        continue;
-      }
-      if (dt == 0) {
-        if (len > tol) {
-          add({ViolationKind::kSpeed, {r.name}, a.t, a.p, kInf,
-               fmt::format("{} jumps {} in no time at t={}", r.name, len, a.t)});
-        }
-        continue;
-      }
-      const double speed = len / dt;
-      if (speed > r.max_speed * (1 + 1e-9) + tol / dt) {
+      // Compared as distances (len against speed * dt), never divided by a tiny dt.
+      if (len > r.max_speed * dt * (1 + 1e-9) + tol) {
+        const double speed = dt > 0 ? len / dt : kInf;
         add({ViolationKind::kSpeed, {r.name}, a.t, a.p, speed - r.max_speed,
-             fmt::format("{} moves at {} > max_speed {} from t={} to t={}", r.name, speed,
-                         r.max_speed, a.t, kn.t)});
+             dt > 0 ? fmt::format("{} moves at {} > max_speed {} from t={} to t={}", r.name, speed,
+                                  r.max_speed, a.t, kn.t)
+                    : fmt::format("{} jumps {} in no time at t={}", r.name, len, a.t)});
       }
+      if (dt == 0) continue;
+      const double speed = len / dt;
       if (r.max_accel) {
-        const double allowed = *r.max_accel * 0.5 * (prev_dt + dt) * (1 + 1e-6) + tol / dt;
-        if (std::abs(speed - prev_speed) > allowed) {
+        // |v - v_prev| <= a (dt_prev + dt) / 2, multiplied through by dt.
+        const double allowed = *r.max_accel * 0.5 * (prev_dt + dt) * (1 + 1e-6);
+        if (std::abs(len - prev_speed * dt) > allowed * dt + tol) {
           add({ViolationKind::kAcceleration, {r.name}, a.t, a.p, std::abs(speed - prev_speed),
                fmt::format("{} changes speed from {} to {} at t={}, more than max_accel {} allows",
                            r.name, prev_speed, speed, a.t, *r.max_accel)});
@@ -237,65 +512,55 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
       prev_speed = speed;
       prev_dt = dt;
     }
-    if (r.max_accel && prev_speed > *r.max_accel * 0.5 * prev_dt * (1 + 1e-6) + tol / std::max(prev_dt, 1e-300)) {
+    if (r.max_accel && prev_speed * prev_dt > *r.max_accel * 0.5 * prev_dt * prev_dt * (1 + 1e-6) + tol) {
       add({ViolationKind::kAcceleration, {r.name}, k.back().t, k.back().p, prev_speed,
            fmt::format("{} stops from speed {} at its goal at t={}, more than max_accel {} allows",
                        r.name, prev_speed, k.back().t, *r.max_accel)});
     }
 
-    // Obstacles and boundary, segment by segment.
+    // Obstacles and boundary, segment by segment, by signed distance (negative inside).
     for (std::size_t n = 0; n < k.size(); ++n) {
       const Vec2 a = n == 0 ? k[0].p : k[n - 1].p, b = k[n].p;
       if (n > 0 && a == b) continue;
-      const BSegment seg(bp(a), bp(b));
       const double t0 = n == 0 ? k[0].t : k[n - 1].t, t1 = k[n].t;
-      for (std::size_t o = 0; o < obstacles.size(); ++o) {
-        const Obstacle& ob = obstacles[o];
-        double dist, u;
-        if (ob.circle) {
-          const Vec2 v{b.x - a.x, b.y - a.y};
-          const double l2 = v.x * v.x + v.y * v.y;
-          u = l2 > 0 ? std::clamp(((ob.center.x - a.x) * v.x + (ob.center.y - a.y) * v.y) / l2, 0.0, 1.0) : 0.0;
-          dist = std::hypot(a.x + v.x * u - ob.center.x, a.y + v.y * u - ob.center.y) - ob.radius;
-          dist = std::max(dist, 0.0) - std::max(0.0, -dist);  // negative inside: depth
-        } else {
-          dist = bg::distance(seg, ob.polygon);
-          u = 0;
-          double best = kInf;
-          for (std::size_t e = 0; e < ob.ring.size(); ++e) {
-            const Vec2 c = ob.ring[e], d = ob.ring[(e + 1) % ob.ring.size()];
-            const double t = closest_param(a, b, c, d);
-            const BPoint p(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
-            const double dd = bg::distance(p, BSegment(bp(c), bp(d)));
-            if (dd < best) {
-              best = dd;
-              u = t;
-            }
-          }
-        }
-        const double clearance = dist - r.radius;
+      auto report_obstacle = [&](double clearance, double upper_overlap, double u, const std::string& what) {
         if (clearance < report.min_obstacle_clearance) {
           report.min_obstacle_clearance = clearance;
           report.min_obstacle_robot = r.name;
         }
-        if (clearance < -tol) {
+        if (-clearance > tol || upper_overlap > tol) {
           const double t = t0 + (t1 - t0) * u;
           const Vec2 where{a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u};
           add({ViolationKind::kObstacle, {r.name}, t, where, -clearance,
-               fmt::format("{} overlaps obstacles[{}] by {:.6g} at t={:.6g} near ({:.6g}, {:.6g})",
-                           r.name, o, -clearance, t, where.x, where.y)});
+               fmt::format("{} overlaps {} by {:.6g} at t={:.6g} near ({:.6g}, {:.6g})", r.name, what,
+                           -clearance, t, where.x, where.y)});
         }
+      };
+      const bg::model::box<BPoint> seg_box(BPoint(std::min(a.x, b.x), std::min(a.y, b.y)),
+                                           BPoint(std::max(a.x, b.x), std::max(a.y, b.y)));
+      for (std::size_t c = 0; c < circles.size(); ++c) {
+        const auto [centre, radius] = circles[c];
+        const double u = param_on(a, b, centre);
+        const double d = std::hypot(a.x + (b.x - a.x) * u - centre.x, a.y + (b.y - a.y) * u - centre.y) - radius;
+        report_obstacle(d - r.radius, -(d - r.radius), u, fmt::format("obstacles[{}]", circle_sources[c]));
+      }
+      for (const PolygonObstacle& ob : obstacles) {
+        // Far from the segment's box: neither a violation nor the smallest clearance.
+        const double lower = bg::distance(seg_box, ob.box) - r.radius;
+        if (lower > tol && lower > report.min_obstacle_clearance) continue;
+        const SignedDistance sd = to_obstacle(a, b, ob, depth_eps);
+        report_obstacle(sd.distance - r.radius, sd.upper_depth + r.radius, sd.u, obstacle_name(ob.sources));
       }
       if (boundary) {
-        BLine line{bp(a), bp(b)};
-        const bool inside = n == 0 ? bg::covered_by(bp(a), *boundary) : bg::covered_by(line, *boundary);
-        const double dist = bg::distance(seg, boundary_line);
-        const double clearance = inside ? dist - r.radius : -(dist + r.radius);
+        const SignedDistance sd = to_boundary_wall(a, b, *boundary, boundary_edges, depth_eps);
+        const double clearance = sd.distance - r.radius;
         report.min_boundary_clearance = std::min(report.min_boundary_clearance, clearance);
-        if (clearance < -tol) {
-          add({ViolationKind::kBoundary, {r.name}, t0, a, -clearance,
-               fmt::format("{} leaves the boundary by {:.6g} between t={:.6g} and t={:.6g}", r.name,
-                           -clearance, t0, t1)});
+        if (-clearance > tol || sd.upper_depth + r.radius > tol) {
+          const double t = t0 + (t1 - t0) * sd.u;
+          const Vec2 where{a.x + (b.x - a.x) * sd.u, a.y + (b.y - a.y) * sd.u};
+          add({ViolationKind::kBoundary, {r.name}, t, where, -clearance,
+               fmt::format("{} leaves the boundary by {:.6g} at t={:.6g} near ({:.6g}, {:.6g})", r.name,
+                           -clearance, t, where.x, where.y)});
         }
       }
     }
@@ -305,7 +570,6 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   const std::size_t n = plan.robots.size();
   std::vector<Box> boxes(n);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!well_formed[i]) continue;
     Box b{plan.robots[i].trajectory.front().p, plan.robots[i].trajectory.front().p};
     for (const Knot& kn : plan.robots[i].trajectory) {
       b.min.x = std::min(b.min.x, kn.p.x);
@@ -335,7 +599,6 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   };
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
-      if (!well_formed[i] || !well_formed[j]) continue;
       if (options.all_pairs || box_gap(i, j) <= 0) exact(i, j);
       else deferred.emplace_back(i, j);
     }

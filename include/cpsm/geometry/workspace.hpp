@@ -10,4 +10,24 @@ struct Workspace {
   std::vector<Shape> obstacles;  ///< as given, never inflated
 };
 
+/// The size of what a scene holds (obstacles, boundary, robots), so that tolerances and indexes
+/// follow the scene itself, not its bounds (which may be far larger than anything in them).
+struct SceneScale {
+  Box box{{1.0, 1.0}, {-1.0, -1.0}};  ///< empty until something is added
+  double magnitude = 0.0;             ///< largest |coordinate|
+  double longest_length = 0.0;        ///< largest radius added
+
+  void add(Vec2 p);
+  void add(const Shape& shape);
+  void add_length(double length);
+  bool empty() const { return box.min.x > box.max.x; }
+  /// The larger side of the box, or the longest length if that is larger (0 when empty).
+  double extent() const;
+  /// limits::kRelativeTolerance of the extent plus the rounding of the largest coordinate.
+  double tolerance() const;
+};
+
+/// The scale of the obstacles and the boundary (not the bounds).
+SceneScale scene_scale(const Workspace& workspace);
+
 }  // namespace cpsm

@@ -48,11 +48,25 @@ class PlanFormatError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// One reason a plan is malformed, with the field it concerns (`robots[2].radius`).
+struct PlanProblem {
+  std::string field;
+  std::string message;
+};
+
+/// What makes a plan malformed, so that it cannot be verified: numbers that are not finite or
+/// outside cpsm::limits, a negative radius, a speed that is not > 0, inverted bounds, polygons
+/// with fewer than three points, repeated points or self-intersections, circles without a
+/// positive radius, no robots, an empty, invalid or repeated robot name, an empty trajectory
+/// or one whose time decreases, coordinates too large for the scene's extent. Empty when the
+/// plan is well-formed. At most `max_problems` are listed.
+std::vector<PlanProblem> plan_problems(const PlanFile& plan, std::size_t max_problems = 100);
+
 std::string plan_to_json(const PlanFile& plan);
-/// Throws PlanFormatError naming the source and the field.
+/// Reads the plan format strictly (a string where a number belongs, a duplicate key, a field of
+/// the wrong type are refused) and refuses a malformed plan (plan_problems). Throws
+/// PlanFormatError naming the source and the field.
 PlanFile plan_from_json(const std::string& text, const std::string& source);
 PlanFile load_plan(const std::string& path);
-/// Writes through a temporary file and a rename, so that a failure leaves nothing half-written.
-void write_file_atomically(const std::string& path, const std::string& contents);
 
 }  // namespace cpsm

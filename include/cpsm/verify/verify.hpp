@@ -10,10 +10,10 @@
 namespace cpsm {
 
 enum class ViolationKind {
-  kMalformed,      ///< trajectory empty or time decreasing
+  kMalformed,      ///< not a plan that can be checked (io's plan_problems): nothing else is checked
   kRobotOverlap,   ///< two discs overlap
-  kObstacle,       ///< a disc overlaps an obstacle
-  kBoundary,       ///< a disc leaves the boundary polygon
+  kObstacle,       ///< a disc overlaps an obstacle (amount: radius + depth of the centre inside)
+  kBoundary,       ///< a disc leaves the boundary polygon (amount: radius + distance outside)
   kBounds,         ///< a centre leaves the bounds
   kSpeed,          ///< faster than max_speed
   kAcceleration,   ///< speed changes faster than max_accel
@@ -32,7 +32,11 @@ struct Violation {
 };
 
 struct VerifyOptions {
-  /// Slack for rounding, relative to the workspace size (absolute = tolerance * max(1, size)).
+  /// Slack for rounding, relative to the scene's extent: the absolute tolerance is
+  /// tolerance * extent + 16 * DBL_EPSILON * magnitude, where the extent is the larger side of
+  /// the box around everything in the plan (obstacles, boundary, starts, goals, every knot; not
+  /// the bounds) or the largest radius if larger, and the magnitude is its largest coordinate.
+  /// Overlaps, penetrations, bound and speed excesses up to it are taken as rounding.
   double tolerance = 1e-9;
   /// Also record the smallest gaps (costs nothing extra).
   std::size_t max_violations = 1000;
@@ -57,6 +61,7 @@ struct VerifyReport {
   double min_boundary_clearance = 0.0;       ///< +inf without a boundary
   std::vector<double> arrival;               ///< last-knot time per robot
   double makespan = 0.0;
+  double tolerance = 0.0;                    ///< the absolute tolerance used (VerifyOptions)
 };
 
 VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options = {});

@@ -1,0 +1,39 @@
+#pragma once
+// What cpsm accepts as input, in one place: the ranges of numbers (so that doubles still resolve
+// a scene's smallest features and nothing overflows) and what a robot's name may hold. The
+// scenario reader and the plan reader refuse anything outside these with the field named.
+#include <string>
+#include <string_view>
+
+namespace cpsm::limits {
+
+/// Every coordinate (bounds, boundary, obstacles, starts, goals, paths, trajectory knots) and
+/// every length (radii) has magnitude at most this. At 1e9 a double still resolves 1.2e-7.
+inline constexpr double kMaxCoordinate = 1e9;
+/// The scene's coordinates (not the bounds) may be at most this many times its extent (the
+/// size of the box around its obstacles, boundary, starts, goals and radii): a scene of extent
+/// 0.1 may sit at 1e7 from the origin, one of extent 1 at 1e8. Beyond, rounding of the
+/// coordinates alone is larger than 1e-7 of the scene and features blur.
+inline constexpr double kMaxMagnitudeOverExtent = 1e8;
+/// Speeds and accelerations lie in [kMinRate, kMaxRate].
+inline constexpr double kMinRate = 1e-9;
+inline constexpr double kMaxRate = 1e9;
+/// Times (trajectory knots, safe time, delays) have magnitude at most this.
+inline constexpr double kMaxTime = 1e15;
+/// A robot's name: at most this many bytes of UTF-8.
+inline constexpr std::size_t kMaxNameBytes = 256;
+
+/// Relative tolerance of "touching": 1e-9 of the scene's extent, plus the rounding of its
+/// largest coordinate (16 units in the last place). Used by the planners' geometry; the
+/// verifier states its own (the same formula, computed from the plan alone).
+inline constexpr double kRelativeTolerance = 1e-9;
+inline constexpr double kUlpsOfMagnitude = 16;
+
+/// Why a name is not acceptable (empty, too long, not UTF-8, a control character), or "" when
+/// it is. Names end up in SVG, HTML and JSON, so they must be printable text.
+std::string name_problem(std::string_view name);
+/// The text with every invalid UTF-8 byte and control character replaced by U+FFFD, for
+/// writing text that did not pass name_problem (file names, for one) into XML and HTML.
+std::string printable(std::string_view text);
+
+}  // namespace cpsm::limits
