@@ -133,6 +133,35 @@ std::vector<BadCase> bad_cases() {
        "robots[0].path[1]", 5},
       {"unknown field", b + "robots:\n  - {start: [10, 10], goal: [90, 90], max_sped: 2}\n",
        "robots[0].max_sped", 3},
+      // A strict reader: strings are not numbers, keys and documents are not repeated.
+      {"quoted number", b + "robots:\n  - {start: [10, \"10\"], goal: [90, 90]}\n", "robots[0].start[1]", 3},
+      {"single-quoted number", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: '2'}\n",
+       "robots[0].radius", 3},
+      {"quoted number in JSON", R"({"bounds": [0, 0, "100", 100], "robots": [{"start": [1, 1], "goal": [2, 2]}]})",
+       "bounds[2]", 1},
+      {"quoted exponent", b + "robots:\n  - {start: [10, 10], goal: [\"9e1\", 90]}\n", "robots[0].goal[0]", 3},
+      {"duplicate key", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: 1, radius: 2}\n",
+       "robots[0].radius", 3},
+      {"second robots list", b + robots_tail + "robots:\n  - {start: [20, 20], goal: [80, 80]}\n", "robots", 4},
+      {"duplicate key in JSON",
+       R"({"bounds": [0, 0, 100, 100], "bounds": [0, 0, 1, 1], "robots": [{"start": [1, 1], "goal": [2, 2]}]})",
+       "bounds", 1},
+      {"second document", b + robots_tail + "---\n" + b + robots_tail, "", 5},
+      // Numbers beyond what doubles resolve for the scene, and names that would break outputs.
+      {"huge radius", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: 1e100}\n", "robots[0].radius", 3},
+      {"radius near overflow", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: 1.8e308}\n",
+       "robots[0].radius", 3},
+      {"bounds 1e11", "bounds: [0, 0, 1e11, 200]\n" + robots_tail, "bounds[2]", 1},
+      {"bounds -1e308", "bounds: [-1e308, 0, 300, 200]\n" + robots_tail, "bounds[0]", 1},
+      {"scene far from the origin for its size",
+       "bounds: [999999990, 999999990, 1000000000, 1000000000]\nrobots:\n"
+       "  - {start: [999999995, 999999995], goal: [999999995.5, 999999995]}\n",
+       "", 0},
+      {"invalid UTF-8 name", b + "robots:\n  - {name: \"a\xff\", start: [10, 10], goal: [90, 90]}\n", "robots[0].name", 3},
+      {"raw invalid UTF-8 name", b + "robots:\n  - {name: a\xc3\x28, start: [10, 10], goal: [90, 90]}\n", "robots[0].name", 3},
+      {"control character in name", b + "robots:\n  - {name: \"a\\u0007\", start: [10, 10], goal: [90, 90]}\n",
+       "robots[0].name", 3},
+      {"tiny speed", b + "robots:\n  - {start: [10, 10], goal: [90, 90], max_speed: 1e-300}\n", "robots[0].max_speed", 3},
   };
 }
 

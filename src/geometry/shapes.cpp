@@ -7,8 +7,12 @@
 namespace cpsm {
 
 double signed_area2(const Ring& ring) {
+  // Relative to the first vertex: far from the origin the plain shoelace sum cancels (a ring
+  // 0.02 across at 1e6 has products of 1e12 and an area of 1e-4).
+  if (ring.empty()) return 0.0;
+  const Vec2 o = ring.front();
   double sum = 0.0;
-  for (std::size_t i = 0, n = ring.size(); i < n; ++i) sum += cross(ring[i], ring[(i + 1) % n]);
+  for (std::size_t i = 1, n = ring.size(); i + 1 < n; ++i) sum += cross(ring[i] - o, ring[i + 1] - o);
   return sum;
 }
 

@@ -156,13 +156,20 @@ DepthResult max_edge_distance(Vec2 p, Vec2 q, const std::vector<Edge>& all_edges
   // Only edges that can be the nearest somewhere on the piece matter: those no farther from
   // the piece than the smallest max-of-end-distances bound.
   double bound0 = kInf;
-  for (const Edge& e : all_edges) {
-    bound0 = std::min(bound0, std::max(point_edge_distance(p, e), point_edge_distance(q, e)));
+  std::size_t argmin = 0;
+  for (std::size_t e = 0; e < all_edges.size(); ++e) {
+    const double b = std::max(point_edge_distance(p, all_edges[e]), point_edge_distance(q, all_edges[e]));
+    if (b < bound0) {
+      bound0 = b;
+      argmin = e;
+    }
   }
   std::vector<Edge> edges;
-  for (const Edge& e : all_edges) {
-    if (bg::distance(piece, BSegment(bp(e.a), bp(e.b))) <= bound0) edges.push_back(e);
+  for (std::size_t e = 0; e < all_edges.size(); ++e) {
+    const Edge& ed = all_edges[e];
+    if (e == argmin || bg::distance(piece, BSegment(bp(ed.a), bp(ed.b))) <= bound0 * (1 + 1e-12)) edges.push_back(ed);
   }
+  if (edges.empty()) return {};
   struct Interval {
     double ta, tb;
     std::vector<double> fa, fb;

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace cpsm::testing_support {
 
@@ -14,9 +15,18 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr
 };
 
+/// This test process's own scratch directory (ctest -j runs tests in parallel processes, so no
+/// two of them share a path).
+inline std::filesystem::path scratch_dir() {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cpsm_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 /// Runs a shell command line; output captured through a file named after `log`.
 inline CommandResult run_command(const std::string& command, const std::string& log = "cpsm_cli_test.log") {
-  const std::filesystem::path file = std::filesystem::temp_directory_path() / log;
+  const std::filesystem::path file = scratch_dir() / log;
   const std::string cmd = command + " > " + file.string() + " 2>&1";
   const int raw = std::system(cmd.c_str());
   std::ifstream in(file);
@@ -36,10 +46,6 @@ inline std::string read(const std::filesystem::path& p) {
 }
 
 /// A file in the tests' scratch directory.
-inline std::filesystem::path temp(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "cpsm_cli_test";
-  std::filesystem::create_directories(dir);
-  return dir / name;
-}
+inline std::filesystem::path temp(const std::string& name) { return scratch_dir() / name; }
 
 }  // namespace cpsm::testing_support

@@ -1,0 +1,388 @@
+// The verifier cannot be talked into a collision, malformed plans are refused, geometry holds
+// at every scale: the probes that once fooled cpsm, each as a test, and seeded families of them.
+#include <cpsm/geometry/environment.hpp>
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+
+namespace cpsm {
+namespace {
+
+PlanRobot robot(const std::string& name, double radius, Trajectory t) {
+  PlanRobot r;
+  r.name = name;
+  r.radius = radius;
+  r.max_speed = 1e6;
+  r.start = t.front().p;
+  r.goal = t.back().p;
+  for (const Knot& k : t) r.path.push_back(k.p);
+  r.trajectory = std::move(t);
+  return r;
+}
+
+PlanFile plan_in(Box bounds) {
+  PlanFile p;
+  p.workspace.bounds = bounds;
+  return p;
+}
+
+std::vector<Violation> of_kind(const VerifyReport& r, ViolationKind kind) {
+  std::vector<Violation> out;
+  for (const Violation& v : r.violations) {
+    if (v.kind == kind) out.push_back(v);
+  }
+  return out;
+}
+
+double deepest(const VerifyReport& r, ViolationKind kind) {
+  double d = 0;
+  for (const Violation& v : of_kind(r, kind)) d = std::max(d, v.amount);
+  return d;
+}
+
+TEST(Trust, PointRobotThroughTwoObstaclesFailsWithTheTrueDepth) {
+  PlanFile p = plan_in({{0, 0}, {100, 100}});
+  p.workspace.obstacles.push_back(RectangleShape{{40, 0}, {60, 100}});
+  p.workspace.obstacles.push_back(PolygonShape{{{70, 0}, {80, 0}, {80, 100}, {70, 100}}});
+  p.robots.push_back(robot("r1", 0, {{0, {10, 50}}, {80, {90, 50}}}));
+  VerifyReport r = verify_plan(p);
+  const auto hits = of_kind(r, ViolationKind::kObstacle);
+  ASSERT_EQ(hits.size(), 2u);
+  EXPECT_NEAR(hits[0].amount, 10, 1e-9);  // the centre 10 deep in the 20-wide rectangle
+  EXPECT_NEAR(hits[0].where.x, 50, 1e-6);
+  EXPECT_NEAR(hits[0].time, 40, 1e-6);
+  EXPECT_NEAR(hits[1].amount, 5, 1e-9);
+  EXPECT_NE(hits[1].message.find("obstacles[1]"), std::string::npos) << hits[1].message;
+  EXPECT_NEAR(r.min_obstacle_clearance, -10, 1e-9);
+  // A disc is deeper by its radius.
+  p.robots[0].radius = 0.5;
+  r = verify_plan(p);
+  EXPECT_NEAR(deepest(r, ViolationKind::kObstacle), 10.5, 1e-9);
+}
+
+TEST(Trust, DepthMatchesAnIndependentDenseCheckOnRandomPolygons) {
+  // Random star-shaped polygons (convex and not) crossed by random segments: the verifier's
+  // depth (exact by branch and bound) is at least the deepest of 20,001 samples and exceeds it
+  // by no more than the sample spacing.
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(0, 1);
+  int crossing = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const Vec2 c{50 + 10 * u(rng), 50 + 10 * u(rng)};
+    const int sides = 3 + static_cast<int>(u(rng) * 9);
+    Ring ring;
+    for (int k = 0; k < sides; ++k) {
+      const double a = 2 * M_PI * (k + 0.8 * u(rng)) / sides, rad = 8 + 22 * u(rng);
+      ring.push_back(c + Vec2{std::cos(a), std::sin(a)} * rad);
+    }
+    PlanFile p = plan_in({{0, 0}, {100, 100}});
+    p.workspace.obstacles.push_back(PolygonShape{ring});
+    const Vec2 a{100 * u(rng), 100 * u(rng)}, b{100 * u(rng), 100 * u(rng)};
+    const double radius = trial % 3 == 0 ? 0.0 : 2 * u(rng);
+    p.robots.push_back(robot("x", radius, {{0, a}, {1, b}}));
+    const VerifyReport r = verify_plan(p);
+    ASSERT_FALSE(of_kind(r, ViolationKind::kMalformed).size()) << r.violations.front().message;
+    // The test's own signed distance: crossing number for inside, edge distances for depth.
+    auto signed_distance = [&](Vec2 q) {
+      double d = 1e300;
+      bool inside = false;
+      for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+        d = std::min(d, point_segment_distance(q, ring[j], ring[i]));
+        if ((ring[i].y > q.y) != (ring[j].y > q.y) &&
+            q.x < ring[j].x + (q.y - ring[j].y) * (ring[i].x - ring[j].x) / (ring[i].y - ring[j].y)) {
+          inside = !inside;
+        }
+      }
+      return inside ? -d : d;
+    };
+    const int samples = 20000;
+    double least = 1e300;
+    for (int k = 0; k <= samples; ++k) least = std::min(least, signed_distance(lerp(a, b, double(k) / samples)));
+    const double spacing = distance(a, b) / samples;
+    EXPECT_LE(r.min_obstacle_clearance, least - radius + 1e-9) << "trial " << trial;
+    EXPECT_GE(r.min_obstacle_clearance, least - radius - spacing - 1e-9) << "trial " << trial;
+    const bool overlaps = least - radius < -1e-6;
+    EXPECT_EQ(!of_kind(r, ViolationKind::kObstacle).empty(), overlaps || r.min_obstacle_clearance < -r.tolerance)
+        << "trial " << trial;
+    if (overlaps) {
+      ++crossing;
+      EXPECT_FALSE(r.ok()) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(crossing, 30);  // the family does cross its polygons
+}
+
+TEST(Trust, TouchingObstaclesAreOneObstacle) {
+  // A wall across the map made of two rectangles that share an edge: a point robot along the
+  // shared edge goes through the wall.
+  Workspace ws;
+  ws.bounds = {{0, 0}, {100, 100}};
+  ws.obstacles.push_back(RectangleShape{{-10, 40}, {50, 60}});
+  ws.obstacles.push_back(RectangleShape{{50, 40}, {110, 60}});
+  const Environment env(ws, 0.0);
+  EXPECT_FALSE(env.segment_free({50, 30}, {50, 70}));
+  EXPECT_FALSE(env.point_free({50, 50}));
+  EXPECT_TRUE(env.point_free({50, 40}));  // on the wall's face: touching
+  EXPECT_TRUE(env.segment_free({0, 40}, {100, 40}));
+  PlanFile p = plan_in(ws.bounds);
+  p.workspace = ws;
+  p.robots.push_back(robot("r1", 0, {{0, {50, 10}}, {90, {50, 90}}}));
+  const VerifyReport r = verify_plan(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NEAR(deepest(r, ViolationKind::kObstacle), 10, 1e-9);
+  EXPECT_NE(of_kind(r, ViolationKind::kObstacle)[0].message.find("touching"), std::string::npos);
+  // The same family at other widths, splits and orientations (the wall along x instead of y).
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    const double split = 10 + 80 * u(rng), lo = 20 + 40 * u(rng), width = 0.5 + 20 * u(rng);
+    const bool vertical = trial % 2 == 0;
+    auto xy = [&](double along, double across) { return vertical ? Vec2{across, along} : Vec2{along, across}; };
+    Workspace w;
+    w.bounds = {{0, 0}, {100, 100}};
+    auto rect = [&](Vec2 a, Vec2 b) {
+      return RectangleShape{{std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)}};
+    };
+    w.obstacles.push_back(rect(xy(-10, lo), xy(split, lo + width)));
+    w.obstacles.push_back(rect(xy(split, lo), xy(110, lo + width)));
+    const Environment e(w, 0.0);
+    EXPECT_FALSE(e.segment_free(xy(split, lo - 5), xy(split, lo + width + 5))) << trial;
+    PlanFile q = plan_in(w.bounds);
+    q.workspace = w;
+    q.robots.push_back(robot("r", 0, {{0, xy(split, lo - 5)}, {1, xy(split, lo + width + 5)}}));
+    const VerifyReport rq = verify_plan(q);
+    EXPECT_NEAR(deepest(rq, ViolationKind::kObstacle), width / 2, 1e-9) << trial;
+  }
+}
+
+TEST(Trust, LeavingTheBoundaryFailsWithTheDistanceOutside) {
+  PlanFile p = plan_in({{-50, -50}, {150, 150}});
+  p.workspace.boundary = Ring{{0, 0}, {100, 0}, {100, 100}, {0, 100}};
+  p.robots.push_back(robot("r1", 0, {{0, {50, 50}}, {1, {120, 50}}}));
+  VerifyReport r = verify_plan(p);
+  EXPECT_NEAR(deepest(r, ViolationKind::kBoundary), 20, 1e-9);
+  p.robots[0].radius = 1;
+  r = verify_plan(p);
+  EXPECT_NEAR(deepest(r, ViolationKind::kBoundary), 21, 1e-9);
+  // Inside, 1 from the wall with radius 1: touching, fine.
+  p.robots[0].trajectory = {{0, {50, 50}}, {1, {99, 50}}};
+  p.robots[0].goal = {99, 50};
+  EXPECT_TRUE(verify_plan(p).ok());
+}
+
+TEST(Trust, MalformedPlansAreRefusedNotVerified) {
+  auto good = [] {
+    PlanFile p = plan_in({{0, 0}, {100, 100}});
+    p.robots.push_back(robot("a", 1, {{0, {10, 10}}, {10, {20, 10}}}));
+    return p;
+  };
+  struct Case {
+    const char* name;
+    std::function<void(PlanFile&)> spoil;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {"negative radius", [](PlanFile& p) { p.robots[0].radius = -1; }, "robots[0].radius"},
+      {"nan radius", [](PlanFile& p) { p.robots[0].radius = NAN; }, "robots[0].radius"},
+      {"zero speed", [](PlanFile& p) { p.robots[0].max_speed = 0; }, "robots[0].max_speed"},
+      {"infinite time", [](PlanFile& p) { p.robots[0].trajectory[1].t = INFINITY; }, "robots[0].trajectory[1][0]"},
+      {"time back", [](PlanFile& p) { p.robots[0].trajectory[1].t = -1; }, "robots[0].trajectory[1][0]"},
+      {"no robots", [](PlanFile& p) { p.robots.clear(); }, "robots"},
+      {"empty trajectory", [](PlanFile& p) { p.robots[0].trajectory.clear(); }, "robots[0].trajectory"},
+      {"empty boundary", [](PlanFile& p) { p.workspace.boundary = Ring{}; }, "boundary"},
+      {"self-intersecting boundary",
+       [](PlanFile& p) { p.workspace.boundary = Ring{{0, 0}, {100, 100}, {100, 0}, {0, 100}}; }, "boundary"},
+      {"empty polygon", [](PlanFile& p) { p.workspace.obstacles.push_back(PolygonShape{}); }, "obstacles[0].points"},
+      {"bow-tie obstacle",
+       [](PlanFile& p) { p.workspace.obstacles.push_back(PolygonShape{{{40, 40}, {60, 60}, {60, 40}, {40, 60}}}); },
+       "obstacles[0].points"},
+      {"zero circle", [](PlanFile& p) { p.workspace.obstacles.push_back(CircleShape{{50, 50}, 0}); }, "obstacles[0].radius"},
+      {"inverted rectangle", [](PlanFile& p) { p.workspace.obstacles.push_back(RectangleShape{{60, 60}, {40, 40}}); },
+       "obstacles[0]"},
+      {"huge bounds", [](PlanFile& p) { p.workspace.bounds.max.x = 1e12; }, "bounds.max[0]"},
+      {"inverted bounds", [](PlanFile& p) { p.workspace.bounds.max.x = -5; }, "bounds"},
+      {"same names", [](PlanFile& p) { p.robots.push_back(p.robots[0]); }, "robots[1].name"},
+      {"control character", [](PlanFile& p) { p.robots[0].name = "a\x01"; }, "robots[0].name"},
+      {"invalid utf-8", [](PlanFile& p) { p.robots[0].name = "a\xff"; }, "robots[0].name"},
+  };
+  for (const Case& c : cases) {
+    PlanFile p = good();
+    c.spoil(p);
+    const auto problems = plan_problems(p);
+    ASSERT_FALSE(problems.empty()) << c.name;
+    EXPECT_EQ(problems.front().field, c.field) << c.name << ": " << problems.front().message;
+    const VerifyReport r = verify_plan(p);
+    EXPECT_FALSE(r.ok()) << c.name;
+    EXPECT_EQ(r.violations.front().kind, ViolationKind::kMalformed) << c.name;
+    EXPECT_EQ(r.arrival.size(), p.robots.size()) << c.name;
+  }
+  EXPECT_TRUE(plan_problems(good()).empty());
+}
+
+TEST(Trust, PlanReaderIsStrict) {
+  const std::string head = R"({"bounds": [0, 0, 100, 100], "robots": [)";
+  const std::string robot = R"({"name": "a", "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]})";
+  EXPECT_NO_THROW(plan_from_json(head + robot + "]}", "ok.json"));
+  struct Case {
+    const char* name;
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"quoted number", R"({"bounds": [0, 0, "100", 100], "robots": [)" + robot + "]}", "bounds[2]"},
+      {"duplicate key", R"({"bounds": [0, 0, 100, 100], "bounds": [0, 0, 1, 1], "robots": [)" + robot + "]}",
+       "bounds: the key appears twice"},
+      {"duplicate robots list", head + robot + R"(], "robots": [)" + robot + "]}", "robots: the key appears twice"},
+      {"duplicate nested key",
+       head + R"({"name": "a", "radius": 1, "radius": -1, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
+       "robots[0].radius: the key appears twice"},
+      {"number overflow", R"({"bounds": [0, 0, 1e400, 100], "robots": [)" + robot + "]}", "1e400"},
+      {"negative radius",
+       head + R"({"radius": -1, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})", "robots[0].radius"},
+      {"name not a string", head + R"({"name": 5, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
+       "robots[0].name"},
+      {"no robots", R"({"bounds": [0, 0, 100, 100], "robots": []})", "robots: no robots"},
+      {"unknown robot in the project", head + robot + R"(], "project": {"passing": [{"robots": ["a", "zz"]}]}})",
+       "project.passing[0].robots[1]"},
+      {"trailing document", head + robot + "]} {}", "syntax"},
+  };
+  for (const Case& c : cases) {
+    try {
+      plan_from_json(c.text, "p.json");
+      ADD_FAILURE() << c.name << ": accepted";
+    } catch (const PlanFormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << c.name << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("p.json"), std::string::npos) << c.name;
+    }
+  }
+}
+
+TEST(Trust, SpeedIsCheckedWithoutDividingByTinySteps) {
+  PlanFile p = plan_in({{0, 0}, {200, 200}});
+  p.robots.push_back(robot("r1", 0, {{0, {1, 1}}, {5e-324, {114, 1}}}));
+  p.robots[0].max_speed = 1;
+  const VerifyReport r = verify_plan(p);
+  EXPECT_FALSE(of_kind(r, ViolationKind::kSpeed).empty());
+}
+
+TEST(Trust, ToleranceFollowsTheSceneNotTheBounds) {
+  // Discs overlapping by 10 in a corner of a map 1e9 wide: the tolerance is 1e-9 of what the
+  // plan holds, not of the map.
+  PlanFile p = plan_in({{0, 0}, {1e9, 1e9}});
+  p.robots.push_back(robot("a", 10, {{0, {100, 100}}}));
+  p.robots.push_back(robot("b", 10, {{0, {110, 100}}}));
+  const VerifyReport r = verify_plan(p);
+  ASSERT_FALSE(of_kind(r, ViolationKind::kRobotOverlap).empty());
+  EXPECT_NEAR(r.closest_pair->gap, -10, 1e-9);
+  EXPECT_LT(r.tolerance, 1e-6);
+}
+
+}  // namespace
+}  // namespace cpsm
+
+// ---------------------------------------------------------------------------------------------
+// Geometry at every scale: the same scene translated and scaled gives the same path up to scale.
+
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <scenes.hpp>
+
+namespace cpsm {
+namespace {
+
+Vec2 transform(Vec2 p, double scale, Vec2 shift) { return p * scale + shift; }
+
+Scenario transformed(const Scenario& s, double scale, Vec2 shift) {
+  Scenario out = s;
+  auto map = [&](Vec2 p) { return transform(p, scale, shift); };
+  out.workspace.bounds = {map(s.workspace.bounds.min), map(s.workspace.bounds.max)};
+  out.workspace.obstacles.clear();
+  for (const Shape& shape : s.workspace.obstacles) {
+    Ring ring = std::get<PolygonShape>(shape).points;
+    for (Vec2& p : ring) p = map(p);
+    out.workspace.obstacles.push_back(PolygonShape{ring});
+  }
+  for (Robot& r : out.robots) {
+    r.start = map(r.start);
+    r.goal = map(r.goal);
+    r.radius *= scale;
+    r.max_speed *= scale;
+  }
+  return out;
+}
+
+/// The test's own exact check: no path segment comes nearer than the radius to any polygon
+/// (segment-to-edge distances), and no segment lies inside one (crossing number at its ends and
+/// middle).
+double least_clearance(const std::vector<Vec2>& path, double radius, const std::vector<Shape>& obstacles) {
+  double least = 1e300;
+  for (const Shape& shape : obstacles) {
+    const Ring& ring = std::get<PolygonShape>(shape).points;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      const Vec2 a = path[k], b = path[k + 1];
+      for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+        const Vec2 c = ring[j], d = ring[i];
+        const bool cross_ab = cross(b - a, c - a) * cross(b - a, d - a) < 0;
+        const bool cross_cd = cross(d - c, a - c) * cross(d - c, b - c) < 0;
+        const double dist = cross_ab && cross_cd ? 0.0
+                                                 : std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d),
+                                                             point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
+        least = std::min(least, dist - radius);
+      }
+      for (const Vec2 q : {a, b, lerp(a, b, 0.5)}) {
+        if (locate(q, ring, 0.0) == Side::kInside) least = std::min(least, -radius);
+      }
+    }
+  }
+  return least;
+}
+
+TEST(Scale, SameSceneTranslatedAndScaledGivesTheSamePathVerified) {
+  PlannerOptions options;
+  options.method = PlannerMethod::kVisibility;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    scenes::ClutterParams params;
+    params.robot_radius = 1.5;
+    const Scenario base = scenes::random_cluttered_scene(seed, params);
+    const std::vector<RobotPath> reference = plan_paths(base, options);
+    ASSERT_TRUE(has_path(reference[0].status));
+    for (const double scale : {1e-3, 0.1, 1.0, 10.0, 1e4}) {
+      for (const Vec2 shift : {Vec2{0, 0}, Vec2{1e6, 1e6}, Vec2{-1e6, 3e5}}) {
+        const Scenario s = transformed(base, scale, shift);
+        ASSERT_NO_THROW(validate(s)) << "scale " << scale;
+        const std::vector<RobotPath> paths = plan_paths(s, options);
+        ASSERT_TRUE(has_path(paths[0].status)) << "seed " << seed << " scale " << scale << " shift " << shift.x;
+        const auto& got = paths[0].path;
+        const auto& want = reference[0].path;
+        ASSERT_EQ(got.size(), want.size()) << "seed " << seed << " scale " << scale << " shift " << shift.x;
+        for (std::size_t k = 0; k < got.size(); ++k) {
+          EXPECT_LT(distance(got[k], transform(want[k], scale, shift)), 1e-6 * 300 * scale)
+              << "seed " << seed << " scale " << scale << " shift " << shift.x << " vertex " << k;
+        }
+        EXPECT_NEAR(paths[0].length, reference[0].length * scale, 1e-7 * reference[0].length * scale);
+        const Trajectory straight = [&] {
+          Trajectory t;
+          double time = 0;
+          for (std::size_t k = 0; k < got.size(); ++k) {
+            if (k > 0) time += distance(got[k - 1], got[k]) / s.robots[0].max_speed;
+            t.push_back({time, got[k]});
+          }
+          return t;
+        }();
+        const PlanFile plan = timed_plan(s, paths, {straight}, "test", "one robot at full speed");
+        const VerifyReport report = verify_plan(plan);
+        EXPECT_TRUE(report.ok()) << "seed " << seed << " scale " << scale << " shift " << shift.x << ": "
+                                 << (report.violations.empty() ? "" : report.violations.front().message);
+        EXPECT_GE(least_clearance(got, s.robots[0].radius, s.workspace.obstacles), -1e-7 * 300 * scale)
+            << "seed " << seed << " scale " << scale << " shift " << shift.x;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
