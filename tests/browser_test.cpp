@@ -3,6 +3,8 @@
 // with the plan's trajectories at that time. Skipped when Chromium is not installed, unless
 // CPSM_REQUIRE_BROWSER=1 (as in .ci/run), where its absence is a failure.
 #include <cpsm/io/plan_file.hpp>
+#include <cpsm/render/animation.hpp>
+#include <cpsm/schedule/project.hpp>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -86,6 +88,78 @@ TEST(Browser, AnimationDrawsThePlanAtTheChosenTime) {
   const std::string png = read(shot);
   ASSERT_GT(png.size(), 10000u) << "screenshot too small to hold the map";
   EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+}  // namespace
+}  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+/// The text of an element as the DOM dump prints it, with the entities undone.
+std::string unescape_html(std::string s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '&') {
+      for (const auto& [entity, c] : {std::pair{"&lt;", '<'}, {"&gt;", '>'}, {"&amp;", '&'}, {"&quot;", '"'}}) {
+        const std::string e = entity;
+        if (s.compare(i, e.size(), e) == 0) {
+          out += c;
+          i += e.size() - 1;
+          goto next;
+        }
+      }
+    }
+    out += s[i];
+  next:;
+  }
+  return out;
+}
+
+TEST(Browser, PlayerDrawsEveryRobotWhateverTheNames) {
+  const std::string browser = chromium();
+  if (browser.empty()) {
+    const char* require = std::getenv("CPSM_REQUIRE_BROWSER");
+    if (require && std::string(require) == "1") FAIL() << "Chromium is required (CPSM_REQUIRE_BROWSER=1) but not found";
+    GTEST_SKIP() << "Chromium not installed";
+  }
+  // Names that once stopped the player (a comment opener followed by <script> keeps the data
+  // element open to the end of the page) or that no reader would take (control characters):
+  // built in code, as a library user could.
+  const std::vector<std::string> names = {"<!--<script>", "</script>", "a\x01" "b\x1f", "]]>", "&amp;<b>x</b>",
+                                          "</SCRIPT><script>alert(1)</script>"};
+  PlanFile plan;
+  plan.workspace.bounds = {{0, 0}, {100, 100}};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    PlanRobot r;
+    r.name = names[i];
+    r.radius = 2;
+    r.start = {10, 10 + 12.0 * i};
+    r.goal = {90, 10 + 12.0 * i};
+    r.path = {r.start, r.goal};
+    r.trajectory = {{0, r.start}, {80, r.goal}};
+    plan.robots.push_back(r);
+  }
+  plan.makespan = 80;
+  const fs::path html = temp("names.html");
+  std::ofstream(html) << render_animation_html(plan, build_project(plan), "<!--<script> title");
+  const CommandResult dom = run_command(
+      fmt::format("timeout 120 {} {} --dump-dom 'file://{}#t=40'", browser, browser_flags(), html.string()),
+      "cpsm_browser_names.log");
+  ASSERT_EQ(dom.status, 0) << dom.output;
+  const std::string open = "<pre id=\"state\">";
+  const auto a = dom.output.find(open);
+  ASSERT_NE(a, std::string::npos) << dom.output.substr(0, 3000);
+  const auto b = dom.output.find("</pre>", a);
+  ASSERT_NE(b, std::string::npos);
+  const auto state = nlohmann::json::parse(unescape_html(dom.output.substr(a + open.size(), b - a - open.size())));
+  ASSERT_EQ(state["robots"].size(), names.size()) << state.dump();
+  for (std::size_t r = 0; r < names.size(); ++r) {
+    EXPECT_EQ(state["robots"][r]["name"].get<std::string>(), names[r]);
+    EXPECT_NEAR(state["robots"][r]["x"].get<double>(), 50, 1e-6) << r;
+    EXPECT_NEAR(state["robots"][r]["y"].get<double>(), 10 + 12.0 * r, 1e-6) << r;
+  }
+  EXPECT_EQ(dom.output.find("alert(1)</script><"), std::string::npos) << "a name became markup";
 }
 
 }  // namespace

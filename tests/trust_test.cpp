@@ -386,3 +386,46 @@ TEST(Scale, SameSceneTranslatedAndScaledGivesTheSamePathVerified) {
 
 }  // namespace
 }  // namespace cpsm
+
+// ---------------------------------------------------------------------------------------------
+// Names that would break the outputs: every SVG stays well-formed XML (librsvg's strict XML
+// parser reads it back), whatever a library user puts in a name.
+
+#include <cpsm/render/charts.hpp>
+#include <cpsm/render/png.hpp>
+#include <cpsm/render/svg.hpp>
+#include <cpsm/schedule/project.hpp>
+
+namespace cpsm {
+namespace {
+
+TEST(Trust, EverySvgIsWellFormedWhateverTheNames) {
+  const std::vector<std::string> names = {"<!--<script>", "</script>", "a\x01" "b\x1f", "]]>", "&amp;<b>",
+                                          "\xff\xfe bad bytes", "quote\"'"};
+  PlanFile plan;
+  plan.workspace.bounds = {{0, 0}, {100, 100}};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    PlanRobot r;
+    r.name = names[i];
+    r.radius = 2;
+    r.start = {10, 10 + 12.0 * i};
+    r.goal = {90, 90 - 12.0 * i};
+    r.path = {r.start, r.goal};
+    r.trajectory = {{0, r.start}, {120, r.goal}};
+    plan.robots.push_back(r);
+  }
+  plan.makespan = 120;
+  const ProjectDiagram project = build_project(plan);
+  SvgOptions options;
+  options.title = "title \x02 <!-- \xc3";
+  std::vector<std::string> names_list(names.begin(), names.end());
+  for (const std::string& svg : {render_plan_svg(plan, options), render_project_svg(project, names_list),
+                                 render_schedule_svg(plan, project, {})}) {
+    EXPECT_NO_THROW(svg_to_png(svg));
+    EXPECT_EQ(svg.find('\x01'), std::string::npos);
+    EXPECT_EQ(svg.find("<!--<script>"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
