@@ -10,11 +10,20 @@ endif()
 
 option(CPSM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CPSM_TESTS "Build the tests" ON)
+option(CPSM_FUZZ "Build the libFuzzer targets (clang; everything with ASan + UBSan)" OFF)
 set(CPSM_BENCHMARKS AUTO CACHE STRING "Build the benchmarks: ON, OFF or AUTO (when Google Benchmark is found)")
 
 add_compile_options(-Wall -Wextra)
 if(CPSM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(CPSM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CPSM_FUZZ=ON needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -40,6 +49,9 @@ target_link_libraries(cpsm_cli PRIVATE cpsm CLI11::CLI11 nlohmann_json::nlohmann
 if(CPSM_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CPSM_TESTS OR CPSM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(NOT CPSM_BENCHMARKS STREQUAL "OFF")

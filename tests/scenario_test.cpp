@@ -146,7 +146,7 @@ std::vector<BadCase> bad_cases() {
       {"duplicate key in JSON",
        R"({"bounds": [0, 0, 100, 100], "bounds": [0, 0, 1, 1], "robots": [{"start": [1, 1], "goal": [2, 2]}]})",
        "bounds", 1},
-      {"second document", b + robots_tail + "---\n" + b + robots_tail, "", 5},
+      {"second document", b + robots_tail + "---\n" + b + robots_tail, "", 4},
       // Numbers beyond what doubles resolve for the scene, and names that would break outputs.
       {"huge radius", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: 1e100}\n", "robots[0].radius", 3},
       {"radius near overflow", b + "robots:\n  - {start: [10, 10], goal: [90, 90], radius: 1.8e308}\n",

@@ -163,8 +163,13 @@ struct Environment::Index {
   std::vector<std::uint32_t> edge_start, edge_items;      // CSR: cell -> edges
   std::vector<std::uint32_t> region_start, region_items;  // CSR: cell -> regions
 
-  int cx(double x) const { return std::clamp(static_cast<int>((x - domain.min.x) / cell), 0, nx - 1); }
-  int cy(double y) const { return std::clamp(static_cast<int>((y - domain.min.y) / cell), 0, ny - 1); }
+  // Clamped as doubles first: a point far outside the grid (the bounds may be far larger than
+  // the obstacles) must not overflow an int.
+  static int cell_of(double offset, double cell, int n) {
+    return static_cast<int>(std::clamp(offset / cell, 0.0, static_cast<double>(n - 1)));
+  }
+  int cx(double x) const { return cell_of(x - domain.min.x, cell, nx); }
+  int cy(double y) const { return cell_of(y - domain.min.y, cell, ny); }
 
   template <typename BoxOf>
   static void fill(const Index& g, std::size_t count, BoxOf box_of, std::vector<std::uint32_t>& start,
@@ -264,12 +269,13 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     }
   }
   g.domain = {{edge_box.min.x - pad, edge_box.min.y - pad}, {edge_box.max.x + pad, edge_box.max.y + pad}};
-  // About two cells per edge, square cells.
+  // About two cells per edge, square cells (no edges: one cell).
   const double area = g.domain.width() * g.domain.height();
   const double cells = std::clamp(2.0 * static_cast<double>(g.edges.size()), 16.0, 4.0e6);
-  g.cell = std::sqrt(area / cells);
-  g.nx = std::max(1, static_cast<int>(std::ceil(g.domain.width() / g.cell)));
-  g.ny = std::max(1, static_cast<int>(std::ceil(g.domain.height() / g.cell)));
+  const double side = std::max(g.domain.width(), g.domain.height());
+  g.cell = g.edges.empty() || !(side > 0) ? 1.0 : std::max(std::sqrt(area / cells), side / 2048.0);
+  g.nx = std::clamp(static_cast<int>(std::ceil(g.domain.width() / g.cell)), 1, 4096);
+  g.ny = std::clamp(static_cast<int>(std::ceil(g.domain.height() / g.cell)), 1, 4096);
   Index::fill(g, g.edges.size(), [&](std::size_t i) {
     const Edge& e = g.edges[i];
     return Box{{std::min(e.a.x, e.b.x) - pad, std::min(e.a.y, e.b.y) - pad},

@@ -473,17 +473,62 @@ void reject_duplicate_keys(const YAML::Node& node, const std::string& field, con
   }
 }
 
+/// A line holding something other than blanks and a comment.
+bool content_line(std::string_view line) {
+  const auto first = line.find_first_not_of(" \t\r");
+  return first != std::string_view::npos && line[first] != '#';
+}
+
+bool has_content(std::string_view text) {
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto end = std::min(text.find('\n', start), text.size());
+    if (content_line(text.substr(start, end - start))) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
+/// The line of a second document ("---" after content, or content after "..."), or 0.
+int second_document_line(std::string_view text) {
+  bool content = false, ended = false;
+  int number = 0;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto end = std::min(text.find('\n', start), text.size());
+    const std::string_view line = text.substr(start, end - start);
+    ++number;
+    auto marker = [&](std::string_view m) {
+      return line.substr(0, 3) == m && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    };
+    if (marker("---")) {
+      if (content || ended) return number;
+      // "--- {bounds: ...}": the document starts on this line.
+      content = content_line(line.substr(3));
+    } else if (marker("...")) {
+      ended = content;
+    } else if (content_line(line)) {
+      if (ended) return number;
+      content = true;
+    }
+    start = end + 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& source) {
   YAML::Node root;
+  if (const int line = second_document_line(text); line > 0) {
+    throw ScenarioError(source, "", line, "a second YAML document: a scenario is one document");
+  }
   try {
-    std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      throw ScenarioError(source, "", Reader::line_of(documents[1]),
-                          "a second YAML document: a scenario is one document");
+    // YAML::Load, not LoadAll: yaml-cpp 0.7's LoadAll loops for ever on some malformed input.
+    root = YAML::Load(text);
+    if ((!root.IsDefined() || root.IsNull()) && has_content(text)) {
+      throw ScenarioError(source, "", 1, "expected a mapping with bounds, obstacles and robots");
     }
-    if (!documents.empty()) root = documents.front();
     reject_duplicate_keys(root, "", source);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,

@@ -1,0 +1,7 @@
+bounds: [0, 0, 100, 100]
+obstacles:
+  - rectangle: {min: [40, 0], max: [50, 50]}
+  - rectangle: {min: [50, 0], max: [60, 100]}
+robots:
+  - start: [10, 50]
+    goal: [90, 50]

@@ -1,0 +1,84 @@
+// Property target: small random scenes (rectangles, circles, convex polygons, radii from 0,
+// speeds, acceleration limits, bounds) at random scales and offsets are solved as `cpsm solve`
+// does. Every refusal must have a reason; every plan that would be written (it passed the
+// verifier) must also pass an independent sampled check.
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/verify/verify.hpp>
+
+#include <cmath>
+#include <cstdint>
+
+#include "bytes.hpp"
+#include "sampled_check.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace cpsm;
+  fuzz::Bytes in(data, size);
+  const double scale = std::pow(10.0, in.range(-3, 4));
+  const double shifts[] = {0.0, 1e6, -1e6, 12345.678};
+  const Vec2 shift{shifts[in.range(0, 3)], shifts[in.range(0, 3)]};
+  auto at = [&](double x, double y) { return Vec2{x, y} * scale + shift; };
+  Scenario s;
+  s.source = "fuzz.yaml";
+  const double margin = in.range(0, 2) == 0 ? 1000.0 : 0.0;
+  s.workspace.bounds = {at(-margin, -margin), at(100 + margin, 100 + margin)};
+  const int obstacles = in.range(0, 4);
+  for (int o = 0; o < obstacles; ++o) {
+    const Vec2 c = at(in.real(5, 95), in.real(5, 95));
+    const double size = in.real(1, 25) * scale;
+    switch (in.range(0, 2)) {
+      case 0: s.workspace.obstacles.push_back(RectangleShape{c, c + Vec2{size, in.real(1, 25) * scale}}); break;
+      case 1: s.workspace.obstacles.push_back(CircleShape{c, size}); break;
+      default: {
+        Ring ring;
+        const int sides = in.range(3, 7);
+        for (int k = 0; k < sides; ++k) {
+          const double a = 2 * M_PI * k / sides;
+          ring.push_back(c + Vec2{std::cos(a), std::sin(a)} * size);
+        }
+        s.workspace.obstacles.push_back(PolygonShape{ring});
+      }
+    }
+  }
+  const int robots = in.range(1, 3);
+  for (int i = 0; i < robots; ++i) {
+    Robot r;
+    r.name = std::string(1, 'r').append(std::to_string(i + 1));
+    r.start = at(in.real(0, 100), in.real(0, 100));
+    r.goal = at(in.real(0, 100), in.real(0, 100));
+    r.radius = in.range(0, 2) == 0 ? 0.0 : in.real(0.1, 5) * scale;
+    r.max_speed = in.real(0.5, 2) * scale;
+    if (in.range(0, 3) == 0) r.max_accel = in.real(0.2, 2) * scale;
+    s.robots.push_back(r);
+  }
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    if (e.message().empty()) fuzz::defect("a refusal without a reason");
+    return 0;
+  }
+  SolveOptions options;
+  options.planner.method = PlannerMethod::kVisibility;
+  options.improvement_attempts = 0;
+  options.max_repairs = 2;
+  const SolveResult solved = solve(s, options);
+  if (solved.status == SolveStatus::kNoPath) {
+    bool named = false;
+    for (const RobotPath& p : solved.paths) named = named || !has_path(p.status);
+    if (!named) fuzz::defect("no path, but every robot has one");
+    return 0;
+  }
+  if (solved.status == SolveStatus::kNoSchedule) {
+    if (solved.message.empty() || solved.culprits.empty()) fuzz::defect("no schedule, and no reason or robots");
+    return 0;
+  }
+  const PlanFile plan = timed_plan(s, solved.paths, solved.schedule.trajectories, "cpsm", "fuzz");
+  const VerifyReport report = verify_plan(plan);
+  if (!report.ok()) return 0;  // `cpsm solve` refuses it, naming the violations: nothing is written
+  const double extent = 100 * scale;
+  if (fuzz::worst_sampled_overlap(plan) > 1e-7 * extent + 2 * report.tolerance) {
+    fuzz::defect("a plan that passed the verifier collides");
+  }
+  return 0;
+}
