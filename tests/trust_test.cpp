@@ -429,3 +429,43 @@ TEST(Trust, EverySvgIsWellFormedWhateverTheNames) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(Trust, NoPathThroughAWallOfTouchingPieces) {
+  // A wall across the map cut into 2..5 pieces that touch (shared edges at random places): the
+  // map is split in two, for a point robot as for a disc, whatever the planner.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 12; ++trial) {
+    Scenario s;
+    s.workspace.bounds = {{0, 0}, {100, 100}};
+    const int pieces = 2 + trial % 4;
+    std::vector<double> cuts{-10};
+    for (int k = 1; k < pieces; ++k) cuts.push_back(110.0 * k / pieces - 5 + 6 * u(rng));
+    cuts.push_back(110);
+    const double lo = 30 + 30 * u(rng), width = 0.5 + 10 * u(rng);
+    for (int k = 0; k < pieces; ++k) s.workspace.obstacles.push_back(RectangleShape{{cuts[k], lo}, {cuts[k + 1], lo + width}});
+    Robot r;
+    r.name = "r1";
+    r.start = {20 + 60 * u(rng), 10};
+    r.goal = {20 + 60 * u(rng), 95};
+    r.radius = trial % 2 == 0 ? 0.0 : 0.5;
+    s.robots.push_back(r);
+    validate(s);
+    for (const PlannerMethod method : {PlannerMethod::kVisibility, PlannerMethod::kPso}) {
+      PlannerOptions options;
+      options.method = method;
+      options.pso.pso.particles = 20;
+      options.pso.pso.iterations = 40;
+      options.pso.m_min = 2;
+      options.pso.m_max = 6;
+      const std::vector<RobotPath> paths = plan_paths(s, options);
+      EXPECT_FALSE(has_path(paths[0].status)) << "trial " << trial << " " << to_string(method) << ": a path through the wall";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cpsm

@@ -1,5 +1,5 @@
 #pragma once
-// The plan format (shared/spec/plan-format.md) as data, with its JSON reader and writer. The
+// The plan format (docs/FORMATS.md) as data, with its JSON reader and writer. The
 // fields of the spec come first; cpsm's own additions (planner, status, the PSO sweep, the
 // schedule's kind) are optional and ignored by other tools.
 #include <cpsm/geometry/workspace.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 // A scenario: the workspace, the robots and the settings, as read from the scenario format
-// (shared/spec/scenario-format.md). Plain data; the planners read it, never change it.
+// (docs/FORMATS.md). Plain data; the planners read it, never change it.
 #include <cpsm/geometry/workspace.hpp>
 
 #include <cstdint>
