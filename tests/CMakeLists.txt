@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(cpsm_scenes STATIC support/scenes.cpp)
-target_include_directories(cpsm_scenes PUBLIC support)
+target_include_directories(cpsm_scenes PUBLIC support ${PROJECT_SOURCE_DIR}/fuzz)
 target_link_libraries(cpsm_scenes PUBLIC cpsm)
 
 file(GLOB CPSM_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "scenes.hpp"
 
 namespace cpsm {
 namespace {
@@ -128,19 +129,7 @@ TEST(Browser, PlayerDrawsEveryRobotWhateverTheNames) {
   // built in code, as a library user could.
   const std::vector<std::string> names = {"<!--<script>", "</script>", "a\x01" "b\x1f", "]]>", "&amp;<b>x</b>",
                                           "</SCRIPT><script>alert(1)</script>"};
-  PlanFile plan;
-  plan.workspace.bounds = {{0, 0}, {100, 100}};
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    PlanRobot r;
-    r.name = names[i];
-    r.radius = 2;
-    r.start = {10, 10 + 12.0 * i};
-    r.goal = {90, 10 + 12.0 * i};
-    r.path = {r.start, r.goal};
-    r.trajectory = {{0, r.start}, {80, r.goal}};
-    plan.robots.push_back(r);
-  }
-  plan.makespan = 80;
+  const PlanFile plan = scenes::plan_with_names(names, 80);
   const fs::path html = temp("names.html");
   std::ofstream(html) << render_animation_html(plan, build_project(plan), "<!--<script> title");
   const CommandResult dom = run_command(

@@ -9,20 +9,15 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <scenes.hpp>
+
+#include "sampled_check.hpp"
 
 namespace cpsm {
 namespace {
 
 PlanRobot robot(const std::string& name, double radius, Trajectory t) {
-  PlanRobot r;
-  r.name = name;
-  r.radius = radius;
-  r.max_speed = 1e6;
-  r.start = t.front().p;
-  r.goal = t.back().p;
-  for (const Knot& k : t) r.path.push_back(k.p);
-  r.trajectory = std::move(t);
-  return r;
+  return scenes::plan_robot(name, radius, std::move(t), 1e6);
 }
 
 PlanFile plan_in(Box bounds) {
@@ -87,19 +82,8 @@ TEST(Trust, DepthMatchesAnIndependentDenseCheckOnRandomPolygons) {
     p.robots.push_back(robot("x", radius, {{0, a}, {1, b}}));
     const VerifyReport r = verify_plan(p);
     ASSERT_FALSE(of_kind(r, ViolationKind::kMalformed).size()) << r.violations.front().message;
-    // The test's own signed distance: crossing number for inside, edge distances for depth.
-    auto signed_distance = [&](Vec2 q) {
-      double d = 1e300;
-      bool inside = false;
-      for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-        d = std::min(d, point_segment_distance(q, ring[j], ring[i]));
-        if ((ring[i].y > q.y) != (ring[j].y > q.y) &&
-            q.x < ring[j].x + (q.y - ring[j].y) * (ring[i].x - ring[j].x) / (ring[i].y - ring[j].y)) {
-          inside = !inside;
-        }
-      }
-      return inside ? -d : d;
-    };
+    // The test's own signed distance (the fuzz targets' plain formula).
+    auto signed_distance = [&](Vec2 q) { return fuzz::ring_signed_distance(q, ring); };
     const int samples = 20000;
     double least = 1e300;
     for (int k = 0; k <= samples; ++k) least = std::min(least, signed_distance(lerp(a, b, double(k) / samples)));
@@ -402,19 +386,7 @@ namespace {
 TEST(Trust, EverySvgIsWellFormedWhateverTheNames) {
   const std::vector<std::string> names = {"<!--<script>", "</script>", "a\x01" "b\x1f", "]]>", "&amp;<b>",
                                           "\xff\xfe bad bytes", "quote\"'"};
-  PlanFile plan;
-  plan.workspace.bounds = {{0, 0}, {100, 100}};
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    PlanRobot r;
-    r.name = names[i];
-    r.radius = 2;
-    r.start = {10, 10 + 12.0 * i};
-    r.goal = {90, 90 - 12.0 * i};
-    r.path = {r.start, r.goal};
-    r.trajectory = {{0, r.start}, {120, r.goal}};
-    plan.robots.push_back(r);
-  }
-  plan.makespan = 120;
+  const PlanFile plan = scenes::plan_with_names(names, 120, /*crossing=*/true);
   const ProjectDiagram project = build_project(plan);
   SvgOptions options;
   options.title = "title \x02 <!-- \xc3";

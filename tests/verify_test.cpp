@@ -2,18 +2,13 @@
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 
+#include <scenes.hpp>
+
 namespace cpsm {
 namespace {
 
 PlanRobot robot(const std::string& name, double radius, Trajectory t) {
-  PlanRobot r;
-  r.name = name;
-  r.radius = radius;
-  r.start = t.front().p;
-  r.goal = t.back().p;
-  for (const Knot& k : t) r.path.push_back(k.p);
-  r.trajectory = std::move(t);
-  return r;
+  return scenes::plan_robot(name, radius, std::move(t));
 }
 
 PlanFile base() {

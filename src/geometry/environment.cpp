@@ -117,7 +117,9 @@ std::vector<Region> merge_touching(std::vector<Region> regions, double tol) {
   for (const auto& group : groups) {
     if (group.size() == 1) out.push_back(std::move(regions[group[0]]));
     if (group.size() < 2) continue;
-    BMulti merged;
+    // Cascaded: unite in pairs, then the pairs in pairs, so that a large group costs
+    // O(n log n) unions of small shapes, not n unions with an ever larger one.
+    std::vector<BMulti> parts;
     for (std::size_t i : group) {
       BPolygon poly = to_boost(regions[i].outer);
       for (const Ring& h : regions[i].holes) {
@@ -125,11 +127,19 @@ std::vector<Region> merge_touching(std::vector<Region> regions, double tol) {
         poly.inners().emplace_back(hole.outer().rbegin(), hole.outer().rend());
       }
       bg::correct(poly);
-      BMulti next;
-      bg::union_(merged, poly, next);
-      merged = std::move(next);
+      parts.push_back(BMulti{std::move(poly)});
     }
-    for (Region& r : from_boost(merged)) out.push_back(std::move(r));
+    while (parts.size() > 1) {
+      std::vector<BMulti> next;
+      for (std::size_t k = 0; k + 1 < parts.size(); k += 2) {
+        BMulti both;
+        bg::union_(parts[k], parts[k + 1], both);
+        next.push_back(std::move(both));
+      }
+      if (parts.size() % 2 == 1) next.push_back(std::move(parts.back()));
+      parts = std::move(next);
+    }
+    for (Region& r : from_boost(parts.front())) out.push_back(std::move(r));
   }
   return out;
 }

@@ -360,15 +360,20 @@ std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>
   std::vector<PolygonObstacle> out;
   for (const auto& group : groups) {
     if (group.empty()) continue;
-    bg::model::multi_polygon<BPolygon> merged;
+    using Multi = bg::model::multi_polygon<BPolygon>;
+    std::vector<Multi> level;  // united pairwise, level by level
     std::vector<std::size_t> sources;
     for (std::size_t i : group) {
-      bg::model::multi_polygon<BPolygon> next;
-      bg::union_(merged, polygons[i].first, next);
-      merged = std::move(next);
+      level.push_back(Multi{polygons[i].first});
       sources.push_back(polygons[i].second);
     }
-    for (BPolygon& poly : merged) {
+    while (level.size() > 1) {
+      std::vector<Multi> up((level.size() + 1) / 2);
+      for (std::size_t k = 0; k < level.size() / 2; ++k) bg::union_(level[2 * k], level[2 * k + 1], up[k]);
+      if (level.size() % 2 == 1) up.back() = std::move(level.back());
+      level = std::move(up);
+    }
+    for (BPolygon& poly : level.front()) {
       PolygonObstacle o;
       o.edges = edges_of(poly);
       o.box = bg::return_envelope<bg::model::box<BPoint>>(poly);

@@ -226,4 +226,27 @@ Scenario random_team(std::uint64_t seed, int robots) {
   }
 }
 
+PlanRobot plan_robot(const std::string& name, double radius, Trajectory trajectory, double max_speed) {
+  PlanRobot r;
+  r.name = name;
+  r.radius = radius;
+  r.max_speed = max_speed;
+  r.start = trajectory.front().p;
+  r.goal = trajectory.back().p;
+  for (const Knot& k : trajectory) r.path.push_back(k.p);
+  r.trajectory = std::move(trajectory);
+  return r;
+}
+
+PlanFile plan_with_names(const std::vector<std::string>& names, double duration, bool crossing) {
+  PlanFile plan;
+  plan.workspace.bounds = {{0, 0}, {100, 100}};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Vec2 start{10, 10 + 12.0 * i}, goal{90, crossing ? 90 - 12.0 * i : 10 + 12.0 * i};
+    plan.robots.push_back(plan_robot(names[i], 2, {{0, start}, {duration, goal}}));
+  }
+  plan.makespan = duration;
+  return plan;
+}
+
 }  // namespace cpsm::scenes

@@ -2,6 +2,7 @@
 // Seeded scene generators shared by the tests and the benchmarks (not part of the library: they
 // use the planners to accept scenes, which the scenario layer must not depend on): random cluttered fields like the paper's
 // 300x200 environment, U-traps that PSO's monotone encoding cannot leave, many-robot scenes.
+#include <cpsm/io/plan_file.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
 #include <cstdint>
@@ -56,5 +57,13 @@ struct Reference {
   std::vector<Vec2> path;
 };
 Reference reference_path(const Scenario& scenario, std::size_t robot = 0);
+
+/// A plan's robot that follows `trajectory` (start, goal and path read off it).
+PlanRobot plan_robot(const std::string& name, double radius, Trajectory trajectory, double max_speed = 1.0);
+
+/// A 100x100 plan with one robot of radius 2 per name, on parallel lines from x = 10 at t = 0 to
+/// x = 90 at t = `duration`, the i-th at y = 10 + 12 i, reversed when `crossing` (so that they
+/// cross the middle together).
+PlanFile plan_with_names(const std::vector<std::string>& names, double duration, bool crossing = false);
 
 }  // namespace cpsm::scenes

@@ -36,8 +36,10 @@ struct VerifyOptions {
   /// tolerance * extent + 16 * DBL_EPSILON * magnitude, where the extent is the larger side of
   /// the box around everything in the plan (obstacles, boundary, starts, goals, every knot; not
   /// the bounds) or the largest radius if larger, and the magnitude is its largest coordinate.
-  /// Overlaps, penetrations, bound and speed excesses up to it are taken as rounding.
-  double tolerance = 1e-9;
+  /// Overlaps, penetrations, bound and speed excesses up to it are taken as rounding. The
+  /// default is ten times the planners' own slack for "touching" (limits::kRelativeTolerance),
+  /// so that a path that touches an obstacle passes and nothing measurably deeper does.
+  double tolerance = 1e-8;
   /// Also record the smallest gaps (costs nothing extra).
   std::size_t max_violations = 1000;
   /// Also compute every pair's smallest gap exactly (else pairs whose swept boxes are farther
