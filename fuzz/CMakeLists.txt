@@ -1,7 +1,7 @@
 # Fuzz targets. With CPSM_FUZZ=ON (clang): libFuzzer executables NAME_fuzz, run by fuzz/run.
 # Always (any compiler, with the tests): NAME_replay, which runs the committed corpus and crash
 # inputs once each as ctest regression tests.
-set(CPSM_FUZZ_TARGETS scenario plan verify solve)
+set(CPSM_FUZZ_TARGETS scenario plan outputs verify solve)
 foreach(target ${CPSM_FUZZ_TARGETS})
   if(CPSM_FUZZ)
     add_executable(${target}_fuzz ${target}_fuzz.cpp)

@@ -3,7 +3,9 @@
 #include <cpsm/io/plan_file.hpp>
 
 // Boost.Geometry's union trips GCC 12's -Wmaybe-uninitialized inside its own headers.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <algorithm>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
