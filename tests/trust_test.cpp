@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <functional>
 #include <random>
 #include <scenes.hpp>
@@ -436,6 +437,46 @@ TEST(Trust, NoPathThroughAWallOfTouchingPieces) {
       const std::vector<RobotPath> paths = plan_paths(s, options);
       EXPECT_FALSE(has_path(paths[0].status)) << "trial " << trial << " " << to_string(method) << ": a path through the wall";
     }
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(Trust, BroadPhaseFindsWhatEveryPairFinds) {
+  // The R-tree broad phase against checking every pair: the same overlaps and the same closest
+  // pair, on random teams of random sizes (point robots included) with crossing, waiting and
+  // parked robots.
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    PlanFile p = plan_in({{0, 0}, {200, 200}});
+    const int robots = 2 + trial;
+    for (int i = 0; i < robots; ++i) {
+      Trajectory t;
+      double time = 0;
+      const int knots = 1 + static_cast<int>(u(rng) * 4);
+      for (int k = 0; k < knots; ++k) {
+        t.push_back({time, {200 * u(rng), 200 * u(rng)}});
+        time += 5 + 100 * u(rng);
+      }
+      p.robots.push_back(robot(fmt::format("r{}", i), trial % 5 == 0 ? 0.0 : 3 * u(rng), t));
+    }
+    VerifyOptions every;
+    every.all_pairs = true;
+    const VerifyReport fast = verify_plan(p), full = verify_plan(p, every);
+    ASSERT_TRUE(fast.closest_pair && full.closest_pair);
+    EXPECT_EQ(fast.closest_pair->gap, full.closest_pair->gap) << trial;
+    EXPECT_EQ(fast.closest_pair->a, full.closest_pair->a) << trial;
+    EXPECT_EQ(fast.closest_pair->b, full.closest_pair->b) << trial;
+    EXPECT_EQ(of_kind(fast, ViolationKind::kRobotOverlap).size(), of_kind(full, ViolationKind::kRobotOverlap).size())
+        << trial;
+    double least = 1e300;
+    for (const PairGap& g : full.pair_gaps) least = std::min(least, g.gap);
+    EXPECT_EQ(least, full.closest_pair->gap);
   }
 }
 

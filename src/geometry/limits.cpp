@@ -1,6 +1,7 @@
 #include <cpsm/geometry/limits.hpp>
 
 #include <fmt/format.h>
+#include <fstream>
 
 namespace cpsm::limits {
 
@@ -68,6 +69,25 @@ std::string printable(std::string_view text) {
     }
   }
   return out;
+}
+
+bool read_input(const std::string& path, std::string& text, std::string& why) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    why = "cannot open the file";
+    return false;
+  }
+  text.clear();
+  char chunk[1 << 16];
+  while (file.read(chunk, sizeof chunk) || file.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(file.gcount()));
+    if (text.size() > kMaxInputBytes) {
+      why = fmt::format("the file is larger than {} MiB, the most cpsm reads", kMaxInputBytes >> 20);
+      text.clear();
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace cpsm::limits

@@ -440,11 +440,9 @@ PlanFile plan_from_json(const std::string& text, const std::string& source) {
 }
 
 PlanFile load_plan(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw PlanFormatError(path + ": cannot open the file");
-  std::ostringstream text;
-  text << file.rdbuf();
-  return plan_from_json(text.str(), path);
+  std::string text, why;
+  if (!limits::read_input(path, text, why)) throw PlanFormatError(path + ": " + why);
+  return plan_from_json(text, path);
 }
 
 }  // namespace cpsm

@@ -546,14 +546,12 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw ScenarioError(path, "", 0, "cannot open the file");
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos) {
+  std::string text, why;
+  if (!limits::read_input(path, text, why)) throw ScenarioError(path, "", 0, why);
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw ScenarioError(path, "", 0, "the file is empty");
   }
-  return parse_scenario(text.str(), path);
+  return parse_scenario(text, path);
 }
 
 void validate(const Scenario& scenario) { validate_with(scenario, nullptr); }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -598,11 +599,14 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     const double dy = std::max({0.0, boxes[i].min.y - boxes[j].max.y, boxes[j].min.y - boxes[i].max.y});
     return std::hypot(dx, dy) - plan.robots[i].radius - plan.robots[j].radius;
   };
-  std::vector<std::pair<std::size_t, std::size_t>> deferred;
   auto exact = [&](std::size_t i, std::size_t j) {
     const auto [d, t] = closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
     const double gap = d - plan.robots[i].radius - plan.robots[j].radius;
-    if (!report.closest_pair || gap < report.closest_pair->gap) report.closest_pair = PairGap{i, j, gap, t};
+    // Ties go to the first pair in robot order, so the report does not depend on search order.
+    const auto& best = report.closest_pair;
+    if (!best || gap < best->gap || (gap == best->gap && std::pair{i, j} < std::pair{best->a, best->b})) {
+      report.closest_pair = PairGap{i, j, gap, t};
+    }
     if (options.all_pairs) report.pair_gaps.push_back(PairGap{i, j, gap, t});
     if (gap < -tol) {
       const Vec2 where = Motion{&plan.robots[i].trajectory}.at(t);
@@ -611,14 +615,50 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
                        plan.robots[i].name, plan.robots[j].name, -gap, t, where.x, where.y)});
     }
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (options.all_pairs || box_gap(i, j) <= 0) exact(i, j);
-      else deferred.emplace_back(i, j);
+  if (options.all_pairs) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) exact(i, j);
     }
-  }
-  for (const auto& [i, j] : deferred) {
-    if (!report.closest_pair || box_gap(i, j) < report.closest_pair->gap) exact(i, j);
+  } else {
+    // Broad phase on an R-tree of the swept boxes (memory linear in the robots): every pair
+    // whose boxes come within both radii is checked exactly (only those can overlap) ...
+    namespace bgi = bg::index;
+    using BBox = bg::model::box<BPoint>;
+    using Entry = std::pair<BBox, std::size_t>;
+    double max_radius = 0;
+    std::vector<Entry> entries;
+    for (std::size_t i = 0; i < n; ++i) {
+      max_radius = std::max(max_radius, plan.robots[i].radius);
+      entries.push_back({BBox(bp(boxes[i].min), bp(boxes[i].max)), i});
+    }
+    const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
+    std::vector<Entry> near;
+    std::vector<std::size_t> partners;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double pad = plan.robots[i].radius + max_radius;
+      const BBox grown(BPoint(boxes[i].min.x - pad, boxes[i].min.y - pad), BPoint(boxes[i].max.x + pad, boxes[i].max.y + pad));
+      near.clear();
+      tree.query(bgi::intersects(grown), std::back_inserter(near));
+      partners.clear();
+      for (const Entry& e : near) {
+        if (e.second > i && box_gap(i, e.second) <= 0) partners.push_back(e.second);
+      }
+      std::sort(partners.begin(), partners.end());
+      for (std::size_t j : partners) exact(i, j);
+    }
+    // ... and the closest pair among the rest comes from each robot's nearest boxes, taken in
+    // order of distance until none can beat the smallest gap found.
+    for (std::size_t i = 0; i < n; ++i) {
+      for (auto it = tree.qbegin(bgi::nearest(entries[i].first, static_cast<unsigned>(n))); it != tree.qend(); ++it) {
+        const std::size_t j = it->second;
+        if (j == i) continue;
+        const double lower = bg::distance(entries[i].first, it->first) - plan.robots[i].radius - max_radius;
+        if (report.closest_pair && lower >= report.closest_pair->gap) break;
+        if (box_gap(i, j) > 0 && (!report.closest_pair || box_gap(i, j) < report.closest_pair->gap)) {
+          exact(std::min(i, j), std::max(i, j));
+        }
+      }
+    }
   }
   std::sort(report.pair_gaps.begin(), report.pair_gaps.end(),
             [](const PairGap& a, const PairGap& b) { return a.a < b.a || (a.a == b.a && a.b < b.b); });

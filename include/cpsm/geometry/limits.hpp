@@ -20,6 +20,9 @@ inline constexpr double kMinRate = 1e-9;
 inline constexpr double kMaxRate = 1e9;
 /// Times (trajectory knots, safe time, delays) have magnitude at most this.
 inline constexpr double kMaxTime = 1e15;
+/// An input file (scenario or plan): at most this many bytes (256 MiB), also from a pipe or a
+/// device, which is read no further.
+inline constexpr std::size_t kMaxInputBytes = std::size_t{256} << 20;
 /// A robot's name: at most this many bytes of UTF-8.
 inline constexpr std::size_t kMaxNameBytes = 256;
 
@@ -35,5 +38,9 @@ std::string name_problem(std::string_view name);
 /// The text with every invalid UTF-8 byte and control character replaced by U+FFFD, for
 /// writing text that did not pass name_problem (file names, for one) into XML and HTML.
 std::string printable(std::string_view text);
+
+/// Reads a whole input file, at most kMaxInputBytes of it. Returns false with `why` set when
+/// it cannot be opened or is larger (nothing past the limit is read).
+bool read_input(const std::string& path, std::string& text, std::string& why);
 
 }  // namespace cpsm::limits
