@@ -1,6 +1,8 @@
 #include <cpsm/geometry/shapes.hpp>
 
 #include <algorithm>
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
 #include <cmath>
 #include <numbers>
 
@@ -42,27 +44,23 @@ bool segments_intersect(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
 }
 
 bool is_simple(const Ring& ring) {
+  // Boost.Geometry's validity check (self-intersections and self-touching found by its
+  // sectionalised sweep: O(n log n), where comparing every pair of edges took 40 s at 100,000
+  // vertices), after the checks it leaves to us: no repeated consecutive points, a real area.
   const std::size_t n = ring.size();
   if (n < 3) return false;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(ring[i].x) || !std::isfinite(ring[i].y)) return false;
     if (ring[i] == ring[(i + 1) % n]) return false;  // zero-length edge
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 a = ring[i], b = ring[(i + 1) % n];
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const Vec2 c = ring[j], d = ring[(j + 1) % n];
-      const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
-      if (adjacent) {
-        // Adjacent edges share one vertex; they must not fold back onto each other.
-        const Vec2 shared = j == i + 1 ? b : a;
-        const Vec2 p = j == i + 1 ? a : b, q = j == i + 1 ? d : c;
-        if (orientation(p, shared, q) == 0 && dot(p - shared, q - shared) > 0) return false;
-        continue;
-      }
-      if (segments_intersect(a, b, c, d)) return false;
-    }
-  }
-  return std::abs(signed_area2(ring)) > 0.0;
+  if (!(std::abs(signed_area2(ring)) > 0.0)) return false;
+  namespace bg = boost::geometry;
+  using BPoint = bg::model::d2::point_xy<double>;
+  bg::model::polygon<BPoint> poly;
+  for (const Vec2& p : ring) poly.outer().emplace_back(p.x, p.y);
+  bg::correct(poly);
+  bg::validity_failure_type failure;
+  return bg::is_valid(poly, failure);
 }
 
 Ring normalized_ccw(Ring ring) {
