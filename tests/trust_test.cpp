@@ -482,3 +482,70 @@ TEST(Trust, BroadPhaseFindsWhatEveryPairFinds) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(ExactValidation, StartsAsCloseAsTheRadiusAreAcceptedAndPlanned) {
+  // A start (and in half the cases a goal) at f x radius from a wall: a rotated rectangle's
+  // side, a circle, or the boundary. f = 1 exactly and 1.0045 (inside the planners' inflation
+  // margin, clear in truth) are accepted and planned, and the plan verifies; 0.999 is refused
+  // naming the field.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  int planned = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double radius = std::vector<double>{0.1, 0.4, 1.0, 2.5, 10.0}[trial % 5];
+    const double f = std::vector<double>{1.0, 1.0045, 0.999}[(trial / 5) % 3];
+    const int kind = trial % 3;  // 0 rotated rectangle, 1 circle, 2 boundary
+    Scenario s;
+    s.workspace.bounds = {{0, 0}, {200, 200}};
+    Vec2 wall_point, normal;
+    if (kind == 0) {
+      const double a = u(rng) * M_PI;
+      const Vec2 c{100, 100}, e{std::cos(a), std::sin(a)}, n{-std::sin(a), std::cos(a)};
+      s.workspace.obstacles.push_back(PolygonShape{{c - e * 30 - n * 5, c + e * 30 - n * 5, c + e * 30 + n * 5, c - e * 30 + n * 5}});
+      wall_point = c + n * 5 + e * (20 * u(rng) - 10);
+      normal = n;
+    } else if (kind == 1) {
+      const double a = 2 * M_PI * u(rng);
+      s.workspace.obstacles.push_back(CircleShape{{100, 100}, 20});
+      normal = {std::cos(a), std::sin(a)};
+      wall_point = Vec2{100, 100} + normal * 20;
+    } else {
+      s.workspace.boundary = Ring{{0, 0}, {200, 0}, {200, 200}, {0, 200}};
+      wall_point = {0, 50 + 100 * u(rng)};
+      normal = {1, 0};
+    }
+    Robot r;
+    r.name = "r1";
+    r.radius = radius;
+    r.start = wall_point + normal * (f * radius);
+    r.goal = trial % 2 == 0 ? Vec2{180, 180} - Vec2{radius, radius} * 2 : r.start + normal * (40 + radius);
+    if (kind == 2) r.goal = {150, 20 + radius * 2};
+    s.robots.push_back(r);
+    if (f < 1) {
+      try {
+        validate(s);
+        ADD_FAILURE() << "trial " << trial << ": a start overlapping the wall by 0.1% of the radius was accepted";
+      } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.field(), "robots[0].start") << e.what();
+      }
+      continue;
+    }
+    ASSERT_NO_THROW(validate(s)) << "trial " << trial << " f " << f << " radius " << radius;
+    PlannerOptions options;
+    const std::vector<RobotPath> paths = plan_paths(s, options);
+    ASSERT_TRUE(has_path(paths[0].status)) << "trial " << trial << " f " << f << " radius " << radius;
+    EXPECT_EQ(paths[0].path.front(), r.start);
+    EXPECT_EQ(paths[0].path.back(), r.goal);
+    const PlanFile plan = sequential_plan(s, paths);
+    const VerifyReport report = verify_plan(plan);
+    EXPECT_TRUE(report.ok()) << "trial " << trial << ": " << (report.ok() ? "" : report.violations.front().message);
+    ++planned;
+  }
+  EXPECT_EQ(planned, 40);
+}
+
+}  // namespace
+}  // namespace cpsm

@@ -210,7 +210,7 @@ struct Environment::Index {
 };
 
 Environment::Environment(const Workspace& workspace, double radius, const InflationParams& params)
-    : radius_(radius), bounds_(workspace.bounds), index_(std::make_unique<Index>()) {
+    : radius_(radius), bounds_(workspace.bounds), workspace_(workspace), index_(std::make_unique<Index>()) {
   params.validate();
   if (!(radius >= 0.0)) throw std::invalid_argument("Environment: radius must be >= 0");
   // Tolerances follow what the scene holds, not its bounds (which may be far larger).
@@ -555,6 +555,79 @@ std::optional<std::pair<double, double>> Environment::extent_along(Vec2 a, Vec2 
   }
   if (!found) return std::nullopt;
   return std::pair{first, last};
+}
+
+bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const {
+  // A point robot's free space has no inflation margin: the conservative queries are exact.
+  if (radius_ <= 0.0) return a == b ? point_free(a) : segment_free(a, b);
+  const double tol = tolerance_;
+  if (!bounds_.contains(a) || !bounds_.contains(b)) {
+    const auto out = [&](Vec2 p) {
+      return p.x < bounds_.min.x - tol || p.x > bounds_.max.x + tol || p.y < bounds_.min.y - tol ||
+             p.y > bounds_.max.y + tol;
+    };
+    if (out(a) || out(b)) return false;
+  }
+  const bg::model::segment<BPoint> seg(BPoint(a.x, a.y), BPoint(b.x, b.y));
+  for (const Shape& shape : workspace_.obstacles) {
+    if (const auto* c = std::get_if<CircleShape>(&shape)) {
+      if (point_segment_distance(c->center, a, b) - c->radius < radius_ - tol) return false;
+      continue;
+    }
+    const BPolygon poly = to_boost(shape_ring(shape, 8));
+    // bg::distance is 0 for a segment that enters the polygon, so this also refuses entering.
+    if (bg::distance(seg, poly) < radius_ - tol) return false;
+  }
+  if (workspace_.boundary) {
+    const BPolygon wall = to_boost(*workspace_.boundary);
+    const bg::model::linestring<BPoint> line{BPoint(a.x, a.y), BPoint(b.x, b.y)};
+    const bool inside = a == b ? bg::covered_by(BPoint(a.x, a.y), wall) : bg::covered_by(line, wall);
+    if (!inside) return false;
+    const bg::model::linestring<BPoint> ring(wall.outer().begin(), wall.outer().end());
+    if (bg::distance(seg, ring) < radius_ - tol) return false;
+  }
+  return true;
+}
+
+std::optional<Vec2> Environment::free_point_near(Vec2 p) const {
+  if (point_free(p)) return p;
+  if (!segment_clear_exactly(p, p)) return std::nullopt;
+  const double reach = 0.01 * radius_ + 100 * tolerance_;
+  // Step out of whatever region holds the point (or back into the boundary), a few times, each
+  // to the nearest point of that region's rings and a little beyond.
+  Vec2 q = p;
+  for (int step = 0; step < 4 && !point_free(q); ++step) {
+    double best = std::numeric_limits<double>::infinity();
+    Vec2 target = q;
+    auto consider_ring = [&](const Ring& ring) {
+      for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+        const Vec2 e0 = ring[i], e1 = ring[(i + 1) % n], d = e1 - e0;
+        const double l2 = dot(d, d);
+        const double t = l2 > 0 ? std::clamp(dot(q - e0, d) / l2, 0.0, 1.0) : 0.0;
+        const Vec2 c = e0 + d * t;
+        const double dist = distance(q, c);
+        if (dist < best) {
+          best = dist;
+          // Beyond the edge by a few tolerances, along the way out (or the edge's normal).
+          Vec2 away = dist > 0 ? (c - q) / dist : perp(d) / std::sqrt(l2);
+          target = c + away * (8 * tolerance_);
+        }
+      }
+    };
+    for (const Region& r : obstacles_) {
+      if (!in_region(q, r, tolerance_, false)) continue;
+      consider_ring(r.outer);
+      for (const Ring& h : r.holes) consider_ring(h);
+    }
+    if (has_boundary_ && std::none_of(containers_.begin(), containers_.end(),
+                                      [&](const Region& r) { return in_region(q, r, tolerance_, true); })) {
+      for (const Region& r : containers_) consider_ring(r.outer);
+    }
+    if (target == q) break;
+    q = target;
+  }
+  if (!point_free(q) || distance(p, q) > reach || !segment_clear_exactly(p, q)) return std::nullopt;
+  return q;
 }
 
 }  // namespace cpsm

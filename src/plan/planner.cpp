@@ -32,10 +32,16 @@ PlannerOptions planner_options(const PlannerSettings& s) {
   return o;
 }
 
-RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const PlannerOptions& options,
+RobotPath plan_robot(const Environment& env, Vec2 given_start, Vec2 given_goal, const PlannerOptions& options,
                      std::uint64_t seed, const Termination& termination) {
   const auto t0 = std::chrono::steady_clock::now();
   RobotPath out;
+  // A start or goal inside the inflation's excess (clear exactly, blocked conservatively) is
+  // left by a short exactly-checked step to the nearest free point; the planners plan between
+  // free points.
+  const std::optional<Vec2> free_start = env.free_point_near(given_start);
+  const std::optional<Vec2> free_goal = env.free_point_near(given_goal);
+  const Vec2 start = free_start.value_or(given_start), goal = free_goal.value_or(given_goal);
   auto run_pso = [&] {
     PsoPlannerParams params = options.pso;
     params.pso.seed = seed;
@@ -65,6 +71,17 @@ RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const Planne
       if (out.status == PlanStatus::kTimeout && !termination.should_stop()) run_pso();
       break;
     }
+  }
+  if (has_path(out.status) && !out.path.empty()) {
+    if (!(start == given_start)) {
+      out.path.insert(out.path.begin(), given_start);
+      out.length += distance(given_start, start);
+    }
+    if (!(goal == given_goal)) {
+      out.path.push_back(given_goal);
+      out.length += distance(goal, given_goal);
+    }
+    if (out.optimal_length) out.optimal_length = out.length;
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -356,7 +356,9 @@ void validate_with(const Scenario& s, const LineMap* lines) {
           locate(point, *s.workspace.boundary, env.tolerance()) == Side::kOutside) {
         fail(f + "." + which, "the centre is outside the boundary");
       }
-      if (!env.point_free(point)) {
+      // Exact: refused only where the disc truly overlaps an obstacle or leaves the boundary
+      // (the planners' inflation is larger by up to 0.5% of the radius; they step out of it).
+      if (!env.segment_clear_exactly(point, point)) {
         fail(f + "." + which,
              r.radius > 0 ? fmt::format("the disc (radius {}) overlaps an obstacle or the boundary",
                                         r.radius)
@@ -370,7 +372,9 @@ void validate_with(const Scenario& s, const LineMap* lines) {
         fail(fmt::format("{}.path[{}]", f, path.size() - 1), "the path must end at goal");
       }
       for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-        if (!env.segment_free(path[k], path[k + 1])) {
+        const bool end_segment = k == 0 || k + 2 == path.size();
+        if (!env.segment_free(path[k], path[k + 1]) &&
+            !(end_segment && env.segment_clear_exactly(path[k], path[k + 1]))) {
           fail(fmt::format("{}.path[{}]", f, k + 1),
                fmt::format("the path from point {} to point {} leaves the free space for radius {}",
                            k, k + 1, r.radius));

@@ -58,6 +58,15 @@ class Environment {
   double tolerance() const { return tolerance_; }
 
   bool point_free(Vec2 p) const;
+  /// Exact, against the obstacles and the boundary as given (not the conservative inflation):
+  /// the disc swept along [a, b] overlaps no obstacle and stays inside the boundary, up to
+  /// tolerance(). A point where a == b. For starts and goals that lie within the inflation's
+  /// excess (at most 0.5% of the radius), which the conservative queries call blocked.
+  bool segment_clear_exactly(Vec2 a, Vec2 b) const;
+  /// For a point that is clear exactly but not free in the conservative model: the nearest
+  /// free point, within 1% of the radius, reached from `p` by an exactly clear segment; or
+  /// nothing. `p` itself when it is free already.
+  std::optional<Vec2> free_point_near(Vec2 p) const;
   /// True when every point of the segment is free (touching obstacles is allowed).
   bool segment_free(Vec2 a, Vec2 b) const;
   /// Length of the part of the segment that is not free (0 for a free segment).
@@ -77,6 +86,7 @@ class Environment {
 
   double radius_ = 0.0;
   double tolerance_ = 1e-9;
+  Workspace workspace_;  ///< as given, for the exact queries
   Box bounds_;
   bool has_boundary_ = false;
   std::vector<Region> obstacles_;
