@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "sampled_check.hpp"
 #include "scenes.hpp"
 
 namespace cpsm {
@@ -32,19 +33,9 @@ std::string browser_flags() {
                      temp("chromium-profile").string());
 }
 
-/// Where the plan puts a robot at time t: linear between knots, waiting before the first and
-/// after the last (the plan format's rule, written out again here on purpose).
-Vec2 position(const Trajectory& k, double t) {
-  if (t <= k.front().t) return k.front().p;
-  for (std::size_t q = 1; q < k.size(); ++q) {
-    if (t <= k[q].t) {
-      const double span = k[q].t - k[q - 1].t;
-      const double u = span > 0 ? (t - k[q - 1].t) / span : 1.0;
-      return k[q - 1].p + (k[q].p - k[q - 1].p) * u;
-    }
-  }
-  return k.back().p;
-}
+/// Where the plan puts a robot at time t: the plan format's rule, written out independently of
+/// the library (the fuzz targets' plain formula).
+using fuzz::position;
 
 TEST(Browser, AnimationDrawsThePlanAtTheChosenTime) {
   const std::string browser = chromium();

@@ -2,6 +2,12 @@
 // at every scale: the probes that once fooled cpsm, each as a test, and seeded families of them.
 #include <cpsm/geometry/environment.hpp>
 #include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/render/charts.hpp>
+#include <cpsm/render/png.hpp>
+#include <cpsm/render/svg.hpp>
+#include <cpsm/schedule/project.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 
@@ -10,8 +16,8 @@
 #include <fmt/format.h>
 #include <functional>
 #include <random>
-#include <scenes.hpp>
 
+#include "scenes.hpp"
 #include "sampled_check.hpp"
 
 namespace cpsm {
@@ -266,18 +272,8 @@ TEST(Trust, ToleranceFollowsTheSceneNotTheBounds) {
   EXPECT_LT(r.tolerance, 1e-6);
 }
 
-}  // namespace
-}  // namespace cpsm
-
 // ---------------------------------------------------------------------------------------------
 // Geometry at every scale: the same scene translated and scaled gives the same path up to scale.
-
-#include <cpsm/plan/assemble.hpp>
-#include <cpsm/plan/planner.hpp>
-#include <scenes.hpp>
-
-namespace cpsm {
-namespace {
 
 Vec2 transform(Vec2 p, double scale, Vec2 shift) { return p * scale + shift; }
 
@@ -369,20 +365,9 @@ TEST(Scale, SameSceneTranslatedAndScaledGivesTheSamePathVerified) {
   }
 }
 
-}  // namespace
-}  // namespace cpsm
-
 // ---------------------------------------------------------------------------------------------
 // Names that would break the outputs: every SVG stays well-formed XML (librsvg's strict XML
 // parser reads it back), whatever a library user puts in a name.
-
-#include <cpsm/render/charts.hpp>
-#include <cpsm/render/png.hpp>
-#include <cpsm/render/svg.hpp>
-#include <cpsm/schedule/project.hpp>
-
-namespace cpsm {
-namespace {
 
 TEST(Trust, EverySvgIsWellFormedWhateverTheNames) {
   const std::vector<std::string> names = {"<!--<script>", "</script>", "a\x01" "b\x1f", "]]>", "&amp;<b>",
@@ -399,12 +384,6 @@ TEST(Trust, EverySvgIsWellFormedWhateverTheNames) {
     EXPECT_EQ(svg.find("<!--<script>"), std::string::npos);
   }
 }
-
-}  // namespace
-}  // namespace cpsm
-
-namespace cpsm {
-namespace {
 
 TEST(Trust, NoPathThroughAWallOfTouchingPieces) {
   // A wall across the map cut into 2..5 pieces that touch (shared edges at random places): the
@@ -440,12 +419,6 @@ TEST(Trust, NoPathThroughAWallOfTouchingPieces) {
   }
 }
 
-}  // namespace
-}  // namespace cpsm
-
-namespace cpsm {
-namespace {
-
 TEST(Trust, BroadPhaseFindsWhatEveryPairFinds) {
   // The R-tree broad phase against checking every pair: the same overlaps and the same closest
   // pair, on random teams of random sizes (point robots included) with crossing, waiting and
@@ -479,12 +452,6 @@ TEST(Trust, BroadPhaseFindsWhatEveryPairFinds) {
     EXPECT_EQ(least, full.closest_pair->gap);
   }
 }
-
-}  // namespace
-}  // namespace cpsm
-
-namespace cpsm {
-namespace {
 
 TEST(ExactValidation, StartsAsCloseAsTheRadiusAreAcceptedAndPlanned) {
   // A start (and in half the cases a goal) at f x radius from a wall: a rotated rectangle's
