@@ -121,7 +121,6 @@ TEST(Outputs, KilledWhileWritingLeavesTheOldPlanOrTheNewOne) {
   const double full = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string new_plan = read(reference);
   ASSERT_GT(new_plan.size(), 1'000'000u);
-  int saw_old = 0, saw_new = 0;
   for (int k = 0; k < 12; ++k) {
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
@@ -136,11 +135,8 @@ TEST(Outputs, KilledWhileWritingLeavesTheOldPlanOrTheNewOne) {
     waitpid(pid, &status, 0);
     const std::string now = read(out);
     EXPECT_TRUE(now == old_plan || now == new_plan) << "kill " << k << ": a half-written plan of " << now.size() << " bytes";
-    saw_old += now == old_plan;
-    saw_new += now == new_plan;
     if (now == new_plan) write(out, old_plan);  // start the next one from the old plan again
   }
-  EXPECT_EQ(saw_old + saw_new, 12);
 }
 
 TEST(Outputs, TwoWritersAtOnceLeaveOneCompletePlan) {

@@ -221,7 +221,7 @@ DepthResult max_edge_distance(Vec2 p, Vec2 q, const std::vector<Edge>& all_edges
 }
 
 /// The parts of the segment [a, b] that lie in `area` (intersection) or outside it
-/// (difference), as parameter intervals along [a, b].
+/// (difference), as sub-segments (pairs of end points).
 template <bool Inside>
 std::vector<std::pair<Vec2, Vec2>> pieces(Vec2 a, Vec2 b, const BPolygon& area) {
   bg::model::multi_linestring<BLine> out;
