@@ -227,9 +227,8 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
       // that its excess stays within 0.5% of the robot radius (0.1% of the circle for points).
       const double big = circle->radius + radius;
       const double allowed = radius > 0 ? 0.005 * radius : 0.001 * circle->radius;
-      const int sides = std::clamp(
-          static_cast<int>(std::ceil(std::numbers::pi / std::acos(1.0 / (1.0 + allowed / big)))), n,
-          4096);
+      const int sides =
+          limits::clamped_count(std::ceil(std::numbers::pi / std::acos(1.0 / (1.0 + allowed / big))), n, 4096);
       ring = shape_ring(CircleShape{circle->center, big}, sides);
       obstacles_.push_back(make_region(std::move(ring)));
     } else if (radius == 0.0) {
@@ -286,8 +285,8 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   const double cells = std::clamp(2.0 * static_cast<double>(g.edges.size()), 16.0, 4.0e6);
   const double side = std::max(g.domain.width(), g.domain.height());
   g.cell = g.edges.empty() || !(side > 0) ? 1.0 : std::max(std::sqrt(area / cells), side / 2048.0);
-  g.nx = std::clamp(static_cast<int>(std::ceil(g.domain.width() / g.cell)), 1, 4096);
-  g.ny = std::clamp(static_cast<int>(std::ceil(g.domain.height() / g.cell)), 1, 4096);
+  g.nx = limits::clamped_count(std::ceil(g.domain.width() / g.cell), 1, 4096);
+  g.ny = limits::clamped_count(std::ceil(g.domain.height() / g.cell), 1, 4096);
   Index::fill(g, g.edges.size(), [&](std::size_t i) {
     const Edge& e = g.edges[i];
     return Box{{std::min(e.a.x, e.b.x) - pad, std::min(e.a.y, e.b.y) - pad},

@@ -34,7 +34,12 @@ std::string svg_to_png(const std::string& svg, double scale) {
   if (!rsvg_handle_get_intrinsic_size_in_pixels(handle.get(), &width, &height)) {
     throw std::runtime_error("the SVG has no size in pixels");
   }
-  const int w = static_cast<int>(std::ceil(width * scale)), h = static_cast<int>(std::ceil(height * scale));
+  // Cairo's image surfaces hold at most 32767 pixels a side.
+  const double pw = std::ceil(width * scale), ph = std::ceil(height * scale);
+  if (!(pw >= 1 && ph >= 1 && pw <= 32767 && ph <= 32767)) {
+    throw std::invalid_argument("svg_to_png: the picture must be 1 to 32767 pixels a side");
+  }
+  const int w = static_cast<int>(pw), h = static_cast<int>(ph);
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
       cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h), cairo_surface_destroy);
   std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), cairo_destroy);

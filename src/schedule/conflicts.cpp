@@ -1,4 +1,5 @@
 #include <cpsm/schedule/conflicts.hpp>
+#include <cpsm/geometry/limits.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -131,7 +132,7 @@ bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, 
 std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry& other,
                                    const std::vector<const Piece*>& pieces, bool self_is_i, double lo,
                                    double hi, double d, int max_slices) {
-  const int k = std::clamp(static_cast<int>(std::ceil((hi - lo) / std::max(d, 1e-12))), 1, max_slices);
+  const int k = limits::clamped_count(std::ceil((hi - lo) / std::max(d, 1e-12)), 1, max_slices);
   std::vector<ZoneSlice> out;
   for (int n = 0; n < k; ++n) {
     const double from = lo + (hi - lo) * n / k, to = n + 1 == k ? hi : lo + (hi - lo) * (n + 1) / k;

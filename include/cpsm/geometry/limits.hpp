@@ -2,6 +2,8 @@
 // What cpsm accepts as input, in one place: the ranges of numbers (so that doubles still resolve
 // a scene's smallest features and nothing overflows) and what a robot's name may hold. The
 // scenario reader and the plan reader refuse anything outside these with the field named.
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <string_view>
 
@@ -31,6 +33,15 @@ inline constexpr std::size_t kMaxNameBytes = 256;
 /// verifier states its own (the same formula, computed from the plan alone).
 inline constexpr double kRelativeTolerance = 1e-9;
 inline constexpr double kUlpsOfMagnitude = 16;
+
+/// A count from a double, clamped to [lo, hi] before the conversion (converting a double out
+/// of int's range is undefined behaviour; NaN gives lo). For counts derived from geometry,
+/// where a ratio of lengths may be huge or infinite.
+inline int clamped_count(double value, int lo, int hi) {
+  if (!(value > lo)) return lo;
+  if (!(value < hi)) return hi;
+  return static_cast<int>(value);
+}
 
 /// Why a name is not acceptable (empty, too long, not UTF-8, a control character), or "" when
 /// it is. Names end up in SVG, HTML and JSON, so they must be printable text.
