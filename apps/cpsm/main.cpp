@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   cmd->add_option("--m-max", solve.m_max, "largest m swept")->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", solve.seed, "random seed");
   cmd->add_option("--threads", solve.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--time-limit", solve.time_limit,
+                  "wall-clock budget of the whole solve, seconds (overrides planner.time_limit; default 60)")
+      ->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--safe-time", solve.safe_time, "the paper's ST (overrides schedule.safe_time)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--conflicts", solve.conflicts,

@@ -15,6 +15,12 @@
 
 namespace cpsm::cli {
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
 int run_solve(const SolveArgs& args) {
   // Every output path is checked before any work, so that a bad one costs nothing.
   OutputSet outputs({args.scenario});
@@ -53,11 +59,11 @@ int run_solve(const SolveArgs& args) {
   solve_options.schedule.safe_time = args.safe_time ? args.safe_time : scenario.schedule.safe_time;
   solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
   solve_options.repair = !args.no_repair;
+  solve_options.time_limit = args.time_limit.value_or(s.time_limit.value_or(kDefaultTimeLimit));
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar(!args.output.quiet && !args.output.json);
   solve_options.progress = bar.callback();
   const SolveResult solved = solve(scenario, solve_options);
-  bar.finish();
   const std::vector<RobotPath>& paths = solved.paths;
   const double planning_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -85,6 +91,14 @@ int run_solve(const SolveArgs& args) {
     summary["robots"].push_back(j);
   }
   summary["planning_seconds"] = planning_seconds;
+  summary["time_limit"] = solve_options.time_limit;
+  auto phase_json = [](const PhaseReport& p) {
+    return nlohmann::ordered_json{{"phase", p.name}, {"seconds", p.seconds}, {"done", p.done},
+                                  {"total", p.total}, {"cut", p.cut}};
+  };
+  summary["phases"] = nlohmann::ordered_json::array();
+  for (const PhaseReport& p : solved.phases) summary["phases"].push_back(phase_json(p));
+  summary["status"] = to_string(solved.status);
   auto print_summary = [&] {
     if (args.output.quiet) return;
     if (args.output.json) {
@@ -116,7 +130,24 @@ int run_solve(const SolveArgs& args) {
                                p.pso->evaluations, sweep);
     }
   };
+  auto robot_list = [&](const std::vector<std::size_t>& robots) {
+    std::string names;
+    const std::size_t shown = std::min<std::size_t>(robots.size(), 10);
+    for (std::size_t k = 0; k < shown; ++k) names += (k ? ", " : "") + scenario.robots[robots[k]].name;
+    if (robots.size() > shown) names += fmt::format(" and {} more", robots.size() - shown);
+    return names;
+  };
+  if (solved.status == SolveStatus::kTimeout) {
+    bar.finish();
+    print_summary();
+    std::cerr << fmt::format("cpsm: the time limit ({} s) cut the {} phase short ({}): {}; nothing written; "
+                             "raise it with --time-limit or planner.time_limit\n",
+                             solve_options.time_limit, solved.cut_phase, robot_list(solved.culprits),
+                             solved.message);
+    return 1;
+  }
   if (!failed.empty()) {
+    bar.finish();
     print_summary();
     std::string names;
     for (const auto& n : failed) names += (names.empty() ? "" : ", ") + n;
@@ -124,6 +155,7 @@ int run_solve(const SolveArgs& args) {
     return 1;
   }
   if (solved.status != SolveStatus::kSolved) {
+    bar.finish();
     print_summary();
     std::string names;
     for (std::size_t r : solved.culprits) names += (names.empty() ? "" : " and ") + scenario.robots[r].name;
@@ -137,8 +169,14 @@ int run_solve(const SolveArgs& args) {
       faithful ? "the paper's model: robots separated by ST at crossing nodes only"
                : "CPSM passing orders at every conflict zone, discs apart in continuous time");
   plan.safe_time = solve_options.schedule.safe_time;
+  auto t1 = std::chrono::steady_clock::now();
+  bar.update({"verifying", 0, 0});
   const VerifyReport report = verify_plan(plan);
+  summary["phases"].push_back(phase_json({"verifying", seconds_since(t1), 1, 1, false}));
+  t1 = std::chrono::steady_clock::now();
+  bar.update({"writing", 0, 0});
   if (!report.ok() && !faithful) {
+    bar.finish();
     print_summary();
     std::cerr << "cpsm: the plan is not collision-free; nothing written\n";
     print_verify(report, plan, std::cerr);
@@ -193,9 +231,12 @@ int run_solve(const SolveArgs& args) {
     pictures = outputs.commit();
     pictures.erase(pictures.begin());  // the plan itself
   } catch (const std::exception& e) {
+    bar.finish();
     std::cerr << "cpsm: " << e.what() << "\n";
     return 1;
   }
+  bar.finish();
+  summary["phases"].push_back(phase_json({"writing", seconds_since(t1), 1, 1, false}));
   print_summary();
   if ((args.tables || args.output.verbose) && !args.output.quiet && !args.output.json) {
     std::cout << format_tables(project, names);
@@ -215,6 +256,17 @@ int run_solve(const SolveArgs& args) {
     std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
                              "total waiting {:.2f}\n",
                              plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, waiting);
+    for (const PhaseReport& p : solved.phases) {
+      if (!p.cut) continue;
+      if (p.name == "improving") {
+        std::cout << fmt::format("improvement: cut by the time limit ({} s) after {} of {} attempt(s); the plan is "
+                                 "the best verified schedule found by then\n",
+                                 solve_options.time_limit, p.done, p.total);
+      } else if (p.name == "planning") {
+        std::cout << fmt::format("planning: cut by the time limit ({} s); some robots keep the best path found by then\n",
+                                 solve_options.time_limit);
+      }
+    }
     for (const Repair& r : solved.repairs) {
       std::cout << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n",
                                scenario.robots[r.robot].name, scenario.robots[r.around].name, r.old_length,

@@ -210,7 +210,7 @@ struct Environment::Index {
 };
 
 Environment::Environment(const Workspace& workspace, double radius, const InflationParams& params)
-    : radius_(radius), bounds_(workspace.bounds), workspace_(workspace), index_(std::make_unique<Index>()) {
+    : radius_(radius), workspace_(workspace), bounds_(workspace.bounds), index_(std::make_unique<Index>()) {
   params.validate();
   if (!(radius >= 0.0)) throw std::invalid_argument("Environment: radius must be >= 0");
   // Tolerances follow what the scene holds, not its bounds (which may be far larger).

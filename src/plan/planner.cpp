@@ -66,8 +66,7 @@ RobotPath plan_robot(const Environment& env, Vec2 given_start, Vec2 given_goal, 
     case PlannerMethod::kAuto: {
       // The exact planner first: on the maps cpsm targets it is both faster and shorter than PSO.
       // PSO stands in only where the visibility search runs out of its budget.
-      Termination budget = Termination::after_seconds(options.visibility_budget_seconds);
-      run_visibility(budget);
+      run_visibility(termination.within(options.visibility_budget_seconds));
       if (out.status == PlanStatus::kTimeout && !termination.should_stop()) run_pso();
       break;
     }
@@ -83,6 +82,7 @@ RobotPath plan_robot(const Environment& env, Vec2 given_start, Vec2 given_goal, 
     }
     if (out.optimal_length) out.optimal_length = out.length;
   }
+  out.cut = termination.should_stop();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

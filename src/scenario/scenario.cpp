@@ -223,7 +223,7 @@ void read_planner(Reader& in, const YAML::Node& node, PlannerSettings& planner) 
   in.require_map("planner", node);
   in.reject_unknown("planner", node,
                     {"method", "particles", "iterations", "m", "seed", "inertia", "cognitive",
-                     "social", "stall_iterations"});
+                     "social", "stall_iterations", "time_limit"});
   if (node["method"]) {
     const auto method = planner_method_from_string(in.string("planner.method", node["method"]));
     if (!method) in.fail("planner.method", node["method"], "expected auto, pso or visibility");
@@ -250,6 +250,13 @@ void read_planner(Reader& in, const YAML::Node& node, PlannerSettings& planner) 
     }
     planner.m_min = static_cast<int>(lo);
     planner.m_max = static_cast<int>(hi);
+  }
+  if (node["time_limit"]) {
+    const double seconds = in.number("planner.time_limit", node["time_limit"]);
+    if (!(seconds > 0 && seconds <= 1e6)) {
+      in.fail("planner.time_limit", node["time_limit"], "expected seconds in (0, 1e6]");
+    }
+    planner.time_limit = seconds;
   }
   if (node["seed"]) {
     const long long seed = in.integer("planner.seed", node["seed"]);

@@ -1,7 +1,15 @@
 #include <cpsm/schedule/conflicts.hpp>
 #include <cpsm/geometry/limits.hpp>
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Boost.Geometry's R-tree, GCC 12
+#endif
+
 #include <algorithm>
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/box.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
@@ -30,6 +38,10 @@ Vec2 PathGeometry::at(double s) const {
 Vec2 ConflictZone::where() const { return point; }
 
 namespace {
+
+namespace bg = boost::geometry;
+using BPoint = bg::model::d2::point_xy<double>;
+using BBox = bg::model::box<BPoint>;
 
 double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return point_segment_distance(p, a, b); }
 
@@ -153,15 +165,101 @@ std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry&
   return out;
 }
 
+struct Seg {
+  std::uint32_t robot, index;
+  Box box;
+};
+
+/// The zones of robots ri < rj from their candidate segment pairs candidates[c...] (those with
+/// robot rj), advancing c past them.
+void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std::uint32_t rj,
+                 const std::vector<std::pair<std::uint32_t, std::uint32_t>>& candidates, std::size_t& c,
+                 const std::vector<Seg>& segs, const ConflictParams& params, std::vector<ConflictZone>& zones) {
+  const PathGeometry& gi = robots[ri];
+  const PathGeometry& gj = robots[rj];
+  const double d = gi.radius + gj.radius + params.margin;
+  std::vector<Piece> pieces;
+  for (; c < candidates.size() && segs[candidates[c].second].robot == rj; ++c) {
+    const std::uint32_t si = segs[candidates[c].first].index, sj = segs[candidates[c].second].index;
+    const Vec2 a0 = gi.path[si], a1 = gi.path.size() > 1 ? gi.path[si + 1] : a0;
+    const Vec2 b0 = gj.path[sj], b1 = gj.path.size() > 1 ? gj.path[sj + 1] : b0;
+    double li, hi, ti, lj, hj, tj;
+    if (!near_interval(a0, a1, b0, b1, d, li, hi, ti)) continue;
+    if (!near_interval(b0, b1, a0, a1, d, lj, hj, tj)) continue;
+    const double leni = gi.path.size() > 1 ? gi.arc[si + 1] - gi.arc[si] : 0;
+    const double lenj = gj.path.size() > 1 ? gj.arc[sj + 1] - gj.arc[sj] : 0;
+    Piece p{si, sj, gi.arc[si] + li * leni, gi.arc[si] + hi * leni, gj.arc[sj] + lj * lenj,
+            gj.arc[sj] + hj * lenj, gi.arc[si] + ti * leni, gj.arc[sj] + tj * lenj, 0};
+    p.gap = distance(gi.at(p.ci), gj.at(p.cj));
+    pieces.push_back(p);
+  }
+  if (pieces.empty()) return;
+  // Connected components of overlapping rectangles.
+  std::vector<std::size_t> parent(pieces.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const double eps = params.margin;
+  for (std::size_t u = 0; u < pieces.size(); ++u)
+    for (std::size_t v = u + 1; v < pieces.size(); ++v) {
+      const Piece &p = pieces[u], &q = pieces[v];
+      if (p.ai <= q.bi + eps && q.ai <= p.bi + eps && p.aj <= q.bj + eps && q.aj <= p.bj + eps) {
+        parent[find(u)] = find(v);
+      }
+    }
+  std::vector<std::size_t> roots;
+  for (std::size_t u = 0; u < pieces.size(); ++u) {
+    if (std::find(roots.begin(), roots.end(), find(u)) == roots.end()) roots.push_back(find(u));
+  }
+  for (std::size_t root : roots) {
+    std::vector<const Piece*> members;
+    ConflictZone z;
+    z.i = ri;
+    z.j = rj;
+    z.ai = z.aj = INFINITY;
+    z.bi = z.bj = -INFINITY;
+    double best_gap = INFINITY;
+    for (std::size_t u = 0; u < pieces.size(); ++u) {
+      if (find(u) != root) continue;
+      const Piece& p = pieces[u];
+      members.push_back(&p);
+      z.ai = std::min(z.ai, p.ai);
+      z.bi = std::max(z.bi, p.bi);
+      z.aj = std::min(z.aj, p.aj);
+      z.bj = std::max(z.bj, p.bj);
+      if (p.gap < best_gap) {
+        best_gap = p.gap;
+        z.ci = p.ci;
+        z.cj = p.cj;
+      }
+    }
+    z.point = lerp(gi.at(z.ci), gj.at(z.cj), 0.5);
+    z.i_slices = make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices);
+    z.j_slices = make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices);
+    // Who holds the zone from the start or for ever after, judged slice by slice (the zone's
+    // bounding box would see conflicts at the corners that do not exist).
+    auto holds = [&](const std::vector<ZoneSlice>& slices, double self_length) {
+      bool self_ends_in = false, other_starts_in = false;
+      for (const ZoneSlice& sl : slices) {
+        self_ends_in |= sl.to >= self_length;
+        other_starts_in |= sl.other_from <= 0.0;
+      }
+      return !self_ends_in && !other_starts_in;
+    };
+    z.i_first_possible = holds(z.i_slices, gi.length());
+    z.j_first_possible = holds(z.j_slices, gj.length());
+    zones.push_back(std::move(z));
+  }
+}
+
 }  // namespace
 
-std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params) {
+std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params,
+                                         const Termination& termination, const ProgressFn& progress) {
   // Segment boxes, padded below by the largest radius sum.
   double max_r = 0;
-  struct Seg {
-    std::uint32_t robot, index;
-    Box box;
-  };
   std::vector<Seg> segs;
   for (std::uint32_t r = 0; r < robots.size(); ++r) {
     max_r = std::max(max_r, robots[r].radius);
@@ -175,108 +273,45 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
   std::vector<ConflictZone> zones;
   if (robots.size() < 2) return zones;
   const double pad = 2 * max_r + params.margin;
-  // Broad phase: sweep and prune along x over the padded segment boxes.
-  std::vector<std::uint32_t> by_x(segs.size());
-  std::iota(by_x.begin(), by_x.end(), 0);
-  std::sort(by_x.begin(), by_x.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return segs[a].box.min.x < segs[b].box.min.x || (segs[a].box.min.x == segs[b].box.min.x && a < b);
-  });
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
-  for (std::size_t u = 0; u < by_x.size(); ++u) {
-    const Seg& a = segs[by_x[u]];
-    for (std::size_t v = u + 1; v < by_x.size(); ++v) {
-      const Seg& b = segs[by_x[v]];
-      if (b.box.min.x > a.box.max.x + pad) break;
-      if (a.robot == b.robot) continue;
-      if (b.box.min.y > a.box.max.y + pad || a.box.min.y > b.box.max.y + pad) continue;
-      std::uint32_t x = by_x[u], y = by_x[v];
-      if (segs[x].robot > segs[y].robot) std::swap(x, y);
-      candidates.emplace_back(x, y);
-    }
+  // Broad phase: an R-tree of the segment boxes (bulk loaded), queried with each segment's box
+  // grown by the largest radius sum; memory linear in the segments, and lanes of robots side by
+  // side cost nothing. Each robot's candidates are gathered and settled before the next robot's,
+  // pairs in the order (robot i, robot j, segment of i, segment of j).
+  namespace bgi = bg::index;
+  using Entry = std::pair<BBox, std::uint32_t>;
+  std::vector<Entry> entries;
+  entries.reserve(segs.size());
+  for (std::uint32_t k = 0; k < segs.size(); ++k) {
+    entries.push_back({BBox(BPoint(segs[k].box.min.x, segs[k].box.min.y), BPoint(segs[k].box.max.x, segs[k].box.max.y)), k});
   }
-  std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
-    return std::tie(segs[x.first].robot, segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
-           std::tie(segs[y.first].robot, segs[y.second].robot, segs[y.first].index, segs[y.second].index);
-  });
-  std::size_t c = 0;
-  while (c < candidates.size()) {
-    const std::uint32_t ri = segs[candidates[c].first].robot, rj = segs[candidates[c].second].robot;
-    const PathGeometry& gi = robots[ri];
-    const PathGeometry& gj = robots[rj];
-    const double d = gi.radius + gj.radius + params.margin;
-    std::vector<Piece> pieces;
-    for (; c < candidates.size() && segs[candidates[c].first].robot == ri && segs[candidates[c].second].robot == rj; ++c) {
-      const std::uint32_t si = segs[candidates[c].first].index, sj = segs[candidates[c].second].index;
-      const Vec2 a0 = gi.path[si], a1 = gi.path.size() > 1 ? gi.path[si + 1] : a0;
-      const Vec2 b0 = gj.path[sj], b1 = gj.path.size() > 1 ? gj.path[sj + 1] : b0;
-      double li, hi, ti, lj, hj, tj;
-      if (!near_interval(a0, a1, b0, b1, d, li, hi, ti)) continue;
-      if (!near_interval(b0, b1, a0, a1, d, lj, hj, tj)) continue;
-      const double leni = gi.path.size() > 1 ? gi.arc[si + 1] - gi.arc[si] : 0;
-      const double lenj = gj.path.size() > 1 ? gj.arc[sj + 1] - gj.arc[sj] : 0;
-      Piece p{si, sj, gi.arc[si] + li * leni, gi.arc[si] + hi * leni, gj.arc[sj] + lj * lenj,
-              gj.arc[sj] + hj * lenj, gi.arc[si] + ti * leni, gj.arc[sj] + tj * lenj, 0};
-      p.gap = distance(gi.at(p.ci), gj.at(p.cj));
-      pieces.push_back(p);
-    }
-    if (pieces.empty()) continue;
-    // Connected components of overlapping rectangles.
-    std::vector<std::size_t> parent(pieces.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](std::size_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    const double eps = params.margin;
-    for (std::size_t u = 0; u < pieces.size(); ++u)
-      for (std::size_t v = u + 1; v < pieces.size(); ++v) {
-        const Piece &p = pieces[u], &q = pieces[v];
-        if (p.ai <= q.bi + eps && q.ai <= p.bi + eps && p.aj <= q.bj + eps && q.aj <= p.bj + eps) {
-          parent[find(u)] = find(v);
-        }
+  const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
+  std::vector<Entry> near;
+  std::size_t first_seg = 0;
+  for (std::uint32_t ri = 0; ri < robots.size(); ++ri) {
+    if (termination.should_stop()) return zones;
+    if (progress && (ri % 64 == 0 || ri + 1 == robots.size())) progress({"scheduling", ri, robots.size()});
+    candidates.clear();
+    std::size_t last_seg = first_seg;
+    while (last_seg < segs.size() && segs[last_seg].robot == ri) ++last_seg;
+    for (std::size_t k = first_seg; k < last_seg; ++k) {
+      const Box& b = segs[k].box;
+      near.clear();
+      tree.query(bgi::intersects(BBox(BPoint(b.min.x - pad, b.min.y - pad), BPoint(b.max.x + pad, b.max.y + pad))),
+                 std::back_inserter(near));
+      for (const Entry& e : near) {
+        if (segs[e.second].robot > ri) candidates.emplace_back(static_cast<std::uint32_t>(k), e.second);
       }
-    std::vector<std::size_t> roots;
-    for (std::size_t u = 0; u < pieces.size(); ++u) {
-      if (std::find(roots.begin(), roots.end(), find(u)) == roots.end()) roots.push_back(find(u));
     }
-    for (std::size_t root : roots) {
-      std::vector<const Piece*> members;
-      ConflictZone z;
-      z.i = ri;
-      z.j = rj;
-      z.ai = z.aj = INFINITY;
-      z.bi = z.bj = -INFINITY;
-      double best_gap = INFINITY;
-      for (std::size_t u = 0; u < pieces.size(); ++u) {
-        if (find(u) != root) continue;
-        const Piece& p = pieces[u];
-        members.push_back(&p);
-        z.ai = std::min(z.ai, p.ai);
-        z.bi = std::max(z.bi, p.bi);
-        z.aj = std::min(z.aj, p.aj);
-        z.bj = std::max(z.bj, p.bj);
-        if (p.gap < best_gap) {
-          best_gap = p.gap;
-          z.ci = p.ci;
-          z.cj = p.cj;
-        }
-      }
-      z.point = lerp(gi.at(z.ci), gj.at(z.cj), 0.5);
-      z.i_slices = make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices);
-      z.j_slices = make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices);
-      // Who holds the zone from the start or for ever after, judged slice by slice (the zone's
-      // bounding box would see conflicts at the corners that do not exist).
-      auto holds = [&](const std::vector<ZoneSlice>& slices, double self_length) {
-        bool self_ends_in = false, other_starts_in = false;
-        for (const ZoneSlice& sl : slices) {
-          self_ends_in |= sl.to >= self_length;
-          other_starts_in |= sl.other_from <= 0.0;
-        }
-        return !self_ends_in && !other_starts_in;
-      };
-      z.i_first_possible = holds(z.i_slices, gi.length());
-      z.j_first_possible = holds(z.j_slices, gj.length());
-      zones.push_back(std::move(z));
+    first_seg = last_seg;
+    std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
+      return std::tie(segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
+             std::tie(segs[y.second].robot, segs[y.first].index, segs[y.second].index);
+    });
+    std::size_t c = 0;
+    while (c < candidates.size()) {
+      const std::uint32_t rj = segs[candidates[c].second].robot;
+      settle_pair(robots, ri, rj, candidates, c, segs, params, zones);
     }
   }
   return zones;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <limits>
 #include <functional>
 #include <numeric>
@@ -15,15 +16,24 @@ const char* to_string(ScheduleStatus status) {
     case ScheduleStatus::kSolved: return "solved";
     case ScheduleStatus::kInfeasible: return "infeasible";
     case ScheduleStatus::kDeadlock: return "deadlock";
+    case ScheduleStatus::kTimeout: return "timeout";
   }
   return "?";
 }
 
-ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
-                              const std::vector<MotionLimits>& limits, const ScheduleParams& params) {
+ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
+                              const ScheduleParams& params, const Termination& termination,
+                              const ProgressFn& progress) {
   ScheduleResult result;
   const std::size_t n = robots.size();
-  result.zones = find_conflicts(robots, params.conflicts);
+  auto timed_out = [&](const char* during) {
+    result.status = ScheduleStatus::kTimeout;
+    result.message = fmt::format("the time limit ran out {}", during);
+    result.trajectories.clear();
+    return result;
+  };
+  result.zones = find_conflicts(robots, params.conflicts, termination, progress);
+  if (termination.should_stop()) return timed_out("while finding where the paths conflict");
   const auto& zones = result.zones;
   const double st = params.safe_time.value_or(0.0);
 
@@ -214,6 +224,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
     std::vector<char> i_first(zones.size(), 1);
     for (std::size_t z : sequence) {
       if (work > work_budget) break;
+      if ((z & 1023) == 0 && termination.should_stop()) return timed_out("while ordering the robots");
       bool choice = forced[z] ? static_cast<bool>(forced_i_first[z]) : static_cast<bool>(preferred[z]);
       i_first[z] = choice;
       if (try_add(edges_of(z, choice))) continue;
@@ -251,6 +262,10 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
   }
   // Improve: decide again with the times the current schedule actually gives, keep the best.
   for (int round = 0; round < params.improvement_rounds; ++round) {
+    if (termination.should_stop()) {
+      result.rounds_cut = true;
+      break;
+    }
     const Solution& cur = best;
     const TimeFn solved_fn = [&](std::size_t r, double s) { return network.time_at(cur, r, s); };
     Solution next = solve_network(decide(solved_fn));

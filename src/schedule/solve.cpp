@@ -1,9 +1,35 @@
 #include <cpsm/schedule/solve.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <fmt/format.h>
+#include <stdexcept>
 
 namespace cpsm {
+
+const char* to_string(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kSolved: return "solved";
+    case SolveStatus::kNoPath: return "no path";
+    case SolveStatus::kNoSchedule: return "no schedule";
+    case SolveStatus::kTimeout: return "timeout";
+  }
+  return "?";
+}
+
+void SolveOptions::validate() const {
+  planner.validate();
+  if (!(time_limit > 0)) throw std::invalid_argument("SolveOptions.time_limit must be > 0 seconds");
+  if (schedule.safe_time && !(*schedule.safe_time >= 0)) {
+    throw std::invalid_argument("SolveOptions.schedule.safe_time must be >= 0");
+  }
+  if (schedule.improvement_rounds < 0) throw std::invalid_argument("SolveOptions.schedule.improvement_rounds must be >= 0");
+  if (!(schedule.conflicts.margin > 0)) throw std::invalid_argument("SolveOptions.schedule.conflicts.margin must be > 0");
+  if (schedule.conflicts.max_slices < 1) throw std::invalid_argument("SolveOptions.schedule.conflicts.max_slices must be >= 1");
+  if (max_repairs < -1) throw std::invalid_argument("SolveOptions.max_repairs must be >= -1");
+  if (improvement_attempts < -1) throw std::invalid_argument("SolveOptions.improvement_attempts must be >= -1");
+}
 
 std::vector<PathGeometry> path_geometries(const Scenario& scenario, const std::vector<RobotPath>& paths) {
   std::vector<PathGeometry> out;
@@ -21,8 +47,8 @@ namespace {
 
 /// Replans `robot` so that it keeps clear of `other`'s path, except near its own start and goal
 /// (where the two may have to share room and the passing order settles who goes first).
-std::optional<Path> reroute(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
-                            std::size_t other, const PlannerOptions& options) {
+VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
+                         std::size_t other, const PlannerOptions& options, const Termination& termination) {
   const Robot& r = scenario.robots[robot];
   const Robot& o = scenario.robots[other];
   const PathGeometry g = PathGeometry::of(paths[other].path, o.radius);
@@ -60,10 +86,21 @@ std::optional<Path> reroute(const Scenario& scenario, const std::vector<RobotPat
     for (Ring& ring : thicken_polyline(piece, std::max(o.radius, 1e-6))) ws.obstacles.push_back(PolygonShape{ring});
   }
   const Environment env(ws, r.radius, options.inflation);
-  if (!env.point_free(r.start) || !env.point_free(r.goal)) return std::nullopt;
-  const VisibilityResult v = plan_visibility(env, r.start, r.goal);
-  if (v.status != PlanStatus::kOptimal) return std::nullopt;
-  return v.path;
+  if (termination.should_stop()) {
+    VisibilityResult timed_out;
+    timed_out.status = PlanStatus::kTimeout;
+    return timed_out;
+  }
+  // Starts and goals inside the inflation's excess are left and reached by an exactly checked
+  // step, as in plan_robot.
+  const std::optional<Vec2> start = env.free_point_near(r.start), goal = env.free_point_near(r.goal);
+  if (!start || !goal) return {};
+  VisibilityResult v = plan_visibility(env, *start, *goal, termination);
+  if (v.status != PlanStatus::kOptimal) return v;
+  if (!(*start == r.start)) v.path.insert(v.path.begin(), r.start);
+  if (!(*goal == r.goal)) v.path.push_back(r.goal);
+  v.length = path_length(v.path);
+  return v;
 }
 
 /// The direction of travel at arc position s.
@@ -74,12 +111,29 @@ Vec2 heading(const PathGeometry& g, double s) {
   return len > 0 ? (b - a) / len : Vec2{};
 }
 
-void improve(const Scenario& scenario, const SolveOptions& options, const std::vector<MotionLimits>& limits,
-             SolveResult& result) {
+/// Seconds since t0.
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The optional improvement; stops when `termination` fires, keeping the best verified-by-
+/// construction schedule so far (each change is kept only once its whole schedule is made).
+PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const std::vector<MotionLimits>& limits,
+                    const Termination& termination, SolveResult& result) {
+  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = scenario.robots.size();
+  PhaseReport phase{"improving"};
   const int attempts = options.improvement_attempts >= 0 ? options.improvement_attempts : 3 * static_cast<int>(n);
+  phase.total = static_cast<std::size_t>(attempts);
   std::vector<std::pair<std::size_t, std::size_t>> tried;
+  auto finish = [&](bool cut) {
+    phase.cut = cut;
+    phase.seconds = since(t0);
+    return phase;
+  };
   for (int attempt = 0; attempt < attempts; ++attempt) {
+    if (termination.should_stop()) return finish(true);
+    if (options.progress) options.progress({"improving", phase.done, phase.total});
     const std::vector<PathGeometry> geometry = path_geometries(scenario, result.paths);
     // The longest stretch two robots share head-on, not tried yet.
     double best_len = 0;
@@ -95,22 +149,26 @@ void improve(const Scenario& scenario, const SolveOptions& options, const std::v
         pick = &z;
       }
     }
-    if (!pick) return;
+    if (!pick) break;
     const std::size_t a = pick->i, b = pick->j;
     tried.push_back({a, b});
-    const auto via_a = reroute(scenario, result.paths, a, b, options.planner);
-    const auto via_b = reroute(scenario, result.paths, b, a, options.planner);
-    const double cost_a = via_a ? path_length(*via_a) - result.paths[a].length : INFINITY;
-    const double cost_b = via_b ? path_length(*via_b) - result.paths[b].length : INFINITY;
-    if (!via_a && !via_b) continue;
+    const VisibilityResult via_a = reroute(scenario, result.paths, a, b, options.planner, termination);
+    const VisibilityResult via_b = reroute(scenario, result.paths, b, a, options.planner, termination);
+    if (termination.should_stop()) return finish(true);
+    ++phase.done;
+    const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
+    if (!ok_a && !ok_b) continue;
+    const double cost_a = ok_a ? via_a.length - result.paths[a].length : INFINITY;
+    const double cost_b = ok_b ? via_b.length - result.paths[b].length : INFINITY;
     const bool pick_a = cost_a <= cost_b;
     const std::size_t robot = pick_a ? a : b;
     std::vector<RobotPath> paths = result.paths;
-    paths[robot].path = pick_a ? *via_a : *via_b;
+    paths[robot].path = pick_a ? via_a.path : via_b.path;
     paths[robot].length = path_length(paths[robot].path);
     paths[robot].method = "repaired";
     paths[robot].status = PlanStatus::kFeasible;
-    ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, options.schedule);
+    ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, options.schedule, termination);
+    if (next.status == ScheduleStatus::kTimeout || next.rounds_cut) return finish(true);
     // Keep it when the makespan drops, or stays and the robots' total time (travel and waiting)
     // drops (which often opens the way for the next change to shorten the makespan).
     auto waiting = [](const ScheduleResult& r) {
@@ -130,36 +188,97 @@ void improve(const Scenario& scenario, const SolveOptions& options, const std::v
     result.paths = std::move(paths);
     result.schedule = std::move(next);
   }
+  return finish(false);
 }
 
 }  // namespace
 
 SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
+  options.validate();
+  const std::size_t n = scenario.robots.size();
+  Termination all;
+  if (options.cancel) all.with_cancel(options.cancel);
+  all = all.within(options.time_limit);
+  const Termination planning_share = all.within(0.6 * options.time_limit);
+  const Termination required_share = all.within(0.9 * options.time_limit);
+  const Termination improvement_share = all.within(0.8 * options.time_limit);
   SolveResult result;
-  result.paths = plan_paths(scenario, options.planner, {}, options.progress);
-  for (std::size_t i = 0; i < result.paths.size(); ++i) {
-    if (!has_path(result.paths[i].status)) {
-      result.status = SolveStatus::kNoPath;
-      result.culprits.push_back(i);
-    }
+  auto stop = [&](const std::string& phase, std::vector<std::size_t> culprits, std::string message) {
+    result.status = SolveStatus::kTimeout;
+    result.cut_phase = phase;
+    result.culprits = std::move(culprits);
+    result.message = std::move(message);
+    return result;
+  };
+
+  // Step 1: a path for every robot.
+  auto t0 = std::chrono::steady_clock::now();
+  result.paths = plan_paths(scenario, options.planner, planning_share, options.progress);
+  PhaseReport planning{"planning", since(t0), 0, n};
+  std::vector<std::size_t> unplanned, cut;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (has_path(result.paths[i].status)) ++planning.done;
+    else unplanned.push_back(i);
+    if (result.paths[i].cut) cut.push_back(i);
   }
-  if (result.status == SolveStatus::kNoPath) {
+  planning.cut = !cut.empty();
+  result.phases.push_back(planning);
+  if (!unplanned.empty()) {
+    bool timed_out = false;
+    for (std::size_t i : unplanned) timed_out |= result.paths[i].cut;
+    if (timed_out) {
+      std::vector<std::size_t> culprits;
+      for (std::size_t i : unplanned) {
+        if (result.paths[i].cut) culprits.push_back(i);
+      }
+      return stop("planning", std::move(culprits),
+                  fmt::format("the time limit ran out while planning: {} of {} robot(s) have no path yet",
+                              culprits.size(), n));
+    }
+    result.status = SolveStatus::kNoPath;
+    result.culprits = std::move(unplanned);
     result.message = "no path";
     return result;
   }
+
+  // Step 2: the schedule, with repairs where no schedule exists for the paths as planned.
   const std::vector<MotionLimits> limits = motion_limits(scenario);
-  const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(scenario.robots.size());
+  const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(n);
+  t0 = std::chrono::steady_clock::now();
+  PhaseReport scheduling{"scheduling", 0, 0, 1};
+  PhaseReport repairing{"repairing"};
+  auto close_phases = [&](bool cut_now) {
+    // The first schedule is "scheduling"; everything after it, "repairing".
+    (result.repairs.empty() ? scheduling : repairing).cut = cut_now;
+    if (result.repairs.empty()) {
+      scheduling.seconds = since(t0);
+      result.phases.push_back(scheduling);
+    } else {
+      repairing.seconds = since(t0) - scheduling.seconds;
+      repairing.done = result.repairs.size();
+      result.phases.push_back(scheduling);
+      result.phases.push_back(repairing);
+    }
+  };
   for (int attempt = 0;; ++attempt) {
+    if (attempt == 1) scheduling.seconds = since(t0);
     if (options.progress) options.progress({attempt == 0 ? "scheduling" : "repairing", result.repairs.size(), 0});
-    result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule);
+    result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule, required_share,
+                                     attempt == 0 ? options.progress : ProgressFn{});
+    if (result.schedule.status == ScheduleStatus::kTimeout) {
+      close_phases(true);
+      std::vector<std::size_t> everyone(n);
+      for (std::size_t i = 0; i < n; ++i) everyone[i] = i;
+      return stop(attempt == 0 ? "scheduling" : "repairing", attempt == 0 ? everyone : result.culprits,
+                  result.schedule.message);
+    }
     if (result.schedule.status == ScheduleStatus::kSolved) {
+      scheduling.done = 1;
+      close_phases(false);
       result.status = SolveStatus::kSolved;
       result.message.clear();
       result.culprits.clear();
-      if (options.repair) {
-        if (options.progress) options.progress({"improving", 0, 0});
-        improve(scenario, options, limits, result);
-      }
+      if (options.repair) result.phases.push_back(improve(scenario, options, limits, improvement_share, result));
       return result;
     }
     result.culprits = result.schedule.culprits;
@@ -168,6 +287,7 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
     result.status = SolveStatus::kNoSchedule;
     if (!options.repair || attempt >= max_repairs || result.schedule.status != ScheduleStatus::kInfeasible ||
         result.culprits.size() != 2) {
+      close_phases(false);
       return result;
     }
     const std::size_t a = result.culprits[0], b = result.culprits[1];
@@ -177,18 +297,27 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
       }
       return false;
     };
-    const auto via_a = tried(a, b) ? std::nullopt : reroute(scenario, result.paths, a, b, options.planner);
-    const auto via_b = tried(b, a) ? std::nullopt : reroute(scenario, result.paths, b, a, options.planner);
-    const double cost_a = via_a ? path_length(*via_a) - result.paths[a].length : INFINITY;
-    const double cost_b = via_b ? path_length(*via_b) - result.paths[b].length : INFINITY;
-    if (!via_a && !via_b) {
+    const VisibilityResult via_a =
+        tried(a, b) ? VisibilityResult{} : reroute(scenario, result.paths, a, b, options.planner, required_share);
+    const VisibilityResult via_b =
+        tried(b, a) ? VisibilityResult{} : reroute(scenario, result.paths, b, a, options.planner, required_share);
+    if (required_share.should_stop()) {
+      close_phases(true);
+      return stop(result.repairs.empty() ? "scheduling" : "repairing", {a, b},
+                  "the time limit ran out while rerouting one robot around the other");
+    }
+    const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
+    if (!ok_a && !ok_b) {
       result.message += "; no path around the other robot exists for either of them, so cpsm gives up";
+      close_phases(false);
       return result;
     }
+    const double cost_a = ok_a ? via_a.length - result.paths[a].length : INFINITY;
+    const double cost_b = ok_b ? via_b.length - result.paths[b].length : INFINITY;
     const bool pick_a = cost_a <= cost_b;
     const std::size_t robot = pick_a ? a : b;
     Repair repair{robot, pick_a ? b : a, result.paths[robot].length, 0};
-    result.paths[robot].path = pick_a ? *via_a : *via_b;
+    result.paths[robot].path = pick_a ? via_a.path : via_b.path;
     result.paths[robot].length = path_length(result.paths[robot].path);
     result.paths[robot].method = "repaired";
     result.paths[robot].status = PlanStatus::kFeasible;

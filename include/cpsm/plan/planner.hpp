@@ -30,6 +30,9 @@ struct RobotPath {
   Path path;
   double length = 0.0;
   double seconds = 0.0;     ///< wall time spent on this robot (not deterministic)
+  /// The termination fired while this robot was planned: its path, if any, is the best found
+  /// by then (PSO's best so far), not what an unlimited run gives.
+  bool cut = false;
   std::optional<PsoPathResult> pso;  ///< the sweep over m, when PSO ran
   std::optional<double> optimal_length;  ///< the visibility optimum, when it was computed
 };

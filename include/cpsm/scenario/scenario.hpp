@@ -37,6 +37,9 @@ struct PlannerSettings {
   double cognitive = 1.49618;///< c1
   double social = 1.49618;   ///< c2
   int stall_iterations = 100;///< converged after this many iterations without improvement
+  /// Wall-clock budget of the whole solve, seconds, in (0, 1e6]; unset: the library's default
+  /// (kDefaultTimeLimit, 60 s).
+  std::optional<double> time_limit;
 };
 
 struct ScheduleSettings {

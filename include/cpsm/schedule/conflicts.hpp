@@ -6,6 +6,8 @@
 // is cut into slices so that a passing order can be stated exactly enough that a robot may
 // follow another along a shared stretch a disc-width behind it.
 #include <cpsm/plan/path.hpp>
+#include <cpsm/plan/progress.hpp>
+#include <cpsm/plan/termination.hpp>
 
 #include <cstddef>
 #include <vector>
@@ -49,8 +51,11 @@ struct ConflictParams {
   int max_slices = 16;  ///< per zone and side, >= 1
 };
 
-/// Every conflict zone of every pair of robots, in a deterministic order.
+/// Every conflict zone of every pair of robots, in a deterministic order. When `termination`
+/// fires the list is incomplete: the caller must check it (schedule_paths reports kTimeout).
+/// `progress` hears of the robots done ("scheduling").
 std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots,
-                                         const ConflictParams& params = {});
+                                         const ConflictParams& params = {}, const Termination& termination = {},
+                                         const ProgressFn& progress = {});
 
 }  // namespace cpsm

@@ -6,6 +6,8 @@
 // never looped on. The orders follow the paper's CPSM (Section III.B): a robot whose float can
 // absorb a conflict yields; among equals the one with the larger total float passes first; the
 // critical robot keeps its full speed wherever the others' floats allow it.
+#include <cpsm/plan/progress.hpp>
+#include <cpsm/plan/termination.hpp>
 #include <cpsm/plan/timing.hpp>
 #include <cpsm/schedule/conflicts.hpp>
 
@@ -28,7 +30,12 @@ struct ScheduleParams {
   int improvement_rounds = 4;
 };
 
-enum class ScheduleStatus { kSolved, kInfeasible, kDeadlock };
+enum class ScheduleStatus {
+  kSolved,
+  kInfeasible,  ///< two robots must pass where neither can wait (culprits: the pair)
+  kDeadlock,    ///< every order cpsm tried waits on itself (culprits: the robots in the cycle)
+  kTimeout,     ///< the termination fired before the orders were settled (no schedule)
+};
 const char* to_string(ScheduleStatus status);
 
 struct PassingDecision {
@@ -47,12 +54,18 @@ struct ScheduleResult {
   double makespan = 0.0;
   std::vector<ConflictZone> zones;
   std::vector<PassingDecision> decisions;
+  bool rounds_cut = false;               ///< the termination stopped the improvement rounds
   std::string message;                   ///< why, when not solved
   std::vector<std::size_t> culprits;     ///< robots involved, when not solved
   Vec2 where;                            ///< where, when not solved
 };
 
-ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots,
-                              const std::vector<MotionLimits>& limits, const ScheduleParams& params);
+/// `termination` bounds the whole call: when it fires during conflict detection or before the
+/// first schedule, the result is kTimeout; during the improvement rounds, the best schedule so
+/// far is kept (and `rounds_cut` set). `progress`, when set, hears of conflict detection
+/// ("scheduling", robots done of all) from this thread.
+ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
+                              const ScheduleParams& params, const Termination& termination = {},
+                              const ProgressFn& progress = {});
 
 }  // namespace cpsm

@@ -3,10 +3,24 @@
 // and, beyond the paper, path repair where no schedule can exist for the paths as planned (two
 // robots meeting head-on where neither can wait out of the other's way): one robot of the pair is
 // replanned around the other's path, the cheaper of the two, and the schedule is made again.
+//
+// The whole solve runs within one wall-clock budget (`time_limit`), shared out between the
+// phases: planning may use up to 60% of it, planning, scheduling and repair together up to 90%,
+// and the optional improvement stops at 80%, so that a caller keeps at least a tenth for
+// verifying and writing. A phase cut short is reported in `SolveResult::phases`; a required one
+// (planning, scheduling, repair) makes the result kTimeout, the optional improvement keeps the
+// best schedule found so far. Below the limit nothing depends on the clock: the same seed gives
+// the same result.
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/schedule/scheduler.hpp>
 
+#include <atomic>
+
 namespace cpsm {
+
+/// The default `time_limit` (seconds): every instance of the benchmark sizes in
+/// docs/BENCHMARKS.md finishes or is cut within it on a 2-core machine.
+inline constexpr double kDefaultTimeLimit = 60.0;
 
 struct SolveOptions {
   PlannerOptions planner;
@@ -15,10 +29,27 @@ struct SolveOptions {
   int max_repairs = -1;  ///< -1: twice the number of robots
   /// After a schedule is found: try rerouting one robot of a long head-on shared stretch around
   /// the other (side by side), keeping each change only if the makespan drops (or stays while the
-  /// robots' total travel and waiting time drops). Attempts, >= 0; -1: twice the number of robots. Needs `repair`.
+  /// robots' total travel and waiting time drops). Attempts, >= 0; -1: three times the number
+  /// of robots. Needs `repair`.
   int improvement_attempts = -1;
-  /// Hears of each robot planned, the scheduling, and each repair (thread-safe, see progress.hpp).
+  /// Wall-clock budget of the whole solve in seconds, > 0; infinity: none.
+  double time_limit = kDefaultTimeLimit;
+  /// When set, a caller (any thread) may store true to stop the solve as if the time ran out.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Hears of each robot planned, the scheduling, each repair and each improvement attempt
+  /// (thread-safe, see progress.hpp).
   ProgressFn progress;
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// What one phase did: "planning" (robots), "scheduling" (1: the first schedule), "repairing"
+/// (repairs made), "improving" (attempts made of those planned).
+struct PhaseReport {
+  std::string name;
+  double seconds = 0.0;
+  std::size_t done = 0, total = 0;
+  bool cut = false;  ///< stopped by the time limit or the cancel flag
 };
 
 struct Repair {
@@ -28,7 +59,13 @@ struct Repair {
   bool optional = false;        ///< made to shorten the makespan, not because no schedule existed
 };
 
-enum class SolveStatus { kSolved, kNoPath, kNoSchedule };
+enum class SolveStatus {
+  kSolved,
+  kNoPath,      ///< culprits: the robots without a path
+  kNoSchedule,  ///< culprits: the robots that cannot pass each other
+  kTimeout,     ///< a required phase was cut (`cut_phase`); culprits: the robots it had not settled
+};
+const char* to_string(SolveStatus status);
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kSolved;
@@ -38,6 +75,8 @@ struct SolveResult {
   std::string message;
   std::vector<std::size_t> culprits;
   Vec2 where;
+  std::vector<PhaseReport> phases;  ///< in the order they ran
+  std::string cut_phase;            ///< kTimeout: the required phase the limit cut
 };
 
 SolveResult solve(const Scenario& scenario, const SolveOptions& options);
