@@ -37,8 +37,11 @@ void reserve_pictures(OutputSet& out, const PictureFiles& files, const std::stri
 
 void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& project,
                     const PictureFiles& files, std::optional<double> safe_time, const std::string& title) {
-  auto stage_svg = [&](const std::string& path, std::string svg) {
-    if (path.empty() || svg.empty()) return;
+  // Pictures are drawn only when asked for (a project diagram of 10,000 robots is not free).
+  auto stage_svg = [&](const std::string& path, const auto& draw) {
+    if (path.empty()) return;
+    std::string svg = draw();
+    if (svg.empty()) return;
     std::string png = files.png ? svg_to_png(svg) : std::string();
     out.stage(path, std::move(svg));
     if (files.png) out.stage(png_beside(path), std::move(png));
@@ -50,12 +53,12 @@ void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& 
   for (const ProjectNode& n : project.nodes) {
     if (n.robots.size() > 1) map.labels.push_back({n.name, n.where});
   }
-  stage_svg(files.map, render_plan_svg(plan, map));
-  stage_svg(files.sweep, render_sweep_svg(plan));
-  stage_svg(files.project, render_project_svg(project, names));
+  stage_svg(files.map, [&] { return render_plan_svg(plan, map); });
+  stage_svg(files.sweep, [&] { return render_sweep_svg(plan); });
+  stage_svg(files.project, [&] { return render_project_svg(project, names); });
   ScheduleChartOptions chart;
   chart.safe_time = safe_time;
-  stage_svg(files.schedule, render_schedule_svg(plan, project, chart));
+  stage_svg(files.schedule, [&] { return render_schedule_svg(plan, project, chart); });
   if (!files.html.empty()) out.stage(files.html, render_animation_html(plan, project, title));
 }
 

@@ -202,10 +202,12 @@ int run_solve(const SolveArgs& args) {
       for (std::size_t r : v.robots) who.push_back(names[r]);
       pj["nodes"].push_back({{"name", v.name}, {"at", {v.where.x, v.where.y}}, {"robots", who}, {"ET", v.et}, {"LT", v.lt}});
     }
-    for (const Activity& a : project.activities) {
+    const std::vector<double> mlt = project.modified_late_times();
+    for (std::size_t k = 0; k < project.activities.size(); ++k) {
+      const Activity& a = project.activities[k];
       pj["activities"].push_back({{"robot", names[a.robot]}, {"from", project.nodes[a.from].name},
                                   {"to", project.nodes[a.to].name}, {"duration", a.duration}, {"TF", a.total_float},
-                                  {"MLT_from", project.modified_late_time(a.robot, a.from)}});
+                                  {"MLT_from", mlt[k]}});
     }
     std::vector<std::string> path;
     for (std::size_t v : project.critical_path) path.push_back(project.nodes[v].name);

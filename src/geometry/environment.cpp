@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 namespace cpsm {
 
@@ -174,6 +176,14 @@ struct Environment::Index {
   double cell = 1.0;
   std::vector<std::uint32_t> edge_start, edge_items;      // CSR: cell -> edges
   std::vector<std::uint32_t> region_start, region_items;  // CSR: cell -> regions
+  /// Per cell: no edge comes within the padding of it and its centre is blocked, so all of it
+  /// is blocked, deeper than the tolerance: a segment that enters it is not free.
+  std::vector<char> solid;
+  /// The obstacles as given, for the exact queries: their boxes in an R-tree, each with its
+  /// polygon (circles stay analytic).
+  using ShapeBox = bg::model::box<BPoint>;
+  std::vector<BPolygon> exact_polygons;  // per obstacle (empty for circles)
+  bg::index::rtree<std::pair<ShapeBox, std::uint32_t>, bg::index::rstar<16>> exact_tree;
 
   // Clamped as doubles first: a point far outside the grid (the bounds may be far larger than
   // the obstacles) must not overflow an int.
@@ -298,6 +308,39 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   }, g.region_start, g.region_items);
   // A corner is only useful where a centre may stand.
   std::erase_if(corners_, [&](const Corner& c) { return !point_free(c.point); });
+  // Solid cells: edge-free, wholly inside the bounds, centre blocked.
+  g.solid.assign(static_cast<std::size_t>(g.nx) * g.ny, 0);
+  if (!g.edges.empty()) {
+    for (int y = 0; y < g.ny; ++y) {
+      for (int x = 0; x < g.nx; ++x) {
+        const std::size_t c = static_cast<std::size_t>(y) * g.nx + x;
+        if (g.edge_start[c] != g.edge_start[c + 1]) continue;
+        const Vec2 lo{g.domain.min.x + x * g.cell, g.domain.min.y + y * g.cell};
+        const Vec2 hi{lo.x + g.cell, lo.y + g.cell};
+        if (lo.x < bounds_.min.x + pad || lo.y < bounds_.min.y + pad || hi.x > bounds_.max.x - pad ||
+            hi.y > bounds_.max.y - pad) {
+          continue;
+        }
+        g.solid[c] = !point_free(lerp(lo, hi, 0.5));
+      }
+    }
+  }
+  // The exact obstacles.
+  std::vector<std::pair<Index::ShapeBox, std::uint32_t>> boxes;
+  g.exact_polygons.resize(workspace_.obstacles.size());
+  for (std::uint32_t k = 0; k < workspace_.obstacles.size(); ++k) {
+    const Shape& shape = workspace_.obstacles[k];
+    Box b;
+    if (const auto* c = std::get_if<CircleShape>(&shape)) {
+      b = {{c->center.x - c->radius, c->center.y - c->radius}, {c->center.x + c->radius, c->center.y + c->radius}};
+    } else {
+      const Ring ring = shape_ring(shape, 8);
+      b = bounding_box(ring);
+      g.exact_polygons[k] = to_boost(ring);
+    }
+    boxes.push_back({Index::ShapeBox(BPoint(b.min.x, b.min.y), BPoint(b.max.x, b.max.y)), k});
+  }
+  g.exact_tree = decltype(g.exact_tree)(boxes.begin(), boxes.end());
 }
 
 Environment::~Environment() = default;
@@ -342,7 +385,12 @@ void visit_cells(const Grid& g, Vec2 a, Vec2 b, F&& f) {
   double t_y = boundary_t(s.y, g.domain.min.y, y, step_y, dy);
   const int max_steps = g.nx + g.ny + 2;
   for (int steps = 0; steps <= max_steps; ++steps) {
-    f(static_cast<std::size_t>(y) * g.nx + x);
+    // f may return false to stop the walk.
+    if constexpr (std::is_same_v<decltype(f(std::size_t{0})), bool>) {
+      if (!f(static_cast<std::size_t>(y) * g.nx + x)) return;
+    } else {
+      f(static_cast<std::size_t>(y) * g.nx + x);
+    }
     if (x == x_end && y == y_end) break;
     if (t_x < t_y) {
       x += step_x;
@@ -455,9 +503,16 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
       if (t > 0.0 && t < 1.0) cuts.push_back(t);
     }
   }
+  bool entered_solid = false;
   visit_cells(g, a, b, [&](std::size_t c) {
+    if (stop_at_first && g.solid[c]) {
+      entered_solid = true;
+      return false;
+    }
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
+    return true;
   });
+  if (entered_solid) return len;  // blocked (by how much is not asked when stopping at the first)
   if (cuts.size() == 2) {
     const bool free = point_free(lerp(a, b, 0.5));
     if (free && free_out) free_out->push_back({0.0, 1.0});
@@ -556,10 +611,13 @@ std::optional<std::pair<double, double>> Environment::extent_along(Vec2 a, Vec2 
   return std::pair{first, last};
 }
 
-bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const {
+bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const { return disc_clear_exactly(a, b, radius_); }
+
+bool Environment::disc_clear_exactly(Vec2 a, Vec2 b, double radius) const {
   // A point robot's free space has no inflation margin: the conservative queries are exact.
-  if (radius_ <= 0.0) return a == b ? point_free(a) : segment_free(a, b);
-  const double tol = tolerance_;
+  if (radius == radius_ && radius_ <= 0.0) return a == b ? point_free(a) : segment_free(a, b);
+  if (!(radius >= 0.0)) return false;
+  const double tol = std::max(tolerance_, limits::kRelativeTolerance * radius);
   if (!bounds_.contains(a) || !bounds_.contains(b)) {
     const auto out = [&](Vec2 p) {
       return p.x < bounds_.min.x - tol || p.x > bounds_.max.x + tol || p.y < bounds_.min.y - tol ||
@@ -568,14 +626,18 @@ bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const {
     if (out(a) || out(b)) return false;
   }
   const bg::model::segment<BPoint> seg(BPoint(a.x, a.y), BPoint(b.x, b.y));
-  for (const Shape& shape : workspace_.obstacles) {
+  // Only the obstacles whose boxes come within the radius of the segment's box.
+  const Index& g = *index_;
+  const Index::ShapeBox reach(BPoint(std::min(a.x, b.x) - radius, std::min(a.y, b.y) - radius),
+                              BPoint(std::max(a.x, b.x) + radius, std::max(a.y, b.y) + radius));
+  for (auto it = g.exact_tree.qbegin(bg::index::intersects(reach)); it != g.exact_tree.qend(); ++it) {
+    const Shape& shape = workspace_.obstacles[it->second];
     if (const auto* c = std::get_if<CircleShape>(&shape)) {
-      if (point_segment_distance(c->center, a, b) - c->radius < radius_ - tol) return false;
+      if (point_segment_distance(c->center, a, b) - c->radius < radius - tol) return false;
       continue;
     }
-    const BPolygon poly = to_boost(shape_ring(shape, 8));
     // bg::distance is 0 for a segment that enters the polygon, so this also refuses entering.
-    if (bg::distance(seg, poly) < radius_ - tol) return false;
+    if (bg::distance(seg, g.exact_polygons[it->second]) < radius - tol) return false;
   }
   if (workspace_.boundary) {
     const BPolygon wall = to_boost(*workspace_.boundary);
@@ -583,7 +645,7 @@ bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const {
     const bool inside = a == b ? bg::covered_by(BPoint(a.x, a.y), wall) : bg::covered_by(line, wall);
     if (!inside) return false;
     const bg::model::linestring<BPoint> ring(wall.outer().begin(), wall.outer().end());
-    if (bg::distance(seg, ring) < radius_ - tol) return false;
+    if (bg::distance(seg, ring) < radius - tol) return false;
   }
   return true;
 }

@@ -2,6 +2,15 @@
 #include <cpsm/geometry/limits.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Boost.Geometry's R-tree, GCC 12
+#endif
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/box.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/index/rtree.hpp>
+
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
@@ -284,6 +293,43 @@ struct Located {
   }
 };
 
+/// The first pair of robots (i < j, least i, then least j) whose discs at `where(robot)`
+/// overlap (touching is allowed; point robots may not share a point). Behind an R-tree of the
+/// discs' boxes: O(n log n) for fleets of 100,000.
+template <typename Where>
+std::optional<std::pair<std::size_t, std::size_t>> first_overlap(const std::vector<Robot>& robots, Where where) {
+  namespace bg = boost::geometry;
+  namespace bgi = bg::index;
+  using BPoint = bg::model::d2::point_xy<double>;
+  using BBox = bg::model::box<BPoint>;
+  using Entry = std::pair<BBox, std::size_t>;
+  auto box_of = [&](std::size_t i) {
+    const Vec2 p = where(robots[i]);
+    const double r = robots[i].radius;
+    return BBox(BPoint(p.x - r, p.y - r), BPoint(p.x + r, p.y + r));
+  };
+  std::vector<Entry> entries;
+  entries.reserve(robots.size());
+  for (std::size_t i = 0; i < robots.size(); ++i) entries.push_back({box_of(i), i});
+  const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
+  std::vector<Entry> near;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    near.clear();
+    tree.query(bgi::intersects(entries[i].first), std::back_inserter(near));
+    std::optional<std::size_t> first;
+    for (const Entry& e : near) {
+      const std::size_t j = e.second;
+      if (j <= i || (first && j >= *first)) continue;
+      const double need = robots[i].radius + robots[j].radius;
+      const double tol = 1e-9 * std::max(1.0, need);
+      const Vec2 a = where(robots[i]), b = where(robots[j]);
+      if (distance(a, b) < need - tol || (need == 0 && a == b)) first = j;
+    }
+    if (first) return std::pair{i, *first};
+  }
+  return std::nullopt;
+}
+
 void validate_with(const Scenario& s, const LineMap* lines) {
   auto fail = [&](const std::string& field, const std::string& message) {
     throw ScenarioError(s.source, field, Located{field, lines}.line(), message);
@@ -348,6 +394,9 @@ void validate_with(const Scenario& s, const LineMap* lines) {
                          scene.magnitude, scene.extent(), limits::kMaxMagnitudeOverExtent));
   }
 
+  // Starts and goals against the obstacles as given, for every size by one index; the
+  // inflated free space (one per radius) only for robots that bring their own path.
+  const Environment exact(s.workspace, 0.0);
   std::map<double, Environment> environments;
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     const Robot& r = s.robots[i];
@@ -355,17 +404,15 @@ void validate_with(const Scenario& s, const LineMap* lines) {
     if (!(r.radius >= 0)) fail(f + ".radius", "the radius must be >= 0");
     if (!(r.max_speed > 0)) fail(f + ".max_speed", "the speed must be > 0");
     if (r.max_accel && *r.max_accel < 0) fail(f + ".max_accel", "must be >= 0");
-    auto [it, fresh] = environments.try_emplace(r.radius, s.workspace, r.radius);
-    const Environment& env = it->second;
     for (const auto& [which, point] : {std::pair{"start", r.start}, std::pair{"goal", r.goal}}) {
       if (!b.contains(point)) fail(f + "." + which, "the centre is outside the bounds");
       if (s.workspace.boundary &&
-          locate(point, *s.workspace.boundary, env.tolerance()) == Side::kOutside) {
+          locate(point, *s.workspace.boundary, exact.tolerance()) == Side::kOutside) {
         fail(f + "." + which, "the centre is outside the boundary");
       }
       // Exact: refused only where the disc truly overlaps an obstacle or leaves the boundary
       // (the planners' inflation is larger by up to 0.5% of the radius; they step out of it).
-      if (!env.segment_clear_exactly(point, point)) {
+      if (!exact.disc_clear_exactly(point, point, r.radius)) {
         fail(f + "." + which,
              r.radius > 0 ? fmt::format("the disc (radius {}) overlaps an obstacle or the boundary",
                                         r.radius)
@@ -373,6 +420,7 @@ void validate_with(const Scenario& s, const LineMap* lines) {
       }
     }
     if (r.path) {
+      const Environment& env = environments.try_emplace(r.radius, s.workspace, r.radius).first->second;
       const auto& path = *r.path;
       if (!(path.front() == r.start)) fail(f + ".path[0]", "the path must begin at start");
       if (!(path.back() == r.goal)) {
@@ -389,21 +437,17 @@ void validate_with(const Scenario& s, const LineMap* lines) {
       }
     }
   }
-  // Discs may touch but not overlap at their starts, nor at their goals.
-  for (std::size_t i = 0; i < s.robots.size(); ++i) {
-    for (std::size_t j = i + 1; j < s.robots.size(); ++j) {
-      const Robot &a = s.robots[i], &c = s.robots[j];
-      const double need = a.radius + c.radius;
-      const double tol = 1e-9 * std::max(1.0, need);
-      if (distance(a.start, c.start) < need - tol || (need == 0 && a.start == c.start)) {
-        fail(fmt::format("robots[{}].start", j),
-             fmt::format("overlaps the start of {} ('{}')", fmt::format("robots[{}]", i), a.name));
-      }
-      if (distance(a.goal, c.goal) < need - tol || (need == 0 && a.goal == c.goal)) {
-        fail(fmt::format("robots[{}].goal", j),
-             fmt::format("overlaps the goal of {} ('{}')", fmt::format("robots[{}]", i), a.name));
-      }
-    }
+  // Discs may touch but not overlap at their starts, nor at their goals. The first pair (i, j)
+  // in the order of the robots is reported, its starts before its goals.
+  const auto starts = first_overlap(s.robots, [](const Robot& r) { return r.start; });
+  const auto goals = first_overlap(s.robots, [](const Robot& r) { return r.goal; });
+  if (starts && (!goals || *starts <= *goals)) {
+    fail(fmt::format("robots[{}].start", starts->second),
+         fmt::format("overlaps the start of robots[{}] ('{}')", starts->first, s.robots[starts->first].name));
+  }
+  if (goals) {
+    fail(fmt::format("robots[{}].goal", goals->second),
+         fmt::format("overlaps the goal of robots[{}] ('{}')", goals->first, s.robots[goals->first].name));
   }
 }
 

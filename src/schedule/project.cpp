@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 
 namespace cpsm {
 
@@ -30,6 +31,25 @@ double ProjectDiagram::modified_late_time(std::size_t robot, std::size_t node) c
     if (it->from == node) return late;
   }
   return nodes.at(node).lt;
+}
+
+std::vector<double> ProjectDiagram::modified_late_times() const {
+  // Back from the project end along each robot's chain; the first activity met (from the back)
+  // leaving a node gives that node's MLT for the robot, as modified_late_time finds it.
+  std::size_t robots = 0;
+  for (const Activity& a : activities) robots = std::max(robots, a.robot + 1);
+  std::vector<double> late(robots, project_time), out(activities.size());
+  std::unordered_map<std::uint64_t, double> first_seen;
+  const std::uint64_t stride = nodes.size() + 1;
+  for (std::size_t k = activities.size(); k-- > 0;) {
+    const Activity& a = activities[k];
+    late[a.robot] -= a.duration;
+    first_seen.try_emplace(a.robot * stride + a.from, late[a.robot]);
+  }
+  for (std::size_t k = 0; k < activities.size(); ++k) {
+    out[k] = first_seen.at(activities[k].robot * stride + activities[k].from);
+  }
+  return out;
 }
 
 void compute_times(ProjectDiagram& d, std::size_t robot_count) {
@@ -208,14 +228,15 @@ NodeSchedule schedule_nodes(const ProjectDiagram& d, std::size_t robot_count, do
     if (d.nodes[v].robots.size() > 1) shared.push_back(v);
   }
   std::stable_sort(shared.begin(), shared.end(), [&](std::size_t a, std::size_t b) { return d.nodes[a].et < d.nodes[b].et; });
-  std::vector<std::vector<double>> fixed(robot_count, std::vector<double>(d.nodes.size(), -1.0));
+  // The pass time fixed so far at the end of each activity (-1: none), per activity rather than
+  // per robot and node, so that memory stays linear in the diagram.
+  std::vector<double> fixed(d.activities.size(), -1.0);
   auto arrival = [&](std::size_t r, std::size_t node) {  // earliest, after the decisions so far
     double t = 0;
     for (std::size_t a : chain[r]) {
       t += duration[a];
-      const std::size_t to = d.activities[a].to;
-      if (fixed[r][to] >= 0) t = std::max(t, fixed[r][to]);
-      if (to == node) return t;
+      if (fixed[a] >= 0) t = std::max(t, fixed[a]);
+      if (d.activities[a].to == node) return t;
     }
     return t;
   };
@@ -266,7 +287,9 @@ NodeSchedule schedule_nodes(const ProjectDiagram& d, std::size_t robot_count, do
         pass = {r, v, from, from, until};
         previous = from;
       }
-      fixed[r][v] = pass.time;
+      for (std::size_t a : chain[r]) {
+        if (d.activities[a].to == v) fixed[a] = pass.time;
+      }
       out.passes.push_back(pass);
     }
   }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 namespace cpsm {
@@ -35,6 +36,7 @@ const char* to_string(ViolationKind kind) {
 namespace {
 
 namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
 using BPoint = bg::model::d2::point_xy<double>;
 using BPolygon = bg::model::polygon<BPoint>;
 using BSegment = bg::model::segment<BPoint>;
@@ -267,7 +269,8 @@ std::vector<Edge> edges_of(const BPolygon& poly) {
   return edges;
 }
 
-/// The nearest point of [a, b] to the edges, as a parameter, and the distance.
+/// The nearest point of [a, b] to the edges, as a parameter, and the distance (ties: the first
+/// edge in order).
 std::pair<double, double> nearest_to_edges(Vec2 a, Vec2 b, const std::vector<Edge>& edges) {
   double best = kInf, u = 0;
   for (const Edge& e : edges) {
@@ -282,25 +285,109 @@ std::pair<double, double> nearest_to_edges(Vec2 a, Vec2 b, const std::vector<Edg
   return {best, u};
 }
 
+/// A polygon's edges, behind an R-tree when there are many (a maze's walls united are one
+/// polygon of thousands of edges, met by every trajectory segment).
+struct EdgeSet {
+  using EdgeBox = bg::model::box<BPoint>;
+  using Tree = bgi::rtree<std::pair<EdgeBox, std::uint32_t>, bgi::rstar<16>>;
+  static constexpr std::size_t kIndexFrom = 64;
+  std::vector<Edge> edges;
+  EdgeBox box;
+  std::shared_ptr<const Tree> tree;  // when edges.size() >= kIndexFrom
+
+  explicit EdgeSet(std::vector<Edge> all) : edges(std::move(all)) {
+    std::vector<std::pair<EdgeBox, std::uint32_t>> boxes;
+    box = EdgeBox(BPoint(kInf, kInf), BPoint(-kInf, -kInf));
+    for (std::uint32_t k = 0; k < edges.size(); ++k) {
+      const Edge& e = edges[k];
+      const EdgeBox b(BPoint(std::min(e.a.x, e.b.x), std::min(e.a.y, e.b.y)),
+                      BPoint(std::max(e.a.x, e.b.x), std::max(e.a.y, e.b.y)));
+      bg::expand(box, b);
+      boxes.push_back({b, k});
+    }
+    if (edges.size() >= kIndexFrom) tree = std::make_shared<Tree>(boxes.begin(), boxes.end());
+  }
+
+  /// As nearest_to_edges over all the edges, same result: the edges are searched in growing
+  /// boxes around the segment, and an edge at distance d has its box within d of the
+  /// segment's, so once the best found is within the box's reach no edge outside can beat it.
+  std::pair<double, double> nearest(Vec2 a, Vec2 b) const {
+    if (!tree) return nearest_to_edges(a, b, edges);
+    const EdgeBox seg(BPoint(std::min(a.x, b.x), std::min(a.y, b.y)), BPoint(std::max(a.x, b.x), std::max(a.y, b.y)));
+    const double extent = std::max(box.max_corner().x() - box.min_corner().x(), box.max_corner().y() - box.min_corner().y());
+    double reach = std::max({bg::distance(seg, box), distance(a, b), extent / 1024, 1e-300});
+    std::vector<std::pair<EdgeBox, std::uint32_t>> hits;
+    std::vector<std::uint32_t> order;
+    for (;;) {
+      const EdgeBox grown(BPoint(seg.min_corner().x() - reach, seg.min_corner().y() - reach),
+                          BPoint(seg.max_corner().x() + reach, seg.max_corner().y() + reach));
+      hits.clear();
+      tree->query(bgi::intersects(grown), std::back_inserter(hits));
+      const bool everything = bg::covered_by(box, grown);
+      order.clear();
+      for (const auto& h : hits) order.push_back(h.second);
+      std::sort(order.begin(), order.end());  // ties as in edge order
+      double best = kInf, u = 0;
+      for (std::uint32_t k : order) {
+        const Edge& e = edges[k];
+        const double t = closest_param(a, b, e.a, e.b);
+        const Vec2 p{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
+        const double d = point_edge_distance(p, e);
+        if (d < best) {
+          best = d;
+          u = t;
+        }
+      }
+      if (everything || best <= reach) return {best, u};
+      reach *= 4;
+    }
+  }
+
+  /// Whether p lies inside the polygon (an odd number of edges cross the ray to its right),
+  /// for a point not within `margin` of any edge, where the count is unambiguous.
+  bool contains(Vec2 p) const {
+    std::size_t crossings = 0;
+    auto count = [&](const Edge& e) {
+      if ((e.a.y > p.y) == (e.b.y > p.y)) return;
+      const double x = e.a.x + (p.y - e.a.y) * (e.b.x - e.a.x) / (e.b.y - e.a.y);
+      if (x > p.x) ++crossings;
+    };
+    if (!tree) {
+      for (const Edge& e : edges) count(e);
+    } else {
+      const EdgeBox ray(BPoint(p.x, p.y), BPoint(std::max(p.x, box.max_corner().x()) + 1, p.y));
+      for (auto it = tree->qbegin(bgi::intersects(ray)); it != tree->qend(); ++it) count(edges[it->second]);
+    }
+    return crossings % 2 == 1;
+  }
+};
+
 /// A polygonal obstacle (a union of obstacles that touch or overlap) and its edges.
 struct PolygonObstacle {
   BPolygon polygon;
-  std::vector<Edge> edges;
+  EdgeSet edges{{}};
   bg::model::box<BPoint> box;
   std::vector<std::size_t> sources;  ///< indices into the plan's obstacles
 };
 
+/// Whether [a, b] meets the polygon (touching included), knowing its distance d to the edges:
+/// clear of the edges by more than `eps`, the segment lies wholly inside or wholly outside, and
+/// one point decides (indexed); closer, Boost.Geometry decides.
+bool meets(Vec2 a, Vec2 b, double d, double eps, const BPolygon& polygon, const EdgeSet& edges) {
+  if (d > eps && d > 0) return edges.contains(a);
+  return a == b ? bg::covered_by(bp(a), polygon) : bg::intersects(BSegment(bp(a), bp(b)), polygon);
+}
+
 SignedDistance to_obstacle(Vec2 a, Vec2 b, const PolygonObstacle& ob, double eps) {
   SignedDistance sd;
   const bool point = a == b;
-  const bool enters = point ? bg::covered_by(bp(a), ob.polygon)
-                            : bg::intersects(BSegment(bp(a), bp(b)), ob.polygon);
-  const auto [d, u] = nearest_to_edges(a, b, ob.edges);
+  const auto [d, u] = ob.edges.nearest(a, b);
+  const bool enters = meets(a, b, d, eps, ob.polygon, ob.edges);
   if (!enters) return {d, u, -d};
   sd = {0.0, u, 0.0};  // touching at least
   const auto inside = point ? std::vector<std::pair<Vec2, Vec2>>{{a, a}} : pieces<true>(a, b, ob.polygon);
   for (const auto& [p, q] : inside) {
-    const DepthResult r = max_edge_distance(p, q, ob.edges, eps);
+    const DepthResult r = max_edge_distance(p, q, ob.edges.edges, eps);
     sd.upper_depth = std::max(sd.upper_depth, r.upper);
     if (-r.depth < sd.distance) {
       sd.distance = -r.depth;
@@ -311,16 +398,18 @@ SignedDistance to_obstacle(Vec2 a, Vec2 b, const PolygonObstacle& ob, double eps
 }
 
 /// The least signed distance from [a, b] to the outside of the boundary (negative outside).
-SignedDistance to_boundary_wall(Vec2 a, Vec2 b, const BPolygon& boundary, const std::vector<Edge>& edges,
-                                double eps) {
+SignedDistance to_boundary_wall(Vec2 a, Vec2 b, const BPolygon& boundary, const EdgeSet& edges, double eps) {
   const bool point = a == b;
-  const bool inside = point ? bg::covered_by(bp(a), boundary) : bg::covered_by(BLine{bp(a), bp(b)}, boundary);
-  const auto [d, u] = nearest_to_edges(a, b, edges);
+  const auto [d, u] = edges.nearest(a, b);
+  // Inside: covered by the boundary, which clear of its edges is "the point is inside".
+  const bool inside = d > eps && d > 0 ? edges.contains(a)
+                      : point          ? bg::covered_by(bp(a), boundary)
+                                       : bg::covered_by(BLine{bp(a), bp(b)}, boundary);
   if (inside) return {d, u, -d};
   SignedDistance sd{0.0, u, 0.0};
   const auto outside = point ? std::vector<std::pair<Vec2, Vec2>>{{a, a}} : pieces<false>(a, b, boundary);
   for (const auto& [p, q] : outside) {
-    const DepthResult r = max_edge_distance(p, q, edges, eps);
+    const DepthResult r = max_edge_distance(p, q, edges.edges, eps);
     sd.upper_depth = std::max(sd.upper_depth, r.upper);
     if (-r.depth < sd.distance) {
       sd.distance = -r.depth;
@@ -378,7 +467,7 @@ std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>
     }
     for (BPolygon& poly : level.front()) {
       PolygonObstacle o;
-      o.edges = edges_of(poly);
+      o.edges = EdgeSet(edges_of(poly));
       o.box = bg::return_envelope<bg::model::box<BPoint>>(poly);
       o.polygon = std::move(poly);
       o.sources = sources;
@@ -472,10 +561,10 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   }
   const std::vector<PolygonObstacle> obstacles = united(std::move(polygons), tol);
   std::optional<BPolygon> boundary;
-  std::vector<Edge> boundary_edges;
+  EdgeSet boundary_edges{{}};
   if (plan.workspace.boundary) {
     boundary = polygon_of(*plan.workspace.boundary);
-    boundary_edges = edges_of(*boundary);
+    boundary_edges = EdgeSet(edges_of(*boundary));
   }
 
   for (std::size_t i = 0; i < plan.robots.size(); ++i) {

@@ -63,6 +63,9 @@ class Environment {
   /// tolerance(). A point where a == b. For starts and goals that lie within the inflation's
   /// excess (at most 0.5% of the radius), which the conservative queries call blocked.
   bool segment_clear_exactly(Vec2 a, Vec2 b) const;
+  /// The same test for a disc of any radius (the tolerance grows with the radius if need be):
+  /// one environment answers for a whole fleet of sizes. Cost: the obstacles near the segment.
+  bool disc_clear_exactly(Vec2 a, Vec2 b, double radius) const;
   /// For a point that is clear exactly but not free in the conservative model: the nearest
   /// free point, within 1% of the radius, reached from `p` by an exactly clear segment; or
   /// nothing. `p` itself when it is free already.

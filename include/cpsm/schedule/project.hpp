@@ -37,6 +37,9 @@ struct ProjectDiagram {
   bool case5_corrected = false;      ///< CPM's critical path was not a single robot's (Case 5)
   /// Definition 9: MLT of robot r at node n, for every (robot, node) it passes.
   double modified_late_time(std::size_t robot, std::size_t node) const;
+  /// modified_late_time(a.robot, a.from) of every activity a, in one pass (linear, for plans of
+  /// thousands of robots).
+  std::vector<double> modified_late_times() const;
   /// Definition 10: MTF(i, j) = TF(i, j) + ET(i) - t, for the activity when its robot was
   /// arranged to pass its first node before t.
   double modified_float(const Activity& a, double t) const { return a.total_float + nodes[a.from].et - t; }
