@@ -3,6 +3,7 @@
 // written out so that the targets also build with g++ for the regression replay).
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 
 namespace cpsm::fuzz {
@@ -34,7 +35,8 @@ class Bytes {
 
 /// Stops the run as a crash, with a reason a person can read in the fuzzer's log.
 [[noreturn]] inline void defect(const char* what) {
-  (void)what;  // visible in the debugger and in the crash's stack trace
+  std::fprintf(stderr, "fuzz defect: %s\n", what);
+  std::fflush(stderr);
   __builtin_trap();
 }
 

@@ -151,6 +151,91 @@ TEST(Trust, TouchingObstaclesAreOneObstacle) {
   }
 }
 
+// An oracle that shares no code with the verifier: the signed distance from p to a simple
+// polygon (negative inside), by its edges and the crossing number.
+double signed_distance(Vec2 p, const Ring& ring) {
+  double best = INFINITY;
+  bool inside = false;
+  for (std::size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Vec2 a = ring[i], b = ring[(i + 1) % n], d = b - a;
+    const double t = std::clamp(dot(p - a, d) / dot(d, d), 0.0, 1.0);
+    best = std::min(best, distance(p, a + d * t));
+    if ((a.y > p.y) != (b.y > p.y) && a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) > p.x) inside = !inside;
+  }
+  return inside ? -best : best;
+}
+
+TEST(Trust, DegenerateContactsCannotHideAnObstacle) {
+  // Found by fuzzing: a triangle whose vertex lies on a rectangle's edge and whose edge runs
+  // along another rectangle's made Boost.Geometry's union drop the triangle, and a disc
+  // overlapping it by 0.13 passed. Every part is now checked as well as the union.
+  {
+    PlanFile p = plan_in({{0, 0}, {100, 100}});
+    p.workspace.obstacles.push_back(PolygonShape{{{87.43572137026017, 34.885175860227356}, {10.855268177309835, 100.0}, {100.0, 100.0}}});
+    p.workspace.obstacles.push_back(RectangleShape{{100.0, 99.79705500877394}, {128.21177996490425, 133.87220569161516}});
+    p.workspace.obstacles.push_back(RectangleShape{{60.1556420233463, 100.0}, {100.1556420233463, 140.0}});
+    p.robots.push_back(robot("r1", 10, {{5, {100.0, 47.93011367971313}}}));
+    const VerifyReport r = verify_plan(p);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NEAR(deepest(r, ViolationKind::kObstacle), 0.134789, 1e-5);
+  }
+  // The family: parts on a coarse lattice (so that vertices fall on edges and edges run along
+  // edges), stationary discs at random; a disc fails exactly when the oracle says it overlaps
+  // some part (cases within 1e-6 of touching are not judged).
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> lattice(0, 10);
+  std::uniform_real_distribution<double> u(0, 1);
+  int overlapping = 0, clear = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    PlanFile p = plan_in({{-20, -20}, {120, 120}});
+    std::vector<Ring> parts;
+    const int count = 2 + trial % 4;
+    for (int k = 0; k < count; ++k) {
+      auto at = [&] { return 10.0 * lattice(rng); };
+      if (k % 2 == 0) {
+        double x0 = at(), x1 = at(), y0 = at(), y1 = at();
+        if (x0 == x1) x1 = x0 + 10;
+        if (y0 == y1) y1 = y0 + 10;
+        const RectangleShape rect{{std::min(x0, x1), std::min(y0, y1)}, {std::max(x0, x1), std::max(y0, y1)}};
+        p.workspace.obstacles.push_back(rect);
+        parts.push_back(shape_ring(rect, 4));
+      } else {
+        Ring tri;
+        do {
+          tri.clear();
+          for (int v = 0; v < 3; ++v) {
+            const double x = at();
+            tri.push_back({x, at()});
+          }
+        } while (std::abs(cross(tri[1] - tri[0], tri[2] - tri[0])) < 1);
+        p.workspace.obstacles.push_back(PolygonShape{tri});
+        parts.push_back(tri);
+      }
+    }
+    std::vector<bool> expect;
+    for (int i = 0; i < 8; ++i) {
+      const Vec2 c{-10 + 120 * u(rng), -10 + 120 * u(rng)};
+      const double radius = 0.1 + 8 * u(rng);
+      double nearest = INFINITY;
+      for (const Ring& ring : parts) nearest = std::min(nearest, signed_distance(c, ring));
+      if (std::abs(nearest - radius) < 1e-6) continue;
+      expect.push_back(nearest < radius);
+      p.robots.push_back(robot(fmt::format("r{}", p.robots.size()), radius, {{0, c}}));
+    }
+    if (p.robots.empty()) continue;
+    const VerifyReport r = verify_plan(p);
+    ASSERT_TRUE(of_kind(r, ViolationKind::kMalformed).empty()) << plan_to_json(p);
+    for (std::size_t i = 0; i < p.robots.size(); ++i) {
+      bool failed = false;
+      for (const Violation& v : of_kind(r, ViolationKind::kObstacle)) failed |= v.robots[0] == p.robots[i].name;
+      EXPECT_EQ(failed, expect[i]) << "trial " << trial << " " << p.robots[i].name << "\n" << plan_to_json(p);
+      (expect[i] ? overlapping : clear)++;
+    }
+  }
+  EXPECT_GT(overlapping, 100);
+  EXPECT_GT(clear, 100);
+}
+
 TEST(Trust, LeavingTheBoundaryFailsWithTheDistanceOutside) {
   PlanFile p = plan_in({{-50, -50}, {150, 150}});
   p.workspace.boundary = Ring{{0, 0}, {100, 0}, {100, 100}, {0, 100}};

@@ -368,6 +368,9 @@ struct PolygonObstacle {
   EdgeSet edges{{}};
   bg::model::box<BPoint> box;
   std::vector<std::size_t> sources;  ///< indices into the plan's obstacles
+  /// The parts would not unite (a Boost.Geometry failure): `polygon` is their hull, only for
+  /// telling that a point robot near them cannot be verified.
+  bool union_failed = false;
 };
 
 /// Whether [a, b] meets the polygon (touching included), knowing its distance d to the edges:
@@ -450,29 +453,80 @@ std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>
   std::vector<std::vector<std::size_t>> groups(n);
   for (std::size_t i = 0; i < n; ++i) groups[find(i)].push_back(i);
   std::vector<PolygonObstacle> out;
+  auto add = [&](BPolygon poly, std::vector<std::size_t> sources, bool unverified) {
+    PolygonObstacle o;
+    o.edges = EdgeSet(edges_of(poly));
+    o.box = bg::return_envelope<bg::model::box<BPoint>>(poly);
+    o.polygon = std::move(poly);
+    o.sources = std::move(sources);
+    o.union_failed = unverified;
+    out.push_back(std::move(o));
+  };
+  using Multi = bg::model::multi_polygon<BPolygon>;
+  // Boost.Geometry's union can fail on degenerate contacts (collinear edges meeting at a
+  // vertex) and drop a part: the result must hold every vertex of every part.
+  auto holds_all = [&](const Multi& result, const std::vector<std::size_t>& group) {
+    std::vector<EdgeSet> sets;
+    std::vector<bg::model::box<BPoint>> boxes_of;
+    for (const BPolygon& poly : result) {
+      sets.emplace_back(edges_of(poly));
+      boxes_of.push_back(bg::return_envelope<bg::model::box<BPoint>>(poly));
+    }
+    for (std::size_t i : group) {
+      for (const BPoint& v : polygons[i].first.outer()) {
+        const Vec2 p{v.x(), v.y()};
+        bool held = false;
+        for (std::size_t k = 0; k < sets.size() && !held; ++k) {
+          if (bg::distance(v, boxes_of[k]) > tol) continue;
+          held = sets[k].nearest(p, p).first <= tol || sets[k].contains(p);
+        }
+        if (!held) return false;
+      }
+    }
+    return true;
+  };
   for (const auto& group : groups) {
     if (group.empty()) continue;
-    using Multi = bg::model::multi_polygon<BPolygon>;
-    std::vector<Multi> level;  // united pairwise, level by level
     std::vector<std::size_t> sources;
-    for (std::size_t i : group) {
-      level.push_back(Multi{polygons[i].first});
-      sources.push_back(polygons[i].second);
+    for (std::size_t i : group) sources.push_back(polygons[i].second);
+    if (group.size() == 1) {
+      add(polygons[group[0]].first, sources, false);
+      continue;
     }
+    std::vector<Multi> level;  // united pairwise, level by level
+    for (std::size_t i : group) level.push_back(Multi{polygons[i].first});
     while (level.size() > 1) {
       std::vector<Multi> up((level.size() + 1) / 2);
       for (std::size_t k = 0; k < level.size() / 2; ++k) bg::union_(level[2 * k], level[2 * k + 1], up[k]);
       if (level.size() % 2 == 1) up.back() = std::move(level.back());
       level = std::move(up);
     }
-    for (BPolygon& poly : level.front()) {
-      PolygonObstacle o;
-      o.edges = EdgeSet(edges_of(poly));
-      o.box = bg::return_envelope<bg::model::box<BPoint>>(poly);
-      o.polygon = std::move(poly);
-      o.sources = sources;
-      out.push_back(std::move(o));
+    Multi whole = std::move(level.front());
+    if (!holds_all(whole, group)) {  // once more, one part at a time
+      whole.clear();
+      for (std::size_t i : group) {
+        Multi next;
+        bg::union_(whole, Multi{polygons[i].first}, next);
+        whole = std::move(next);
+      }
     }
+    const bool failed = !holds_all(whole, group);
+    // The parts themselves are always checked too, so that a union that lost one cannot hide
+    // an overlap with it; the union adds what only it can show (a point robot passing along the
+    // edge two parts share, the full depth inside).
+    if (!failed) {
+      for (BPolygon& poly : whole) add(std::move(poly), sources, false);
+    } else {
+      // Not united: point robots near these parts cannot be verified (reported as such).
+      BPolygon hull;
+      bg::model::multi_point<BPoint> points;
+      for (std::size_t i : group) {
+        for (const BPoint& v : polygons[i].first.outer()) points.push_back(v);
+      }
+      bg::convex_hull(points, hull);
+      add(std::move(hull), sources, true);
+    }
+    for (std::size_t i : group) add(polygons[i].first, {polygons[i].second}, false);
   }
   return out;
 }
@@ -560,6 +614,10 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     }
   }
   const std::vector<PolygonObstacle> obstacles = united(std::move(polygons), tol);
+  std::vector<std::pair<bg::model::box<BPoint>, std::size_t>> obstacle_boxes;
+  for (std::size_t k = 0; k < obstacles.size(); ++k) obstacle_boxes.push_back({obstacles[k].box, k});
+  const bgi::rtree<std::pair<bg::model::box<BPoint>, std::size_t>, bgi::rstar<16>> obstacle_tree(
+      obstacle_boxes.begin(), obstacle_boxes.end());
   std::optional<BPolygon> boundary;
   EdgeSet boundary_edges{{}};
   if (plan.workspace.boundary) {
@@ -648,10 +706,21 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
         const double d = std::hypot(a.x + (b.x - a.x) * u - centre.x, a.y + (b.y - a.y) * u - centre.y) - radius;
         report_obstacle(d - r.radius, -(d - r.radius), u, fmt::format("obstacles[{}]", circle_sources[c]));
       }
-      for (const PolygonObstacle& ob : obstacles) {
-        // Far from the segment's box: neither a violation nor the smallest clearance.
+      // The obstacles in order of their boxes' distance from the segment's, until one is too far
+      // to be a violation or the smallest clearance (and so are all after it).
+      for (auto it = obstacle_tree.qbegin(bgi::nearest(seg_box, static_cast<unsigned>(obstacles.size())));
+           it != obstacle_tree.qend(); ++it) {
+        const PolygonObstacle& ob = obstacles[it->second];
         const double lower = bg::distance(seg_box, ob.box) - r.radius;
-        if (lower > tol && lower > report.min_obstacle_clearance) continue;
+        if (lower > tol && lower > report.min_obstacle_clearance) break;
+        if (ob.union_failed) {
+          if (r.radius <= tol && lower <= tol) {
+            add({ViolationKind::kObstacle, {r.name}, t0, a, 0.0,
+                 fmt::format("{} passes near {}, which touch but could not be united (a Boost.Geometry "
+                             "failure): a point robot there cannot be verified", r.name, obstacle_name(ob.sources))});
+          }
+          continue;
+        }
         const SignedDistance sd = to_obstacle(a, b, ob, depth_eps);
         report_obstacle(sd.distance - r.radius, sd.upper_depth + r.radius, sd.u, obstacle_name(ob.sources));
       }
