@@ -13,7 +13,8 @@ command line names one instance for ever:
   probes.py room|maze|random|warehouse ROBOTS [SEED]
         the standard MAPF families (Stern et al., "Multi-Agent Pathfinding: Definitions,
         Variants, and Benchmarks", SoCS 2019) as polygon maps: blocked cells merged into
-        rectangles, robots of radius 0.40-0.49 cell at the centres of distinct free cells.
+        rectangles, robots at the centres of distinct free cells, of three sizes (radius 0.40,
+        0.45 or 0.49 cell: a mixed fleet; --distinct-radii draws each robot's in [0.40, 0.49]).
           room       64 x 64, 8 x 8 rooms of 7 x 7 cells, walls of one cell, doors between
           maze       128 x 128, corridors one cell wide (depth-first maze)
           random     64 x 64, 10% of the cells blocked at random (one connected free part)
@@ -222,7 +223,7 @@ def rectangles(g):
     return sorted(done)
 
 
-def grid_scenario(kind, robots, seed):
+def grid_scenario(kind, robots, seed, distinct=False):
     g = {"room": room_grid, "maze": maze_grid, "random": random_grid, "warehouse": warehouse_grid}[kind]()
     h, w = len(g), len(g[0])
     # Grid row y is drawn with y up; the map's cells are unit squares.
@@ -233,7 +234,7 @@ def grid_scenario(kind, robots, seed):
     goals = rng.sample(free, robots)
     out = []
     for k in range(robots):
-        r = rng.uniform(0.40, 0.49)
+        r = rng.uniform(0.40, 0.49) if distinct else rng.choice((0.40, 0.45, 0.49))
         (sx, sy), (gx, gy) = starts[k], goals[k]
         out.append((f"r{k}", (sx + 0.5, sy + 0.5), (gx + 0.5, gy + 0.5), r))
     emit((0, 0, w, h), obstacles, out)
@@ -242,6 +243,8 @@ def grid_scenario(kind, robots, seed):
 def main(argv):
     if len(argv) < 2:
         sys.exit(__doc__)
+    distinct = "--distinct-radii" in argv
+    argv = [a for a in argv if a != "--distinct-radii"]
     kind, args = argv[1], [int(a) for a in argv[2:]]
     if kind == "lanes":
         lanes(*args)
@@ -254,7 +257,7 @@ def main(argv):
     elif kind == "crossing":
         crossing(*args)
     elif kind in ("room", "maze", "random", "warehouse"):
-        grid_scenario(kind, args[0], args[1] if len(args) > 1 else 1)
+        grid_scenario(kind, args[0], args[1] if len(args) > 1 else 1, distinct)
     else:
         sys.exit(f"unknown probe {kind}\n{__doc__}")
 

@@ -11,6 +11,7 @@
 #include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <type_traits>
@@ -219,6 +220,13 @@ struct Environment::Index {
   }
 };
 
+/// The per-corner visibility lists, filled on first use.
+struct Environment::Visibility {
+  explicit Visibility(std::size_t corners) : once(corners), lists(corners) {}
+  std::vector<std::once_flag> once;
+  std::vector<std::vector<std::uint32_t>> lists;
+};
+
 Environment::Environment(const Workspace& workspace, double radius, const InflationParams& params)
     : radius_(radius), workspace_(workspace), bounds_(workspace.bounds), index_(std::make_unique<Index>()) {
   params.validate();
@@ -341,6 +349,23 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     boxes.push_back({Index::ShapeBox(BPoint(b.min.x, b.min.y), BPoint(b.max.x, b.max.y)), k});
   }
   g.exact_tree = decltype(g.exact_tree)(boxes.begin(), boxes.end());
+  visibility_ = std::make_unique<Visibility>(corners_.size());
+}
+
+const std::vector<std::uint32_t>& Environment::corner_neighbours(std::size_t k) const {
+  Visibility& v = *visibility_;
+  std::call_once(v.once[k], [&] {
+    const Corner& u = corners_[k];
+    std::vector<std::uint32_t>& out = v.lists[k];
+    for (std::size_t j = 0; j < corners_.size(); ++j) {
+      if (j == k) continue;
+      const Corner& w = corners_[j];
+      if (!tangent_at(u.point, w) || !tangent_at(w.point, u)) continue;
+      if (segment_free(u.point, w.point)) out.push_back(static_cast<std::uint32_t>(j));
+    }
+    out.shrink_to_fit();
+  });
+  return v.lists[k];
 }
 
 Environment::~Environment() = default;

@@ -1,5 +1,6 @@
 #include <cpsm/plan/planner.hpp>
 
+#include <algorithm>
 #include <atomic>
 
 #include <chrono>
@@ -87,16 +88,29 @@ RobotPath plan_robot(const Environment& env, Vec2 given_start, Vec2 given_goal, 
   return out;
 }
 
+Environments build_environments(const Scenario& scenario, const InflationParams& inflation) {
+  std::vector<double> radii;
+  for (const Robot& r : scenario.robots) radii.push_back(r.radius);
+  std::sort(radii.begin(), radii.end());
+  radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
+  std::vector<std::optional<Environment>> built(radii.size());
+  tbb::parallel_for(std::size_t{0}, radii.size(),
+                    [&](std::size_t k) { built[k].emplace(scenario.workspace, radii[k], inflation); });
+  Environments out;
+  for (std::size_t k = 0; k < radii.size(); ++k) out.emplace(radii[k], std::move(*built[k]));
+  return out;
+}
+
 std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
                                   const Termination& termination, const ProgressFn& progress) {
   options.validate();
-  // One environment per distinct radius, built once and shared read-only.
-  std::map<double, Environment> environments;
-  for (const Robot& r : scenario.robots) {
-    if (!environments.contains(r.radius)) {
-      environments.emplace(r.radius, Environment(scenario.workspace, r.radius, options.inflation));
-    }
-  }
+  return plan_paths(scenario, options, build_environments(scenario, options.inflation), termination, progress);
+}
+
+std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
+                                  const Environments& environments, const Termination& termination,
+                                  const ProgressFn& progress) {
+  options.validate();
   std::vector<RobotPath> paths(scenario.robots.size());
   std::atomic<std::size_t> finished{0};
   auto report = [&] {

@@ -7,39 +7,46 @@
 
 namespace cpsm {
 
-namespace {
-
-/// True when the line through `from` and `corner` does not cut into the material at `corner`:
-/// both ring neighbours lie on one side of the line (or on it).
-bool tangent_at(Vec2 from, const Corner& c, double tol) {
-  const Vec2 dir = c.point - from;
-  const double len = norm(dir);
-  if (len <= tol) return false;
-  const double sp = cross(dir, c.prev - c.point) / len;
-  const double sn = cross(dir, c.next - c.point) / len;
-  return !(sp > tol && sn < -tol) && !(sp < -tol && sn > tol);
-}
-
-}  // namespace
-
-VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal,
-                                 const Termination& termination) {
+VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, const Termination& termination,
+                                 const Environment* extra) {
   VisibilityResult result;
-  if (!env.point_free(start) || !env.point_free(goal)) return result;  // infeasible
-  ++result.segment_checks;
-  if (env.segment_free(start, goal)) {
+  // The free space is env's, less extra's obstacles when given.
+  auto point_free = [&](Vec2 p) { return env.point_free(p) && (!extra || extra->point_free(p)); };
+  auto segment_free = [&](Vec2 a, Vec2 b) {
+    ++result.segment_checks;
+    return env.segment_free(a, b) && (!extra || extra->segment_free(a, b));
+  };
+  if (!point_free(start) || !point_free(goal)) return result;  // infeasible
+  if (segment_free(start, goal)) {
     result.status = PlanStatus::kOptimal;
     result.path = {start, goal};
     result.length = distance(start, goal);
     return result;
   }
-  const std::vector<Corner>& corners = env.corners();
-  // Vertex 0 is the start, 1 the goal, 2.. the corners.
-  const std::size_t n = corners.size() + 2;
-  auto point = [&](std::size_t i) {
-    return i == 0 ? start : (i == 1 ? goal : corners[i - 2].point);
+  // Vertex 0 is the start, 1 the goal, then env's corners, then extra's. A corner of one layer
+  // inside the other's obstacles cannot be on a path; where the layers' boundaries cross, the
+  // free space has a notch, never a corner a shortest path bends around.
+  struct Vertex {
+    const Corner* corner;
+    const Environment* owner;
+    std::uint32_t index;  // in its owner's corners
   };
-  const double tol = env.tolerance() * 10;
+  std::vector<Vertex> vertices{{nullptr, nullptr, 0}, {nullptr, nullptr, 0}};
+  std::vector<std::uint32_t> env_vertex(env.corners().size(), 0);  // 0: not a vertex
+  const std::vector<Corner>& corners = env.corners();
+  for (std::uint32_t k = 0; k < corners.size(); ++k) {
+    if (extra && !extra->point_free(corners[k].point)) continue;
+    env_vertex[k] = static_cast<std::uint32_t>(vertices.size());
+    vertices.push_back({&corners[k], &env, k});
+  }
+  const std::size_t first_extra = vertices.size();
+  if (extra) {
+    for (std::uint32_t k = 0; k < extra->corners().size(); ++k) {
+      if (env.point_free(extra->corners()[k].point)) vertices.push_back({&extra->corners()[k], extra, k});
+    }
+  }
+  const std::size_t n = vertices.size();
+  auto point = [&](std::size_t i) { return i == 0 ? start : (i == 1 ? goal : vertices[i].corner->point); };
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<double> g(n, kInf);
   std::vector<std::uint32_t> parent(n, 0);
@@ -60,18 +67,33 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal,
     ++result.expanded;
     if (u == 1) break;
     const Vec2 pu = point(u);
-    for (std::size_t v = 1; v < n; ++v) {
-      if (closed[v] || v == u) continue;
+    // known: env's visibility lists already say the segment is tangent at both ends and free
+    // in env (extra may still block it).
+    auto relax = [&](std::size_t v, bool known) {
+      if (closed[v] || v == u) return;
       const Vec2 pv = point(v);
       const double tentative = g[u] + distance(pu, pv);
-      if (tentative >= g[v]) continue;
-      if (v >= 2 && !tangent_at(pu, corners[v - 2], tol)) continue;
-      if (u >= 2 && !tangent_at(pv, corners[u - 2], tol)) continue;
-      ++result.segment_checks;
-      if (!env.segment_free(pu, pv)) continue;
+      if (tentative >= g[v]) return;
+      if (known) {
+        if (extra && !extra->segment_free(pu, pv)) return;
+      } else {
+        if (v >= 2 && !vertices[v].owner->tangent_at(pu, *vertices[v].corner)) return;
+        if (u >= 2 && !vertices[u].owner->tangent_at(pv, *vertices[u].corner)) return;
+        if (!segment_free(pu, pv)) return;
+      }
       g[v] = tentative;
       parent[v] = static_cast<std::uint32_t>(u);
       open.push({tentative + distance(pv, goal), static_cast<std::uint32_t>(v)});
+    };
+    if (u == 0 || vertices[u].owner != &env) {
+      for (std::size_t v = 1; v < n; ++v) relax(v, false);
+    } else {
+      // Corner to corner within env: its shared visibility lists.
+      relax(1, false);
+      for (const std::uint32_t j : env.corner_neighbours(vertices[u].index)) {
+        if (env_vertex[j] != 0) relax(env_vertex[j], true);
+      }
+      for (std::size_t v = first_extra; v < n; ++v) relax(v, false);
     }
   }
   if (!closed[1]) return result;  // the goal is unreachable

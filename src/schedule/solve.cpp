@@ -48,7 +48,8 @@ namespace {
 /// Replans `robot` so that it keeps clear of `other`'s path, except near its own start and goal
 /// (where the two may have to share room and the passing order settles who goes first).
 VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
-                         std::size_t other, const PlannerOptions& options, const Termination& termination) {
+                         std::size_t other, const PlannerOptions& options, const Termination& termination,
+                         const Environments& environments) {
   const Robot& r = scenario.robots[robot];
   const Robot& o = scenario.robots[other];
   const PathGeometry g = PathGeometry::of(paths[other].path, o.radius);
@@ -70,7 +71,10 @@ VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>&
     if (s >= g.length()) break;
   }
   if (!current.empty()) pieces.push_back(current);
-  Workspace ws = scenario.workspace;
+  // What the detour must avoid, on top of the map (whose environment and visibility lists are
+  // kept from the planning): the other's path thickened, every other robot's start and goal.
+  Workspace ws;
+  ws.bounds = scenario.workspace.bounds;
   // Keep off every other robot's start and goal too, where that is possible, so that the new
   // path does not run into robots waiting there (which would make new impasses).
   for (std::size_t k = 0; k < scenario.robots.size(); ++k) {
@@ -85,17 +89,23 @@ VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>&
   for (const auto& piece : pieces) {
     for (Ring& ring : thicken_polyline(piece, std::max(o.radius, 1e-6))) ws.obstacles.push_back(PolygonShape{ring});
   }
-  const Environment env(ws, r.radius, options.inflation);
+  const Environment& env = environments.at(r.radius);
+  std::optional<Environment> extra;
+  if (!ws.obstacles.empty()) extra.emplace(ws, r.radius, options.inflation);
   if (termination.should_stop()) {
     VisibilityResult timed_out;
     timed_out.status = PlanStatus::kTimeout;
     return timed_out;
   }
   // Starts and goals inside the inflation's excess are left and reached by an exactly checked
-  // step, as in plan_robot.
+  // step, as in plan_robot; the detour's own obstacles keep clear of them.
   const std::optional<Vec2> start = env.free_point_near(r.start), goal = env.free_point_near(r.goal);
   if (!start || !goal) return {};
-  VisibilityResult v = plan_visibility(env, *start, *goal, termination);
+  if (extra && (!extra->point_free(*start) || !extra->point_free(*goal) || !extra->segment_free(r.start, *start) ||
+                !extra->segment_free(*goal, r.goal))) {
+    return {};
+  }
+  VisibilityResult v = plan_visibility(env, *start, *goal, termination, extra ? &*extra : nullptr);
   if (v.status != PlanStatus::kOptimal) return v;
   if (!(*start == r.start)) v.path.insert(v.path.begin(), r.start);
   if (!(*goal == r.goal)) v.path.push_back(r.goal);
@@ -119,7 +129,7 @@ double since(std::chrono::steady_clock::time_point t0) {
 /// The optional improvement; stops when `termination` fires, keeping the best verified-by-
 /// construction schedule so far (each change is kept only once its whole schedule is made).
 PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const std::vector<MotionLimits>& limits,
-                    const Termination& termination, SolveResult& result) {
+                    const Termination& termination, const Environments& environments, SolveResult& result) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = scenario.robots.size();
   PhaseReport phase{"improving"};
@@ -152,8 +162,8 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     if (!pick) break;
     const std::size_t a = pick->i, b = pick->j;
     tried.push_back({a, b});
-    const VisibilityResult via_a = reroute(scenario, result.paths, a, b, options.planner, termination);
-    const VisibilityResult via_b = reroute(scenario, result.paths, b, a, options.planner, termination);
+    const VisibilityResult via_a = reroute(scenario, result.paths, a, b, options.planner, termination, environments);
+    const VisibilityResult via_b = reroute(scenario, result.paths, b, a, options.planner, termination, environments);
     if (termination.should_stop()) return finish(true);
     ++phase.done;
     const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
@@ -213,7 +223,8 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
 
   // Step 1: a path for every robot.
   auto t0 = std::chrono::steady_clock::now();
-  result.paths = plan_paths(scenario, options.planner, planning_share, options.progress);
+  const Environments environments = build_environments(scenario, options.planner.inflation);
+  result.paths = plan_paths(scenario, options.planner, environments, planning_share, options.progress);
   PhaseReport planning{"planning", since(t0), 0, n};
   std::vector<std::size_t> unplanned, cut;
   for (std::size_t i = 0; i < n; ++i) {
@@ -278,7 +289,7 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
       result.status = SolveStatus::kSolved;
       result.message.clear();
       result.culprits.clear();
-      if (options.repair) result.phases.push_back(improve(scenario, options, limits, improvement_share, result));
+      if (options.repair) result.phases.push_back(improve(scenario, options, limits, improvement_share, environments, result));
       return result;
     }
     result.culprits = result.schedule.culprits;
@@ -298,9 +309,9 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
       return false;
     };
     const VisibilityResult via_a =
-        tried(a, b) ? VisibilityResult{} : reroute(scenario, result.paths, a, b, options.planner, required_share);
+        tried(a, b) ? VisibilityResult{} : reroute(scenario, result.paths, a, b, options.planner, required_share, environments);
     const VisibilityResult via_b =
-        tried(b, a) ? VisibilityResult{} : reroute(scenario, result.paths, b, a, options.planner, required_share);
+        tried(b, a) ? VisibilityResult{} : reroute(scenario, result.paths, b, a, options.planner, required_share, environments);
     if (required_share.should_stop()) {
       close_phases(true);
       return stop(result.repairs.empty() ? "scheduling" : "repairing", {a, b},

@@ -4,6 +4,7 @@
 // times by the planners, so queries go through R-trees of edges and regions.
 #include <cpsm/geometry/workspace.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <utility>
 
@@ -54,6 +55,24 @@ class Environment {
   bool has_boundary() const { return has_boundary_; }
   /// Corners of the free space that a shortest path can wrap around.
   const std::vector<Corner>& corners() const { return corners_; }
+  /// Whether the line from `from` through corner c does not cut into the material at c (both
+  /// of c's ring neighbours on one side of it): a shortest path may bend there.
+  bool tangent_at(Vec2 from, const Corner& c) const {
+    // The neighbours' signed distances from the line against the tolerance, without a square
+    // root (x > tol * len as x > 0 and x^2 > tol^2 len^2). Inline: called for every pair.
+    const double tol = tolerance_ * 10;
+    const Vec2 dir = c.point - from;
+    const double len2 = dot(dir, dir), limit = tol * tol * len2;
+    if (len2 <= tol * tol) return false;
+    const double cp = cross(dir, c.prev - c.point), cn = cross(dir, c.next - c.point);
+    const bool p_left = cp > 0 && cp * cp > limit, p_right = cp < 0 && cp * cp > limit;
+    const bool n_left = cn > 0 && cn * cn > limit, n_right = cn < 0 && cn * cn > limit;
+    return !(p_left && n_right) && !(p_right && n_left);
+  }
+  /// The reduced visibility graph's edges at corner k: the corners j (in increasing order) with
+  /// the segment k-j free and tangent at both ends. Computed on first use and kept, so that
+  /// every robot of this radius, and every query, shares them (thread-safe).
+  const std::vector<std::uint32_t>& corner_neighbours(std::size_t k) const;
   /// Scale-aware tolerance for "on the boundary".
   double tolerance() const { return tolerance_; }
 
@@ -96,6 +115,8 @@ class Environment {
   std::vector<Region> containers_;
   std::vector<Corner> corners_;
   std::unique_ptr<Index> index_;
+  struct Visibility;
+  std::unique_ptr<Visibility> visibility_;
 };
 
 }  // namespace cpsm

@@ -6,6 +6,7 @@
 #include <cpsm/plan/visibility_planner.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
+#include <map>
 #include <optional>
 #include <string>
 
@@ -37,10 +38,19 @@ struct RobotPath {
   std::optional<double> optimal_length;  ///< the visibility optimum, when it was computed
 };
 
+/// One environment per distinct robot radius, built in parallel; shared read-only (their
+/// visibility lists fill as they are used).
+using Environments = std::map<double, Environment>;
+Environments build_environments(const Scenario& scenario, const InflationParams& inflation);
+
 /// Plans each robot alone (the paper's Step 1). Robots with a given path keep it.
 /// `progress`, when set, hears of every robot finished (from worker threads).
 std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
                                   const Termination& termination = {}, const ProgressFn& progress = {});
+/// The same with the environments built already (build_environments).
+std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,
+                                  const Environments& environments, const Termination& termination,
+                                  const ProgressFn& progress);
 
 /// One robot, with an environment already built for its radius.
 RobotPath plan_robot(const Environment& env, Vec2 start, Vec2 goal, const PlannerOptions& options,

@@ -21,7 +21,11 @@ struct VisibilityResult {
   std::size_t segment_checks = 0;   ///< collision tests made
 };
 
+/// `extra`, when given, adds obstacles (for the same radius) on top of env's: the repair's
+/// detours around another robot's path plan on the map's environment, whose visibility lists
+/// are shared and kept, plus a small one of what the detour must avoid, instead of a new
+/// environment of everything for each attempt.
 VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal,
-                                 const Termination& termination = {});
+                                 const Termination& termination = {}, const Environment* extra = nullptr);
 
 }  // namespace cpsm
