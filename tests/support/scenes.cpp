@@ -192,6 +192,36 @@ Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius, double 
   return r;
 }
 
+Scenario aisle_scene(std::uint64_t seed, int aisles, int robots) {
+  std::mt19937_64 rng(seed);
+  Scenario s;
+  s.source = "aisle_scene";
+  const double pitch = 7.0, length = 200.0;  // shelf 3 thick, aisle 4 wide
+  s.workspace.bounds = {{0, 0}, {length + 40, aisles * pitch + 3}};
+  for (int k = 0; k <= aisles; ++k) {
+    s.workspace.obstacles.push_back(RectangleShape{{20, k * pitch}, {20 + length, k * pitch + 3}});
+  }
+  // Ends of aisles: several slots at each end, so that no two discs share a start or a goal.
+  std::vector<Vec2> left, right;
+  for (int k = 0; k < aisles; ++k) {
+    const double y = k * pitch + 5;
+    for (int slot = 0; slot < 4; ++slot) {
+      left.push_back({3 + 4.5 * slot, y});
+      right.push_back({length + 37 - 4.5 * slot, y});
+    }
+  }
+  std::shuffle(left.begin(), left.end(), rng);
+  std::shuffle(right.begin(), right.end(), rng);
+  for (int i = 0; i < robots; ++i) {
+    const bool rightward = i % 2 == 0;
+    const std::size_t k = static_cast<std::size_t>(i / 2);
+    Robot r = make_robot(fmt::format("r{}", i + 1), rightward ? left[k] : right[k],
+                         rightward ? right[(k + 7) % right.size()] : left[(k + 7) % left.size()], 1.0);
+    s.robots.push_back(r);
+  }
+  return s;
+}
+
 Scenario random_team(std::uint64_t seed, int robots) {
   std::mt19937_64 rng(seed);
   auto u = [&](double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };

@@ -45,6 +45,11 @@ Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius = 2.5, d
 /// an acceleration limit 0.2-1) with random starts and goals among 6 rectangles over 300x200.
 Scenario random_team(std::uint64_t seed, int robots);
 
+/// A store of `aisles` long aisles between shelves (200 long, 4 wide), robots of radius 1 each
+/// from one end of an aisle to the other end of another, half of them each way: many long
+/// head-on stretches for the repair and the improvement pass.
+Scenario aisle_scene(std::uint64_t seed, int aisles, int robots);
+
 /// Convex polygon obstacles scattered over a rectangle (for scale benchmarks), no robots.
 Workspace random_obstacle_field(std::uint64_t seed, double width, double height, int polygons,
                                 int sides, double size);

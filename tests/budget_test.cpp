@@ -1,0 +1,247 @@
+// The solve's time limit, its shares and the cancel flag; and the pieces made linear for large
+// inputs, each pinned against the plain computation it replaced.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/schedule/project.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "cli_support.hpp"
+#include "scenes.hpp"
+
+namespace cpsm {
+namespace {
+
+using testing_support::run;
+using testing_support::scratch_dir;
+
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+const PhaseReport* phase(const SolveResult& r, const std::string& name) {
+  for (const PhaseReport& p : r.phases) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+VerifyReport verified(const Scenario& s, const SolveResult& r) {
+  return verify_plan(timed_plan(s, r.paths, r.schedule.trajectories, "cpsm", ""));
+}
+
+TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
+  const Scenario s = scenes::aisle_scene(1, 16, 40);
+  for (const double limit : {1.0, 3.0}) {
+    SolveOptions options;
+    options.time_limit = limit;
+    SolveResult r;
+    const double took = seconds_of([&] { r = solve(s, options); });
+    if (r.status == SolveStatus::kTimeout) {
+      // A required phase may be cut at the smallest limit on a slow machine; then it says so.
+      EXPECT_FALSE(r.cut_phase.empty());
+      EXPECT_FALSE(r.message.empty());
+      continue;
+    }
+    ASSERT_EQ(r.status, SolveStatus::kSolved) << r.message;
+    const PhaseReport* improving = phase(r, "improving");
+    ASSERT_NE(improving, nullptr);
+    EXPECT_TRUE(improving->cut) << "limit " << limit << ": " << improving->done << " of " << improving->total;
+    EXPECT_LT(improving->done, improving->total);
+    EXPECT_LT(took, limit + 1.0) << "the solve overran its limit of " << limit << " s";
+    EXPECT_TRUE(verified(s, r).ok());
+  }
+}
+
+TEST(Budget, SlowTheSameSceneFinishesWithinTheDefaultLimit) {
+  const Scenario s = scenes::aisle_scene(1, 16, 40);
+  SolveOptions options;  // the default limit
+  SolveResult r;
+  const double took = seconds_of([&] { r = solve(s, options); });
+  EXPECT_LT(took, kDefaultTimeLimit);
+  ASSERT_EQ(r.status, SolveStatus::kSolved) << r.message;
+  EXPECT_TRUE(verified(s, r).ok());
+  for (const PhaseReport& p : r.phases) EXPECT_FALSE(p.cut) << p.name;
+}
+
+TEST(Budget, BelowTheLimitTheResultDoesNotDependOnIt) {
+  // Same seed, limits far apart (never reached): the same plan, byte for byte.
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scenario s = scenes::random_team(seed, 8);
+    std::string first;
+    for (const double limit : {1e4, std::numeric_limits<double>::infinity()}) {
+      SolveOptions options;
+      options.time_limit = limit;
+      const SolveResult r = solve(s, options);
+      if (r.status != SolveStatus::kSolved) {
+        EXPECT_NE(r.status, SolveStatus::kTimeout);
+        continue;
+      }
+      for (const PhaseReport& p : r.phases) EXPECT_FALSE(p.cut);
+      const std::string json = plan_to_json(timed_plan(s, r.paths, r.schedule.trajectories, "cpsm", ""));
+      if (first.empty()) first = json;
+      else EXPECT_EQ(json, first) << "seed " << seed;
+    }
+  }
+}
+
+TEST(Budget, CancelStopsTheSolveAsARequiredPhaseCut) {
+  const Scenario s = scenes::random_team(3, 6);
+  std::atomic<bool> cancel{true};
+  SolveOptions options;
+  options.cancel = &cancel;
+  const SolveResult r = solve(s, options);
+  EXPECT_EQ(r.status, SolveStatus::kTimeout);
+  EXPECT_EQ(r.cut_phase, "planning");
+  EXPECT_FALSE(r.culprits.empty());
+}
+
+TEST(Budget, OptionsAreValidated) {
+  SolveOptions options;
+  options.time_limit = 0;
+  EXPECT_THROW(solve(scenes::random_team(1, 2), options), std::invalid_argument);
+  options.time_limit = -1;
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+  options.time_limit = std::nan("");
+  EXPECT_THROW(options.validate(), std::invalid_argument);
+}
+
+TEST(Budget, CliCutsARequiredPhaseWithExitOneAndWritesNothing) {
+  const auto dir = scratch_dir();
+  const auto scenario = dir / "budget-aisles.yaml";
+  {
+    const Scenario s = scenes::aisle_scene(1, 16, 40);
+    std::ofstream out(scenario);
+    out << "bounds: [0, 0, " << s.workspace.bounds.max.x << ", " << s.workspace.bounds.max.y << "]\nobstacles:\n";
+    for (const Shape& o : s.workspace.obstacles) {
+      const auto& r = std::get<RectangleShape>(o);
+      out << "  - rectangle: {min: [" << r.min.x << ", " << r.min.y << "], max: [" << r.max.x << ", " << r.max.y << "]}\n";
+    }
+    out << "robots:\n";
+    for (const Robot& r : s.robots) {
+      out << "  - {name: " << r.name << ", start: [" << r.start.x << ", " << r.start.y << "], goal: [" << r.goal.x
+          << ", " << r.goal.y << "], radius: 1}\n";
+    }
+  }
+  const auto plan = dir / "budget-plan.json";
+  std::filesystem::remove(plan);
+  // A thousandth of a second: planning (the first phase) cannot finish.
+  const auto cut = run("solve " + scenario.string() + " --time-limit 0.001 -o " + plan.string());
+  EXPECT_EQ(cut.status, 1) << cut.output;
+  EXPECT_NE(cut.output.find("cut the planning phase"), std::string::npos) << cut.output;
+  EXPECT_NE(cut.output.find("nothing written"), std::string::npos) << cut.output;
+  EXPECT_FALSE(std::filesystem::exists(plan));
+  // planner.time_limit in the scenario does the same; --time-limit overrides it.
+  const auto with_limit = dir / "budget-limit.yaml";
+  {
+    std::ifstream in(scenario);
+    std::stringstream text;
+    text << in.rdbuf() << "planner:\n  time_limit: 0.001\n";
+    std::ofstream(with_limit) << text.str();
+  }
+  const auto from_file = run("solve " + with_limit.string() + " -o " + plan.string());
+  EXPECT_EQ(from_file.status, 1) << from_file.output;
+  EXPECT_FALSE(std::filesystem::exists(plan));
+  // A small limit that planning fits in: the plan is written, the summary says what was cut.
+  const auto json = run("solve " + scenario.string() + " --time-limit 2 --json -o " + plan.string());
+  if (json.status == 0) {
+    const auto summary = nlohmann::json::parse(json.output.substr(json.output.find('{')));
+    bool cut_improvement = false;
+    for (const auto& p : summary["phases"]) cut_improvement |= p["phase"] == "improving" && p["cut"] == true;
+    EXPECT_TRUE(cut_improvement) << json.output;
+    EXPECT_TRUE(std::filesystem::exists(plan));
+    EXPECT_EQ(run("verify " + plan.string()).status, 0);
+  } else {
+    EXPECT_EQ(json.status, 1) << json.output;  // a slow machine: a required phase was cut, and said so
+    EXPECT_NE(json.output.find("time limit"), std::string::npos) << json.output;
+  }
+  // Out of range.
+  EXPECT_EQ(run("solve " + scenario.string() + " --time-limit 0 -o " + plan.string()).status, 2);
+  {
+    std::ifstream in(scenario);
+    std::stringstream text;
+    text << in.rdbuf() << "planner:\n  time_limit: -3\n";
+    std::ofstream(with_limit) << text.str();
+  }
+  const auto bad = run("solve " + with_limit.string() + " -o " + plan.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("planner.time_limit"), std::string::npos) << bad.output;
+}
+
+TEST(Linear, ConflictZonesAreThoseOfEachPairAlone) {
+  // The broad phase (an R-tree, per robot) finds exactly what checking each pair alone finds.
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const Scenario s = scenes::random_team(seed, 7);
+    SolveOptions options;
+    options.repair = false;
+    const std::vector<RobotPath> paths = plan_paths(s, options.planner);
+    const std::vector<PathGeometry> all = path_geometries(s, paths);
+    const std::vector<ConflictZone> zones = find_conflicts(all);
+    std::vector<ConflictZone> pairwise;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      for (std::size_t j = i + 1; j < all.size(); ++j) {
+        for (ConflictZone z : find_conflicts({all[i], all[j]})) {
+          z.i = i;
+          z.j = j;
+          pairwise.push_back(z);
+        }
+      }
+    }
+    ASSERT_EQ(zones.size(), pairwise.size()) << "seed " << seed;
+    for (std::size_t k = 0; k < zones.size(); ++k) {
+      EXPECT_EQ(zones[k].i, pairwise[k].i);
+      EXPECT_EQ(zones[k].j, pairwise[k].j);
+      EXPECT_DOUBLE_EQ(zones[k].ai, pairwise[k].ai);
+      EXPECT_DOUBLE_EQ(zones[k].bj, pairwise[k].bj);
+      EXPECT_EQ(zones[k].i_slices.size(), pairwise[k].i_slices.size());
+    }
+  }
+}
+
+TEST(Linear, ModifiedLateTimesInOnePassMatchTheDefinition) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const Scenario s = scenes::random_team(seed, 6);
+    const SolveResult r = solve(s, {});
+    if (r.status != SolveStatus::kSolved) continue;
+    const ProjectDiagram d = build_project(path_geometries(s, r.paths), motion_limits(s), r.schedule.zones);
+    const std::vector<double> mlt = d.modified_late_times();
+    ASSERT_EQ(mlt.size(), d.activities.size());
+    for (std::size_t k = 0; k < d.activities.size(); ++k) {
+      EXPECT_DOUBLE_EQ(mlt[k], d.modified_late_time(d.activities[k].robot, d.activities[k].from)) << seed;
+    }
+  }
+}
+
+TEST(Linear, StartOverlapsAmongThousandsAreFoundFirstPairFirst) {
+  // 5,000 robots in a row, touching: accepted; one pushed into its neighbour: that pair named,
+  // and of two such pairs the first in robot order.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {10010, 10}};
+  for (int i = 0; i < 5000; ++i) {
+    s.robots.push_back(scenes::make_robot(fmt::format("r{}", i), {1 + 2.0 * i, 5}, {1 + 2.0 * i, 3}, 1.0));
+  }
+  EXPECT_NO_THROW(validate(s));
+  s.robots[3001].start.x -= 0.5;
+  s.robots[4001].start.x -= 0.5;
+  try {
+    validate(s);
+    FAIL() << "overlap not found";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("robots[3001].start"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("robots[3000]"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
