@@ -180,11 +180,8 @@ struct Environment::Index {
   /// Per cell: no edge comes within the padding of it and its centre is blocked, so all of it
   /// is blocked, deeper than the tolerance: a segment that enters it is not free.
   std::vector<char> solid;
-  /// The obstacles as given, for the exact queries: their boxes in an R-tree, each with its
-  /// polygon (circles stay analytic).
-  using ShapeBox = bg::model::box<BPoint>;
-  std::vector<BPolygon> exact_polygons;  // per obstacle (empty for circles)
-  bg::index::rtree<std::pair<ShapeBox, std::uint32_t>, bg::index::rstar<16>> exact_tree;
+  /// Each region's edges (outer ring and holes) as a range of `edges`.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> obstacle_edges, container_edges;
 
   // Clamped as doubles first: a point far outside the grid (the bounds may be far larger than
   // the obstacles) must not overflow an int.
@@ -273,14 +270,18 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     }
   };
   for (const Region& r : obstacles_) {
+    const auto first = static_cast<std::uint32_t>(index_->edges.size());
     add_ring_edges(r.outer);
     for (const Ring& h : r.holes) add_ring_edges(h);
+    index_->obstacle_edges.push_back({first, static_cast<std::uint32_t>(index_->edges.size())});
     add_corners(r.outer, /*free_inside=*/false, corners_);
     for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/true, corners_);
   }
   for (const Region& r : containers_) {
+    const auto first = static_cast<std::uint32_t>(index_->edges.size());
     add_ring_edges(r.outer);
     for (const Ring& h : r.holes) add_ring_edges(h);
+    index_->container_edges.push_back({first, static_cast<std::uint32_t>(index_->edges.size())});
     add_corners(r.outer, /*free_inside=*/true, corners_);
     for (const Ring& h : r.holes) add_corners(h, /*free_inside=*/false, corners_);
   }
@@ -316,48 +317,60 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   }, g.region_start, g.region_items);
   // A corner is only useful where a centre may stand.
   std::erase_if(corners_, [&](const Corner& c) { return !point_free(c.point); });
-  // Solid cells: edge-free, wholly inside the bounds, centre blocked.
+  // Solid cells: edge-free, wholly inside the bounds, centre blocked. Neighbouring edge-free
+  // cells share their status (no boundary runs between them), so one point test per connected
+  // group of them decides the group.
   g.solid.assign(static_cast<std::size_t>(g.nx) * g.ny, 0);
   if (!g.edges.empty()) {
-    for (int y = 0; y < g.ny; ++y) {
-      for (int x = 0; x < g.nx; ++x) {
-        const std::size_t c = static_cast<std::size_t>(y) * g.nx + x;
-        if (g.edge_start[c] != g.edge_start[c + 1]) continue;
-        const Vec2 lo{g.domain.min.x + x * g.cell, g.domain.min.y + y * g.cell};
-        const Vec2 hi{lo.x + g.cell, lo.y + g.cell};
-        if (lo.x < bounds_.min.x + pad || lo.y < bounds_.min.y + pad || hi.x > bounds_.max.x - pad ||
-            hi.y > bounds_.max.y - pad) {
-          continue;
+    const std::size_t cells = static_cast<std::size_t>(g.nx) * g.ny;
+    auto candidate = [&](std::size_t c) {
+      if (g.edge_start[c] != g.edge_start[c + 1]) return false;
+      const int x = static_cast<int>(c % g.nx), y = static_cast<int>(c / g.nx);
+      const Vec2 lo{g.domain.min.x + x * g.cell, g.domain.min.y + y * g.cell};
+      return lo.x >= bounds_.min.x + pad && lo.y >= bounds_.min.y + pad && lo.x + g.cell <= bounds_.max.x - pad &&
+             lo.y + g.cell <= bounds_.max.y - pad;
+    };
+    std::vector<char> seen(cells, 0);
+    std::vector<std::size_t> group, stack;
+    for (std::size_t c0 = 0; c0 < cells; ++c0) {
+      if (seen[c0] || !candidate(c0)) continue;
+      group.clear();
+      stack.assign(1, c0);
+      seen[c0] = 1;
+      while (!stack.empty()) {
+        const std::size_t c = stack.back();
+        stack.pop_back();
+        group.push_back(c);
+        const int x = static_cast<int>(c % g.nx), y = static_cast<int>(c / g.nx);
+        const std::size_t next[4] = {x > 0 ? c - 1 : cells, x + 1 < g.nx ? c + 1 : cells,
+                                     y > 0 ? c - g.nx : cells, y + 1 < g.ny ? c + g.nx : cells};
+        for (const std::size_t d : next) {
+          if (d < cells && !seen[d] && candidate(d)) {
+            seen[d] = 1;
+            stack.push_back(d);
+          }
         }
-        g.solid[c] = !point_free(lerp(lo, hi, 0.5));
+      }
+      const int x = static_cast<int>(c0 % g.nx), y = static_cast<int>(c0 / g.nx);
+      const bool blocked = !point_free({g.domain.min.x + (x + 0.5) * g.cell, g.domain.min.y + (y + 0.5) * g.cell});
+      if (blocked) {
+        for (const std::size_t c : group) g.solid[c] = 1;
       }
     }
   }
-  // The exact obstacles.
-  std::vector<std::pair<Index::ShapeBox, std::uint32_t>> boxes;
-  g.exact_polygons.resize(workspace_.obstacles.size());
-  for (std::uint32_t k = 0; k < workspace_.obstacles.size(); ++k) {
-    const Shape& shape = workspace_.obstacles[k];
-    Box b;
-    if (const auto* c = std::get_if<CircleShape>(&shape)) {
-      b = {{c->center.x - c->radius, c->center.y - c->radius}, {c->center.x + c->radius, c->center.y + c->radius}};
-    } else {
-      const Ring ring = shape_ring(shape, 8);
-      b = bounding_box(ring);
-      g.exact_polygons[k] = to_boost(ring);
-    }
-    boxes.push_back({Index::ShapeBox(BPoint(b.min.x, b.min.y), BPoint(b.max.x, b.max.y)), k});
-  }
-  g.exact_tree = decltype(g.exact_tree)(boxes.begin(), boxes.end());
+  exact_.emplace(workspace_);
   visibility_ = std::make_unique<Visibility>(corners_.size());
 }
 
-const std::vector<std::uint32_t>& Environment::corner_neighbours(std::size_t k) const {
+const std::vector<std::uint32_t>& Environment::corner_neighbours(std::size_t k, const std::function<void()>& stop) const {
   Visibility& v = *visibility_;
+  // An exception from `stop` leaves the flag unset (call_once), so a later call makes the list.
   std::call_once(v.once[k], [&] {
     const Corner& u = corners_[k];
     std::vector<std::uint32_t>& out = v.lists[k];
+    out.clear();
     for (std::size_t j = 0; j < corners_.size(); ++j) {
+      if (stop && (j & 1023) == 0) stop();
       if (j == k) continue;
       const Corner& w = corners_[j];
       if (!tangent_at(u.point, w) || !tangent_at(w.point, u)) continue;
@@ -441,19 +454,63 @@ bool in_region(Vec2 p, const Region& r, double tol, bool boundary_counts) {
 }
 }  // namespace
 
+/// in_region for a region with many edges (one huge polygon, a maze's walls united): the edges
+/// near p from p's grid cell (edges are listed in every cell their padded box meets, so any
+/// edge within the tolerance is there) and the crossing number of the ray to +x from the cells
+/// of p's row, instead of every edge of the region.
+bool Environment::in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> range, double tol,
+                                    bool boundary_counts) const {
+  const Index& g = *index_;
+  if (p.y < g.domain.min.y || p.y > g.domain.max.y || p.x > g.domain.max.x) return false;  // no edge near or right
+  const int row = g.cy(p.y), first = g.cx(p.x);
+  auto ours = [&](std::uint32_t e) { return e >= range.first && e < range.second; };
+  {
+    const std::size_t c = static_cast<std::size_t>(row) * g.nx + first;
+    for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) {
+      const std::uint32_t e = g.edge_items[k];
+      if (ours(e) && point_segment_distance(p, g.edges[e].a, g.edges[e].b) <= tol) return boundary_counts;
+    }
+  }
+  thread_local std::vector<std::uint32_t> seen;
+  thread_local std::uint32_t stamp = 0;
+  if (seen.size() < g.edges.size()) seen.assign(g.edges.size(), 0);
+  if (++stamp == 0) {
+    std::fill(seen.begin(), seen.end(), 0);
+    stamp = 1;
+  }
+  bool inside = false;
+  for (int x = first; x < g.nx; ++x) {
+    const std::size_t c = static_cast<std::size_t>(row) * g.nx + x;
+    for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) {
+      const std::uint32_t e = g.edge_items[k];
+      if (!ours(e) || seen[e] == stamp) continue;
+      seen[e] = stamp;
+      const Vec2 a = g.edges[e].a, b = g.edges[e].b;
+      if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y)) inside = !inside;
+    }
+  }
+  return inside;
+}
+
 bool Environment::point_free(Vec2 p) const {
   const double tol = tolerance_;
   if (p.x < bounds_.min.x - tol || p.x > bounds_.max.x + tol || p.y < bounds_.min.y - tol ||
       p.y > bounds_.max.y + tol) {
     return false;
   }
-  if (has_boundary_) {
-    const bool inside = std::any_of(containers_.begin(), containers_.end(), [&](const Region& r) {
-      return in_region(p, r, tol, /*boundary_counts=*/true);
-    });
-    if (!inside) return false;
-  }
   const Index& g = *index_;
+  constexpr std::uint32_t kIndexedFrom = 64;  // edges; below, the plain ring test is cheaper
+  auto inside = [&](const Region& r, std::pair<std::uint32_t, std::uint32_t> range, bool boundary_counts) {
+    return range.second - range.first >= kIndexedFrom ? in_region_indexed(p, range, tol, boundary_counts)
+                                                      : in_region(p, r, tol, boundary_counts);
+  };
+  if (has_boundary_) {
+    bool in = false;
+    for (std::size_t k = 0; k < containers_.size() && !in; ++k) {
+      in = inside(containers_[k], g.container_edges[k], /*boundary_counts=*/true);
+    }
+    if (!in) return false;
+  }
   const std::size_t c = static_cast<std::size_t>(g.cy(p.y)) * g.nx + g.cx(p.x);
   for (std::uint32_t k = g.region_start[c]; k < g.region_start[c + 1]; ++k) {
     const Region& r = obstacles_[g.region_items[k]];
@@ -461,7 +518,7 @@ bool Environment::point_free(Vec2 p) const {
         p.y > r.box.max.y + tol) {
       continue;
     }
-    if (in_region(p, r, tol, /*boundary_counts=*/false)) return false;
+    if (inside(r, g.obstacle_edges[g.region_items[k]], /*boundary_counts=*/false)) return false;
   }
   return true;
 }
@@ -640,36 +697,66 @@ bool Environment::segment_clear_exactly(Vec2 a, Vec2 b) const { return disc_clea
 
 bool Environment::disc_clear_exactly(Vec2 a, Vec2 b, double radius) const {
   // A point robot's free space has no inflation margin: the conservative queries are exact.
-  if (radius == radius_ && radius_ <= 0.0) return a == b ? point_free(a) : segment_free(a, b);
-  if (!(radius >= 0.0)) return false;
-  const double tol = std::max(tolerance_, limits::kRelativeTolerance * radius);
-  if (!bounds_.contains(a) || !bounds_.contains(b)) {
-    const auto out = [&](Vec2 p) {
-      return p.x < bounds_.min.x - tol || p.x > bounds_.max.x + tol || p.y < bounds_.min.y - tol ||
-             p.y > bounds_.max.y + tol;
-    };
-    if (out(a) || out(b)) return false;
+  if (radius <= 0.0 && radius_ <= 0.0) return a == b ? point_free(a) : segment_free(a, b);
+  if (!(radius > 0.0)) return false;
+  return exact_->disc_clear(a, b, radius, std::max(tolerance_, limits::kRelativeTolerance * radius));
+}
+
+struct ExactObstacles::Data {
+  using ShapeBox = bg::model::box<BPoint>;
+  Workspace workspace;
+  std::vector<BPolygon> polygons;  // per obstacle (empty for circles)
+  bg::index::rtree<std::pair<ShapeBox, std::uint32_t>, bg::index::rstar<16>> tree;
+  std::optional<BPolygon> wall;
+};
+
+ExactObstacles::ExactObstacles(const Workspace& workspace) {
+  auto d = std::make_shared<Data>();
+  d->workspace = workspace;
+  std::vector<std::pair<Data::ShapeBox, std::uint32_t>> boxes;
+  d->polygons.resize(workspace.obstacles.size());
+  for (std::uint32_t k = 0; k < workspace.obstacles.size(); ++k) {
+    const Shape& shape = workspace.obstacles[k];
+    Box b;
+    if (const auto* c = std::get_if<CircleShape>(&shape)) {
+      b = {{c->center.x - c->radius, c->center.y - c->radius}, {c->center.x + c->radius, c->center.y + c->radius}};
+    } else {
+      const Ring ring = shape_ring(shape, 8);
+      b = bounding_box(ring);
+      d->polygons[k] = to_boost(ring);
+    }
+    boxes.push_back({Data::ShapeBox(BPoint(b.min.x, b.min.y), BPoint(b.max.x, b.max.y)), k});
   }
+  d->tree = decltype(d->tree)(boxes.begin(), boxes.end());
+  if (workspace.boundary) d->wall = to_boost(*workspace.boundary);
+  data_ = std::move(d);
+}
+
+bool ExactObstacles::disc_clear(Vec2 a, Vec2 b, double radius, double tol) const {
+  const Data& d = *data_;
+  const Box& bounds = d.workspace.bounds;
+  const auto out = [&](Vec2 p) {
+    return p.x < bounds.min.x - tol || p.x > bounds.max.x + tol || p.y < bounds.min.y - tol || p.y > bounds.max.y + tol;
+  };
+  if (out(a) || out(b)) return false;
   const bg::model::segment<BPoint> seg(BPoint(a.x, a.y), BPoint(b.x, b.y));
   // Only the obstacles whose boxes come within the radius of the segment's box.
-  const Index& g = *index_;
-  const Index::ShapeBox reach(BPoint(std::min(a.x, b.x) - radius, std::min(a.y, b.y) - radius),
-                              BPoint(std::max(a.x, b.x) + radius, std::max(a.y, b.y) + radius));
-  for (auto it = g.exact_tree.qbegin(bg::index::intersects(reach)); it != g.exact_tree.qend(); ++it) {
-    const Shape& shape = workspace_.obstacles[it->second];
+  const Data::ShapeBox reach(BPoint(std::min(a.x, b.x) - radius, std::min(a.y, b.y) - radius),
+                             BPoint(std::max(a.x, b.x) + radius, std::max(a.y, b.y) + radius));
+  for (auto it = d.tree.qbegin(bg::index::intersects(reach)); it != d.tree.qend(); ++it) {
+    const Shape& shape = d.workspace.obstacles[it->second];
     if (const auto* c = std::get_if<CircleShape>(&shape)) {
       if (point_segment_distance(c->center, a, b) - c->radius < radius - tol) return false;
       continue;
     }
     // bg::distance is 0 for a segment that enters the polygon, so this also refuses entering.
-    if (bg::distance(seg, g.exact_polygons[it->second]) < radius - tol) return false;
+    if (bg::distance(seg, d.polygons[it->second]) < radius - tol) return false;
   }
-  if (workspace_.boundary) {
-    const BPolygon wall = to_boost(*workspace_.boundary);
+  if (d.wall) {
     const bg::model::linestring<BPoint> line{BPoint(a.x, a.y), BPoint(b.x, b.y)};
-    const bool inside = a == b ? bg::covered_by(BPoint(a.x, a.y), wall) : bg::covered_by(line, wall);
+    const bool inside = a == b ? bg::covered_by(BPoint(a.x, a.y), *d.wall) : bg::covered_by(line, *d.wall);
     if (!inside) return false;
-    const bg::model::linestring<BPoint> ring(wall.outer().begin(), wall.outer().end());
+    const bg::model::linestring<BPoint> ring(d.wall->outer().begin(), d.wall->outer().end());
     if (bg::distance(seg, ring) < radius - tol) return false;
   }
   return true;

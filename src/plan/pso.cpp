@@ -72,7 +72,9 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
   auto scatter = [&](bool first) {
     for (std::size_t k = 0; k < n; ++k) {
       const bool given = first && k < initial.size();
-      if (!given && k < sampled) {
+      // Once the termination fires, the (dearer) sampled starts give way to uniform ones, so
+      // that the swarm is ready at once and the loop below returns.
+      if (!given && k < sampled && !termination.should_stop()) {
         sampler(x[k], draw);
         for (std::size_t d = 0; d < dim; ++d) {
           x[k][d] = std::clamp(x[k][d], bounds.lower[d], bounds.upper[d]);
@@ -91,6 +93,11 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
     pbest = x;
     g = 0;
     for (std::size_t k = 0; k < n; ++k) {
+      // Past the termination, the particles not evaluated yet count as infeasible.
+      if (k > 0 && termination.should_stop()) {
+        pbest_f[k] = std::numeric_limits<double>::infinity();
+        continue;
+      }
       pbest_f[k] = fitness(x[k]);
       ++result.evaluations;
       if (pbest_f[k] < pbest_f[g]) g = k;
@@ -120,7 +127,13 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
                          ? params.inertia
                          : params.inertia + (params.inertia_end - params.inertia) * it /
                                                 std::max(1, params.iterations - 1);
+    bool cut = false;
     for (std::size_t k = 0; k < n; ++k) {
+      // Evaluations can be dear (a map of thousands of obstacles): stop within the iteration.
+      if (k > 0 && termination.should_stop()) {
+        cut = true;
+        break;
+      }
       for (std::size_t d = 0; d < dim; ++d) {
         const double r1 = uniform(), r2 = uniform();
         double vel = w * v[k][d] + params.cognitive * r1 * (pbest[k][d] - x[k][d]) +
@@ -147,6 +160,11 @@ PsoResult minimize_pso(const Fitness& fitness, const PsoBounds& bounds, const Ps
     }
     for (std::size_t k = 0; k < n; ++k) {
       if (pbest_f[k] < pbest_f[g]) g = k;
+    }
+    if (cut) {
+      remember_best();
+      result.terminated = true;
+      break;
     }
     ++result.iterations;
     remember_best();

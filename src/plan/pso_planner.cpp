@@ -237,6 +237,7 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
                              Path* polished_path, const Termination& termination) {
   PsoSweepPoint point;
   point.m = m;
+  if (termination.should_stop()) return point;  // a swarm not started when the time ran out
   const PsoPathProblem problem(env, start, goal, m, params.penalty_weight);
   if (!problem.representable()) return point;
   const double upper = problem.infeasible_above();
@@ -252,7 +253,7 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
   std::size_t draws = 0;
   const Sampler sampler = [&](std::span<double> out, const std::function<double()>& u) {
     drawn(out, u);
-    if (!params.polish || !polished_path || draws++ >= first_swarm) return;
+    if (!params.polish || !polished_path || draws++ >= first_swarm || termination.should_stop()) return;
     if (!(problem.evaluate(out) < upper)) return;
     Path polished = shorten_path(env, problem.path(out));
     const double len = path_length(polished);
@@ -270,7 +271,7 @@ PsoSweepPoint plan_pso_for_m(const Environment& env, Vec2 start, Vec2 goal, int 
   point.length = result.best_fitness;
   if (best_path) *best_path = problem.path(result.best);
   point.polished_length = point.length;
-  if (params.polish && polished_path) {
+  if (params.polish && polished_path && !termination.should_stop()) {
     // Each basin's best may lie in another homotopy class; the one whose polished path is
     // shortest wins, which the raw lengths (bent by the fixed lines) would not always show.
     double best = std::numeric_limits<double>::infinity();

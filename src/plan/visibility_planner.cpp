@@ -2,10 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <queue>
 
 namespace cpsm {
+
+namespace {
+
+/// The termination fired inside a search round.
+struct Stopped {};
+
+}  // namespace
 
 VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, const Termination& termination,
                                  const Environment* extra) {
@@ -47,56 +55,94 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
   }
   const std::size_t n = vertices.size();
   auto point = [&](std::size_t i) { return i == 0 ? start : (i == 1 ? goal : vertices[i].corner->point); };
+  // Through f: the sum of a corner's distances to start and goal; a path no longer than L
+  // only visits corners with f <= L (the ellipse of foci start and goal).
+  std::vector<double> focal(n);
+  for (std::size_t v = 0; v < n; ++v) focal[v] = distance(start, point(v)) + distance(point(v), goal);
+  const double direct = distance(start, goal);
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<double> g(n, kInf);
-  std::vector<std::uint32_t> parent(n, 0);
-  std::vector<char> closed(n, 0);
+
+  // Rounds of A* (lazy: a segment is tested only when it would improve the vertex it reaches)
+  // on the corners inside a growing ellipse: a path found no longer than the round's bound L is
+  // the shortest of all, since every shorter path lies inside the ellipse too; otherwise the
+  // bound grows fourfold in excess over the straight line. On open maps the first rounds, with
+  // a thin ellipse, hold a handful of corners of the thousands.
+  std::vector<double> g(n);
+  std::vector<std::uint32_t> parent(n);
+  std::vector<char> closed(n);
+  std::vector<std::uint32_t> inside;
   using Entry = std::pair<double, std::uint32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  g[0] = 0;
-  open.push({distance(start, goal), 0});
-  while (!open.empty()) {
-    if (termination.should_stop()) {
-      result.status = PlanStatus::kTimeout;
-      return result;
-    }
-    const auto [f, u] = open.top();
-    open.pop();
-    if (closed[u]) continue;
-    closed[u] = 1;
-    ++result.expanded;
-    if (u == 1) break;
-    const Vec2 pu = point(u);
-    // known: env's visibility lists already say the segment is tangent at both ends and free
-    // in env (extra may still block it).
-    auto relax = [&](std::size_t v, bool known) {
-      if (closed[v] || v == u) return;
-      const Vec2 pv = point(v);
-      const double tentative = g[u] + distance(pu, pv);
-      if (tentative >= g[v]) return;
-      if (known) {
-        if (extra && !extra->segment_free(pu, pv)) return;
-      } else {
-        if (v >= 2 && !vertices[v].owner->tangent_at(pu, *vertices[v].corner)) return;
-        if (u >= 2 && !vertices[u].owner->tangent_at(pv, *vertices[u].corner)) return;
-        if (!segment_free(pu, pv)) return;
+  // Env's shared visibility lists pay off where many corners are searched again and again
+  // (mazes, warehouses, repeated queries); a list costs a scan of all corners, so on rounds
+  // with few corners the lazy scan of those is cheaper.
+  // A list scans all of env's corners, so beyond some tens of thousands of them (open fields of
+  // thousands of obstacles, where a path sees far) the lazy scan of the round's corners wins.
+  constexpr std::size_t kListsFrom = 4096, kListsUpTo = 40000;
+  const std::function<void()> stop_if_due = [&] {
+    if (termination.should_stop()) throw Stopped{};
+  };
+  try {
+    for (double excess = 0.01;; excess *= 4) {
+      const double bound = excess > 1e6 ? kInf : direct * (1 + excess) + 4 * env.tolerance();
+      inside.clear();
+      std::vector<char> in_round(n, 0);
+      for (std::size_t v = 2; v < n; ++v) {
+        if (focal[v] <= bound) {
+          inside.push_back(static_cast<std::uint32_t>(v));
+          in_round[v] = 1;
+        }
       }
-      g[v] = tentative;
-      parent[v] = static_cast<std::uint32_t>(u);
-      open.push({tentative + distance(pv, goal), static_cast<std::uint32_t>(v)});
-    };
-    if (u == 0 || vertices[u].owner != &env) {
-      for (std::size_t v = 1; v < n; ++v) relax(v, false);
-    } else {
-      // Corner to corner within env: its shared visibility lists.
-      relax(1, false);
-      for (const std::uint32_t j : env.corner_neighbours(vertices[u].index)) {
-        if (env_vertex[j] != 0) relax(env_vertex[j], true);
+      in_round[0] = in_round[1] = 1;
+      const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo;
+      std::fill(g.begin(), g.end(), kInf);
+      std::fill(closed.begin(), closed.end(), 0);
+      std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+      g[0] = 0;
+      open.push({direct, 0});
+      while (!open.empty()) {
+        if (termination.should_stop()) throw Stopped{};
+        const auto [f, u] = open.top();
+        open.pop();
+        if (closed[u]) continue;
+        closed[u] = 1;
+        ++result.expanded;
+        if (u == 1) break;
+        const Vec2 pu = point(u);
+        // known: env's visibility lists already say the segment is tangent at both ends and
+        // free in env (extra may still block it).
+        auto relax = [&](std::size_t v, bool known) {
+          if (closed[v] || v == u || !in_round[v]) return;
+          const Vec2 pv = point(v);
+          const double tentative = g[u] + distance(pu, pv);
+          if (tentative >= g[v] || tentative + distance(pv, goal) > bound) return;
+          if (known) {
+            if (extra && !extra->segment_free(pu, pv)) return;
+          } else {
+            if (v >= 2 && !vertices[v].owner->tangent_at(pu, *vertices[v].corner)) return;
+            if (u >= 2 && !vertices[u].owner->tangent_at(pv, *vertices[u].corner)) return;
+            if (!segment_free(pu, pv)) return;
+          }
+          g[v] = tentative;
+          parent[v] = static_cast<std::uint32_t>(u);
+          open.push({tentative + distance(pv, goal), static_cast<std::uint32_t>(v)});
+        };
+        relax(1, false);
+        if (lists && u >= 2 && vertices[u].owner == &env) {
+          for (const std::uint32_t j : env.corner_neighbours(vertices[u].index, stop_if_due)) {
+            if (env_vertex[j] != 0) relax(env_vertex[j], true);
+          }
+          for (std::size_t v = first_extra; v < n; ++v) relax(v, false);
+        } else {
+          for (const std::uint32_t v : inside) relax(v, false);
+        }
       }
-      for (std::size_t v = first_extra; v < n; ++v) relax(v, false);
+      if (closed[1]) break;          // the shortest path, no longer than the bound
+      if (bound == kInf) return result;  // the goal is unreachable
     }
+  } catch (const Stopped&) {
+    result.status = PlanStatus::kTimeout;
+    return result;
   }
-  if (!closed[1]) return result;  // the goal is unreachable
   for (std::size_t v = 1; v != 0; v = parent[v]) result.path.push_back(point(v));
   result.path.push_back(start);
   std::reverse(result.path.begin(), result.path.end());

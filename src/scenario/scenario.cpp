@@ -396,7 +396,10 @@ void validate_with(const Scenario& s, const LineMap* lines) {
 
   // Starts and goals against the obstacles as given, for every size by one index; the
   // inflated free space (one per radius) only for robots that bring their own path.
-  const Environment exact(s.workspace, 0.0);
+  // (Point robots need the radius-0 free space, where touching obstacles are one.)
+  const ExactObstacles exact(s.workspace);
+  const double tolerance = scene.tolerance();
+  std::optional<Environment> points;
   std::map<double, Environment> environments;
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     const Robot& r = s.robots[i];
@@ -406,13 +409,16 @@ void validate_with(const Scenario& s, const LineMap* lines) {
     if (r.max_accel && *r.max_accel < 0) fail(f + ".max_accel", "must be >= 0");
     for (const auto& [which, point] : {std::pair{"start", r.start}, std::pair{"goal", r.goal}}) {
       if (!b.contains(point)) fail(f + "." + which, "the centre is outside the bounds");
-      if (s.workspace.boundary &&
-          locate(point, *s.workspace.boundary, exact.tolerance()) == Side::kOutside) {
+      if (s.workspace.boundary && locate(point, *s.workspace.boundary, tolerance) == Side::kOutside) {
         fail(f + "." + which, "the centre is outside the boundary");
       }
       // Exact: refused only where the disc truly overlaps an obstacle or leaves the boundary
       // (the planners' inflation is larger by up to 0.5% of the radius; they step out of it).
-      if (!exact.disc_clear_exactly(point, point, r.radius)) {
+      const bool clear = r.radius > 0
+                             ? exact.disc_clear(point, point, r.radius,
+                                                std::max(tolerance, limits::kRelativeTolerance * r.radius))
+                             : (points ? *points : points.emplace(s.workspace, 0.0)).point_free(point);
+      if (!clear) {
         fail(f + "." + which,
              r.radius > 0 ? fmt::format("the disc (radius {}) overlaps an obstacle or the boundary",
                                         r.radius)

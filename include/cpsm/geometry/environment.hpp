@@ -5,7 +5,9 @@
 #include <cpsm/geometry/workspace.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <utility>
 
 namespace cpsm {
@@ -37,6 +39,21 @@ struct Corner {
 /// contains every point within `radius`), as simple polygons.
 std::vector<Ring> thicken_polyline(const std::vector<Vec2>& polyline, double radius,
                                    int segments_per_circle = 32);
+
+/// The obstacles and the boundary exactly as given, behind an R-tree of the obstacles' boxes:
+/// the exact clearance of a disc of radius > 0 swept along a segment, for any radius, without
+/// building (or uniting) the planners' inflated free space. Cheap to copy.
+class ExactObstacles {
+ public:
+  explicit ExactObstacles(const Workspace& workspace);
+  /// The disc of `radius` (> 0) swept along [a, b] overlaps no obstacle by more than `tol` and
+  /// stays inside the bounds (its centre) and the boundary (all of it).
+  bool disc_clear(Vec2 a, Vec2 b, double radius, double tol) const;
+
+ private:
+  struct Data;
+  std::shared_ptr<const Data> data_;
+};
 
 class Environment {
  public:
@@ -71,8 +88,9 @@ class Environment {
   }
   /// The reduced visibility graph's edges at corner k: the corners j (in increasing order) with
   /// the segment k-j free and tangent at both ends. Computed on first use and kept, so that
-  /// every robot of this radius, and every query, shares them (thread-safe).
-  const std::vector<std::uint32_t>& corner_neighbours(std::size_t k) const;
+  /// every robot of this radius, and every query, shares them (thread-safe). Throws whatever
+  /// `stop` throws (it is called now and then while a list is made; the list is then not kept).
+  const std::vector<std::uint32_t>& corner_neighbours(std::size_t k, const std::function<void()>& stop = {}) const;
   /// Scale-aware tolerance for "on the boundary".
   double tolerance() const { return tolerance_; }
 
@@ -103,12 +121,15 @@ class Environment {
 
  private:
   struct Index;
+  bool in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> edge_range, double tol,
+                         bool boundary_counts) const;
   double sweep(Vec2 a, Vec2 b, bool stop_at_first,
                std::vector<std::pair<double, double>>* free_out = nullptr) const;
 
   double radius_ = 0.0;
   double tolerance_ = 1e-9;
   Workspace workspace_;  ///< as given, for the exact queries
+  std::optional<ExactObstacles> exact_;
   Box bounds_;
   bool has_boundary_ = false;
   std::vector<Region> obstacles_;
