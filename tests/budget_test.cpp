@@ -1,5 +1,6 @@
 // The solve's time limit, its shares and the cancel flag; and the pieces made linear for large
 // inputs, each pinned against the plain computation it replaced.
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/io/plan_file.hpp>
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/schedule/project.hpp>
@@ -12,6 +13,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <random>
 #include <sstream>
 
@@ -241,6 +243,42 @@ TEST(Linear, StartOverlapsAmongThousandsAreFoundFirstPairFirst) {
     EXPECT_NE(std::string(e.what()).find("robots[3001].start"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("robots[3000]"), std::string::npos) << e.what();
   }
+}
+
+TEST(Linear, DocumentedMaximaAreRefusedUpFrontWithTheFieldNamed) {
+  auto message = [](const Scenario& s) {
+    try {
+      validate(s);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {1000, 1000}};
+  s.robots.push_back(scenes::make_robot("r1", {1, 1}, {999, 999}, 0.5));
+  // One polygon of kMaxPolygonVertices + 1 vertices (a fine star).
+  Ring star;
+  const std::size_t n = limits::kMaxPolygonVertices + 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double a = 2 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
+    const double r = k % 2 ? 100 : 110;
+    star.push_back({500 + r * std::cos(a), 500 + r * std::sin(a)});
+  }
+  s.workspace.obstacles.push_back(PolygonShape{star});
+  EXPECT_NE(message(s).find("obstacles[0]"), std::string::npos) << message(s);
+  EXPECT_NE(message(s).find("at most 50000"), std::string::npos) << message(s);
+  s.workspace.obstacles.clear();
+  // kMaxRobots + 1 robots.
+  s.workspace.bounds = {{0, 0}, {4.0 * limits::kMaxRobots + 10, 10}};
+  s.robots.clear();
+  for (std::size_t i = 0; i <= limits::kMaxRobots; ++i) {
+    s.robots.push_back(scenes::make_robot(fmt::format("r{}", i), {2.0 + 4.0 * i, 5}, {2.0 + 4.0 * i, 3}, 1.0));
+  }
+  EXPECT_NE(message(s).find("robots"), std::string::npos);
+  EXPECT_NE(message(s).find("at most 100000"), std::string::npos) << message(s);
+  s.robots.pop_back();
+  EXPECT_EQ(message(s), "");  // exactly the maximum is accepted
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // Exit status: 0 success, 1 no collision-free plan (or a failed check), 2 bad input.
 #include "commands.hpp"
 
+#include <cpsm/geometry/limits.hpp>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <optional>
@@ -60,7 +62,8 @@ int main(int argc, char** argv) {
   auto* simc = app.add_subcommand("simulate", "execute a plan with delayed robots, waiting for the passing orders");
   simc->add_option("plan", sim.plan, "plan file (JSON)")->required();
   simc->add_option("--delay", sim.delays, "ROBOT:DURATION@TIME, e.g. r2:15@40 (repeatable)");
-  simc->add_option("--random-delays", sim.random_delays, "this many random delays")->check(CLI::Range(0, 1000000));
+  simc->add_option("--random-delays", sim.random_delays, "this many random delays (at most 10000)")
+      ->check(CLI::Range(0, static_cast<int>(cpsm::limits::kMaxDelays)));
   simc->add_option("--seed", sim.seed, "seed of the random delays");
   simc->add_option("--max-delay", sim.max_delay, "longest random delay, as a fraction of the makespan")
       ->check(CLI::Range(0.02, 100.0));

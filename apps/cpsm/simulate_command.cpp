@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include <cpsm/geometry/limits.hpp>
+
 #include <cpsm/sim/simulate.hpp>
 
 #include <fmt/format.h>
@@ -20,6 +22,9 @@ int run_simulate(const SimulateArgs& args) {
   PlanFile plan;
   if (!read_plan(args.plan, plan)) return 2;
   SimulateOptions options;
+  if (args.delays.size() + static_cast<std::size_t>(std::max(args.random_delays, 0)) > limits::kMaxDelays) {
+    return fail_input(fmt::format("--delay/--random-delays: at most {} delays in one simulation", limits::kMaxDelays));
+  }
   try {
     for (const std::string& text : args.delays) options.delays.push_back(parse_delay(text));
   } catch (const std::invalid_argument& e) {

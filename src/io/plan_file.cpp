@@ -110,6 +110,9 @@ std::vector<PlanProblem> plan_problems(const PlanFile& plan, std::size_t max_pro
     }
   }
   if (plan.robots.empty()) out.add("robots", "no robots");
+  if (plan.robots.size() > limits::kMaxRobots) {
+    out.add("robots", fmt::format("{} robots: at most {} are accepted", plan.robots.size(), limits::kMaxRobots));
+  }
   std::set<std::string> names;
   for (std::size_t i = 0; i < plan.robots.size() && !out.full(); ++i) {
     const PlanRobot& r = plan.robots[i];

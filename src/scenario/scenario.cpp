@@ -339,6 +339,31 @@ void validate_with(const Scenario& s, const LineMap* lines) {
     fail("bounds", "inverted or empty bounds: expected xmin < xmax and ymin < ymax");
   }
   if (s.robots.empty()) fail("robots", "no robots");
+  if (s.robots.size() > limits::kMaxRobots) {
+    fail("robots", fmt::format("{} robots: at most {} are accepted", s.robots.size(), limits::kMaxRobots));
+  }
+  {
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < s.workspace.obstacles.size(); ++k) {
+      const Shape& o = s.workspace.obstacles[k];
+      std::size_t vertices = 32;
+      if (const auto* poly = std::get_if<PolygonShape>(&o)) vertices = poly->points.size();
+      if (std::holds_alternative<RectangleShape>(o)) vertices = 4;
+      if (vertices > limits::kMaxPolygonVertices) {
+        fail(fmt::format("obstacles[{}]", k), fmt::format("{} vertices: a polygon may have at most {}", vertices,
+                                                          limits::kMaxPolygonVertices));
+      }
+      total += vertices;
+    }
+    if (s.workspace.boundary && s.workspace.boundary->size() > limits::kMaxPolygonVertices) {
+      fail("boundary", fmt::format("{} vertices: a polygon may have at most {}", s.workspace.boundary->size(),
+                                   limits::kMaxPolygonVertices));
+    }
+    if (total > limits::kMaxObstacleVertices) {
+      fail("obstacles", fmt::format("{} vertices in all (a rectangle counts 4, a circle 32): at most {} are accepted",
+                                    total, limits::kMaxObstacleVertices));
+    }
+  }
   std::set<std::string> names;
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     if (!names.insert(s.robots[i].name).second) {

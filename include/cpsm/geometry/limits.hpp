@@ -28,6 +28,16 @@ inline constexpr std::size_t kMaxInputBytes = std::size_t{256} << 20;
 /// A robot's name: at most this many bytes of UTF-8.
 inline constexpr std::size_t kMaxNameBytes = 256;
 
+/// Sizes cpsm refuses beyond, up front and with the field named, rather than run for minutes
+/// or out of memory (measured on 2 cores, docs/BENCHMARKS.md): robots in a scenario or a plan;
+/// vertices of one polygon (inflating one of 50,000 takes half a minute); vertices of all
+/// obstacles together (a rectangle counts 4, a circle 32); delays in one simulation (10,000 take
+/// 0.7 s, 30,000 5 s: the cost grows with their square).
+inline constexpr std::size_t kMaxRobots = 100'000;
+inline constexpr std::size_t kMaxPolygonVertices = 50'000;
+inline constexpr std::size_t kMaxObstacleVertices = 500'000;
+inline constexpr std::size_t kMaxDelays = 10'000;
+
 /// Relative tolerance of "touching": 1e-9 of the scene's extent, plus the rounding of its
 /// largest coordinate (16 units in the last place). Used by the planners' geometry; the
 /// verifier states its own (the same formula, computed from the plan alone).
