@@ -370,7 +370,7 @@ const std::vector<std::uint32_t>& Environment::corner_neighbours(std::size_t k, 
     std::vector<std::uint32_t>& out = v.lists[k];
     out.clear();
     for (std::size_t j = 0; j < corners_.size(); ++j) {
-      if (stop && (j & 1023) == 0) stop();
+      if (stop && (j & 15) == 0) stop();  // a segment test can be dear on huge maps
       if (j == k) continue;
       const Corner& w = corners_[j];
       if (!tangent_at(u.point, w) || !tangent_at(w.point, u)) continue;
