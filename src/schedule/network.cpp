@@ -139,8 +139,8 @@ std::vector<std::pair<std::size_t, std::size_t>> TimingNetwork::order_edges(std:
   return e;
 }
 
-TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, bool slices,
-                                             double safe_time) const {
+TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, bool slices, double safe_time,
+                                             const Termination& termination) const {
   Solution sol;
   sol.i_first = i_first;
   const std::size_t n = robots_.size();
@@ -167,6 +167,10 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   // appear and solve again (stops only lengthen legs, so this ends).
   std::vector<double> chain_dt(total_, 0.0);
   for (int round = 0; round < 64; ++round) {
+    if (termination.should_stop()) {
+      sol.timed_out = true;
+      return sol;
+    }
     std::vector<Edge> edges = fixed;
     for (std::size_t r = 0; r < n; ++r) {
       const Timeline& l = lines_[r];

@@ -1,6 +1,8 @@
 #include <cpsm/schedule/project.hpp>
 
 #include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -144,42 +146,79 @@ ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std:
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (std::size_t a = 0; a < zones.size(); ++a) {
-    for (std::size_t b = a + 1; b < zones.size(); ++b) {
-      const double size = std::max(robots[zones[a].i].radius + robots[zones[a].j].radius,
-                                   robots[zones[b].i].radius + robots[zones[b].j].radius);
-      if (distance(zones[a].point, zones[b].point) < size) parent[find(a)] = find(b);
+  // Pairs closer than the larger of their sizes, found through a grid of cells as wide as the
+  // largest size (a zone meets only zones in its own and the 8 cells around): linear in the
+  // zones, where checking every pair took minutes for 1,000 robots' 375,000 zones.
+  double largest = 0;
+  for (const ConflictZone& z : zones) largest = std::max(largest, robots[z.i].radius + robots[z.j].radius);
+  if (largest > 0 && !zones.empty()) {
+    auto cell_of = [&](double v) { return static_cast<std::int64_t>(std::clamp(std::floor(v / largest), -4e18, 4e18)); };
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
+    auto key = [](std::int64_t x, std::int64_t y) {
+      return static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(y);
+    };
+    for (std::size_t z = 0; z < zones.size(); ++z) {
+      grid[key(cell_of(zones[z].point.x), cell_of(zones[z].point.y))].push_back(z);
+    }
+    for (std::size_t a = 0; a < zones.size(); ++a) {
+      const std::int64_t cx = cell_of(zones[a].point.x), cy = cell_of(zones[a].point.y);
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          const auto it = grid.find(key(cx + dx, cy + dy));
+          if (it == grid.end()) continue;
+          for (const std::size_t b : it->second) {  // (a hash shared by far cells only adds checks)
+            if (b <= a) continue;
+            const double size = std::max(robots[zones[a].i].radius + robots[zones[a].j].radius,
+                                         robots[zones[b].i].radius + robots[zones[b].j].radius);
+            if (distance(zones[a].point, zones[b].point) < size) parent[find(a)] = find(b);
+          }
+        }
+      }
     }
   }
+  // Clusters in order of their first zone; each cluster's zones in order.
   std::vector<std::size_t> roots;
+  std::vector<std::size_t> cluster_index(zones.size(), SIZE_MAX);
+  std::vector<std::vector<std::size_t>> members;
   for (std::size_t z = 0; z < zones.size(); ++z) {
-    if (std::find(roots.begin(), roots.end(), find(z)) == roots.end()) roots.push_back(find(z));
+    const std::size_t root = find(z);
+    if (cluster_index[root] == SIZE_MAX) {
+      cluster_index[root] = roots.size();
+      roots.push_back(root);
+      members.emplace_back();
+    }
+    members[cluster_index[root]].push_back(z);
   }
   // Node indices: starts 0..nr-1, goals nr..2nr-1, then the meeting nodes.
   for (std::size_t r = 0; r < nr; ++r) d.nodes.push_back({fmt::format("S{}", r + 1), robots[r].path.front(), {r}});
   for (std::size_t r = 0; r < nr; ++r) d.nodes.push_back({fmt::format("G{}", r + 1), robots[r].path.back(), {r}});
   // Per robot: (arc position, node) of each meeting node it passes.
   std::vector<std::vector<std::pair<double, std::size_t>>> passes(nr);
-  for (std::size_t root : roots) {
+  std::vector<std::pair<double, int>> at(nr, {0.0, 0});
+  std::vector<std::size_t> touched;
+  for (std::size_t c = 0; c < roots.size(); ++c) {
     ProjectNode node;
     Vec2 sum{};
     int count = 0;
-    std::vector<std::pair<double, int>> at(nr, {0.0, 0});
-    for (std::size_t z = 0; z < zones.size(); ++z) {
-      if (find(z) != root) continue;
+    touched.clear();
+    auto add = [&](std::size_t r, double s) {
+      if (at[r].second == 0) touched.push_back(r);
+      at[r].first += s;
+      ++at[r].second;
+    };
+    for (const std::size_t z : members[c]) {
       sum += zones[z].point;
       ++count;
-      at[zones[z].i].first += zones[z].ci;
-      ++at[zones[z].i].second;
-      at[zones[z].j].first += zones[z].cj;
-      ++at[zones[z].j].second;
+      add(zones[z].i, zones[z].ci);
+      add(zones[z].j, zones[z].cj);
     }
     node.where = sum / count;
     const std::size_t index = d.nodes.size();
-    for (std::size_t r = 0; r < nr; ++r) {
-      if (at[r].second == 0) continue;
+    std::sort(touched.begin(), touched.end());
+    for (const std::size_t r : touched) {
       node.robots.push_back(r);
       passes[r].push_back({at[r].first / at[r].second, index});
+      at[r] = {0.0, 0};
     }
     d.nodes.push_back(node);
   }

@@ -102,10 +102,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
 
   using Solution = TimingNetwork::Solution;
   const bool slices = params.model == ConflictModel::kContinuous;
-  auto solve_network = [&](const std::vector<char>& i_first) { return network.solve(i_first, slices, st); };
+  auto solve_network = [&](const std::vector<char>& i_first) { return network.solve(i_first, slices, st, termination); };
 
   const TimeFn free_fn = [&](std::size_t r, double s) { return free_at(r, s); };
   Solution best = solve_network(decide(free_fn));
+  if (best.timed_out) return timed_out("while timing the robots");
   if (!best.ok) {
     // The float rule made orders that wait on each other. Add the orders one zone at a time, in
     // the order the robots get there, each the preferred way unless that would close a cycle
@@ -235,6 +236,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     }
     Solution fallback;
     if (work <= work_budget) fallback = solve_network(i_first);
+    if (fallback.timed_out) return timed_out("while timing the robots");
     if (!fallback.ok) {
       // Last resort: one global priority (the more critical robot first, then scenario order),
       // which cannot cycle except through forced orders.
@@ -246,6 +248,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
         i_first[z] = forced[z] ? forced_i_first[z] : rank[zones[z].i] < rank[zones[z].j];
       }
       Solution priority = solve_network(i_first);
+      if (priority.timed_out) return timed_out("while timing the robots");
       if (priority.ok) fallback = std::move(priority);
     }
     if (!fallback.ok) {
@@ -269,6 +272,10 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     const Solution& cur = best;
     const TimeFn solved_fn = [&](std::size_t r, double s) { return network.time_at(cur, r, s); };
     Solution next = solve_network(decide(solved_fn));
+    if (next.timed_out) {
+      result.rounds_cut = true;
+      break;
+    }
     if (!next.ok || next.makespan >= best.makespan - 1e-9) break;
     best = std::move(next);
   }

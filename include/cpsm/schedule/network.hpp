@@ -10,6 +10,7 @@
 // the same network also executes a plan whose robots are delayed (sim/simulate.hpp): a robot
 // waits for the robots that pass before it, not for clock times.
 #include <cpsm/plan/timing.hpp>
+#include <cpsm/plan/termination.hpp>
 #include <cpsm/schedule/conflicts.hpp>
 
 #include <cstddef>
@@ -38,12 +39,14 @@ class TimingNetwork {
     std::vector<std::vector<char>> stops;  ///< per robot and timeline point: comes to rest
     std::vector<std::size_t> stuck;      ///< nodes on or behind a cycle, when not ok
     double makespan = 0.0;
+    bool timed_out = false;              ///< the termination fired (not ok, no cycle implied)
   };
 
   /// The earliest times for these orders. `slices`: the continuous-time constraints of each
   /// zone; `safe_time` > 0 adds "the second passes the crossing point at least ST after the
   /// first" (with slices off, that is the paper's node model).
-  Solution solve(const std::vector<char>& i_first, bool slices, double safe_time) const;
+  Solution solve(const std::vector<char>& i_first, bool slices, double safe_time,
+                 const Termination& termination = {}) const;
 
   /// Per robot: knots of the plan format, rest-to-rest legs between stops.
   struct Timed {
