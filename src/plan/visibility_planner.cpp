@@ -101,7 +101,7 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
       open.push({direct, 0});
       while (!open.empty()) {
         if (termination.should_stop()) throw Stopped{};
-        const auto [f, u] = open.top();
+        const std::uint32_t u = open.top().second;  // (a plain name: lambdas below capture it)
         open.pop();
         if (closed[u]) continue;
         closed[u] = 1;
