@@ -22,6 +22,26 @@ namespace bg = boost::geometry;
 
 namespace {
 
+/// Which edges a query has met already (an edge is listed in every cell it touches): a stamp
+/// per edge, bumped per query, so that nothing is cleared between queries. One per call site
+/// and thread, since queries nest (a sweep asks point_free).
+struct EdgeMarks {
+  std::vector<std::uint32_t> mark;
+  std::uint32_t stamp = 0;
+  void start(std::size_t edges) {
+    if (mark.size() < edges) mark.assign(edges, 0);
+    if (++stamp == 0) {
+      std::fill(mark.begin(), mark.end(), 0);
+      stamp = 1;
+    }
+  }
+  bool first_visit(std::uint32_t edge) {
+    if (mark[edge] == stamp) return false;
+    mark[edge] = stamp;
+    return true;
+  }
+};
+
 using BPoint = bg::model::d2::point_xy<double>;
 using BPolygon = bg::model::polygon<BPoint>;  // clockwise, closed
 using BMulti = bg::model::multi_polygon<BPolygon>;
@@ -471,20 +491,14 @@ bool Environment::in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32
       if (ours(e) && point_segment_distance(p, g.edges[e].a, g.edges[e].b) <= tol) return boundary_counts;
     }
   }
-  thread_local std::vector<std::uint32_t> seen;
-  thread_local std::uint32_t stamp = 0;
-  if (seen.size() < g.edges.size()) seen.assign(g.edges.size(), 0);
-  if (++stamp == 0) {
-    std::fill(seen.begin(), seen.end(), 0);
-    stamp = 1;
-  }
+  thread_local EdgeMarks seen;
+  seen.start(g.edges.size());
   bool inside = false;
   for (int x = first; x < g.nx; ++x) {
     const std::size_t c = static_cast<std::size_t>(row) * g.nx + x;
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) {
       const std::uint32_t e = g.edge_items[k];
-      if (!ours(e) || seen[e] == stamp) continue;
-      seen[e] = stamp;
+      if (!ours(e) || !seen.first_visit(e)) continue;
       const Vec2 a = g.edges[e].a, b = g.edges[e].b;
       if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y)) inside = !inside;
     }
@@ -543,16 +557,10 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
   const double tol = tolerance_;
   const Index& g = *index_;
   // Edges seen in this sweep already (an edge may be listed in several cells).
-  thread_local std::vector<std::uint32_t> seen;
-  thread_local std::uint32_t stamp = 0;
-  if (seen.size() < g.edges.size()) seen.assign(g.edges.size(), 0);
-  if (++stamp == 0) {
-    std::fill(seen.begin(), seen.end(), 0);
-    stamp = 1;
-  }
+  thread_local EdgeMarks seen;
+  seen.start(g.edges.size());
   auto test_edge = [&](std::uint32_t index) {
-    if (seen[index] == stamp) return;
-    seen[index] = stamp;
+    if (!seen.first_visit(index)) return;
     const Edge& e = g.edges[index];
     const Vec2 s = e.b - e.a;
     const Vec2 q = e.a - a;

@@ -271,17 +271,20 @@ std::vector<Edge> edges_of(const BPolygon& poly) {
 
 /// The nearest point of [a, b] to the edges, as a parameter, and the distance (ties: the first
 /// edge in order).
+/// Keeps in (best, u) the nearer of what they hold and edge e's nearest point of [a, b].
+void consider_edge(Vec2 a, Vec2 b, const Edge& e, double& best, double& u) {
+  const double t = closest_param(a, b, e.a, e.b);
+  const Vec2 p{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
+  const double d = point_edge_distance(p, e);
+  if (d < best) {
+    best = d;
+    u = t;
+  }
+}
+
 std::pair<double, double> nearest_to_edges(Vec2 a, Vec2 b, const std::vector<Edge>& edges) {
   double best = kInf, u = 0;
-  for (const Edge& e : edges) {
-    const double t = closest_param(a, b, e.a, e.b);
-    const Vec2 p{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
-    const double d = point_edge_distance(p, e);
-    if (d < best) {
-      best = d;
-      u = t;
-    }
-  }
+  for (const Edge& e : edges) consider_edge(a, b, e, best, u);
   return {best, u};
 }
 
@@ -328,16 +331,7 @@ struct EdgeSet {
       for (const auto& h : hits) order.push_back(h.second);
       std::sort(order.begin(), order.end());  // ties as in edge order
       double best = kInf, u = 0;
-      for (std::uint32_t k : order) {
-        const Edge& e = edges[k];
-        const double t = closest_param(a, b, e.a, e.b);
-        const Vec2 p{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
-        const double d = point_edge_distance(p, e);
-        if (d < best) {
-          best = d;
-          u = t;
-        }
-      }
+      for (std::uint32_t k : order) consider_edge(a, b, edges[k], best, u);
       if (everything || best <= reach) return {best, u};
       reach *= 4;
     }
