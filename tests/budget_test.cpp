@@ -45,6 +45,7 @@ VerifyReport verified(const Scenario& s, const SolveResult& r) {
 
 TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
   const Scenario s = scenes::aisle_scene(1, 16, 40);
+  int cut_and_written = 0;
   for (const double limit : {1.0, 3.0}) {
     SolveOptions options;
     options.time_limit = limit;
@@ -63,7 +64,9 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
     EXPECT_LT(improving->done, improving->total);
     EXPECT_LT(took, 1.5 * limit + 2.0) << "the solve overran its limit of " << limit << " s";
     EXPECT_TRUE(verified(s, r).ok());
+    ++cut_and_written;
   }
+  EXPECT_GE(cut_and_written, 1) << "neither limit left planning room and cut the improvement";
 }
 
 TEST(Budget, SlowTheSameSceneFinishesWithinTheDefaultLimit) {
