@@ -46,7 +46,7 @@ VerifyReport verified(const Scenario& s, const SolveResult& r) {
 TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
   const Scenario s = scenes::aisle_scene(1, 16, 40);
   int cut_and_written = 0;
-  for (const double limit : {1.0, 3.0}) {
+  for (const double limit : {1.0, 3.0, 8.0}) {  // 8 s: room to plan even under ASan
     SolveOptions options;
     options.time_limit = limit;
     SolveResult r;
