@@ -15,6 +15,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <functional>
+#include <numbers>
 #include <random>
 
 #include "scenes.hpp"
@@ -597,6 +598,119 @@ TEST(ExactValidation, StartsAsCloseAsTheRadiusAreAcceptedAndPlanned) {
     ++planned;
   }
   EXPECT_EQ(planned, 40);
+}
+
+// A comb of fine teeth (a polygon of thousands of vertices): inflated in tiles and simplified
+// outward, it must still block every centre closer than the radius to the comb (never less
+// than the exact Minkowski sum) and free every centre farther than the documented excess
+// (0.5% for the joins, 0.25% for the simplification) beyond it. The family varies the tooth
+// width and gap against the radius, the vertex count (across the tiling threshold) and the
+// scale of the map.
+TEST(Trust, FineDetailInflatedInTilesIsNeverSmallerAndBarelyLarger) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  int blocked = 0, free = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const double scale = trial % 3 == 0 ? 1.0 : (trial % 3 == 1 ? 0.01 : 250.0);
+    const int teeth = trial < 3 ? 600 : 1400;  // 2,404 and 5,604 vertices: below and above tiling
+    const double radius = scale * (0.3 + 1.5 * u(rng));
+    const double x0 = 0, x1 = 900 * scale, top = 700 * scale, spine = 680 * scale, tip = 300 * scale;
+    const double w = (x1 - x0) / teeth, fill = 0.3 + 0.5 * u(rng);
+    Ring comb{{x0, top}, {x1, top}};
+    for (int k = teeth - 1; k >= 0; --k) {
+      const double a = x0 + k * w, b = a + w;
+      comb.insert(comb.end(), {{b, spine}, {b, tip}, {a + (1 - fill) * w, tip}, {a + (1 - fill) * w, spine}});
+    }
+    Workspace ws;
+    ws.bounds = {{-50 * scale, -50 * scale}, {950 * scale, 1000 * scale}};
+    ws.obstacles.push_back(PolygonShape{comb});
+    const Environment env(ws, radius);
+    const double excess = (0.005 + 0.0025) * radius + 1e-6 * scale;
+    // Points near the comb's outline, where the inflation is decided: below the tips, beside
+    // the end teeth, in the gaps' mouths.
+    for (int k = 0; k < 1500; ++k) {
+      Vec2 p;
+      switch (k % 3) {
+        case 0: p = {x0 + (x1 - x0) * u(rng), tip - 2 * radius * u(rng) - 0.2 * radius}; break;
+        case 1: p = {u(rng) < 0.5 ? x0 - 2 * radius * u(rng) : x1 + 2 * radius * u(rng), tip + (top - tip) * u(rng)}; break;
+        default: p = {x0 + (x1 - x0) * u(rng), top + 2 * radius * u(rng)}; break;
+      }
+      const double d = signed_distance(p, comb);
+      if (d < radius) {
+        ++blocked;
+        EXPECT_FALSE(env.point_free(p)) << "trial " << trial << " at distance " << d / radius << " r";
+      } else if (d > radius + excess) {
+        ++free;
+        EXPECT_TRUE(env.point_free(p)) << "trial " << trial << " at distance " << d / radius << " r";
+      }
+    }
+  }
+  EXPECT_GT(blocked, 1500);
+  EXPECT_GT(free, 1500);
+}
+
+// Early exit of segment_free (settled cell by cell) against the full sweep: in a field of
+// overlapping slivers, a segment is free exactly when nothing of it is blocked.
+TEST(Trust, SegmentFreeAgreesWithTheFullSweepAmongSlivers) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const double radius : {0.0, 0.05, 0.4}) {
+    Workspace ws;
+    ws.bounds = {{0, 0}, {200, 200}};
+    for (int k = 0; k < 300; ++k) {
+      const Vec2 c{20 + 160 * u(rng), 20 + 160 * u(rng)};
+      const double a = std::numbers::pi * u(rng), len = 5 + 30 * u(rng), wid = 0.1 + 0.5 * u(rng);
+      const Vec2 d{std::cos(a) * len / 2, std::sin(a) * len / 2}, nrm{-std::sin(a) * wid / 2, std::cos(a) * wid / 2};
+      ws.obstacles.push_back(PolygonShape{{c - d, c + d + nrm, c + d - nrm}});
+    }
+    const Environment env(ws, radius);
+    int free = 0, blocked = 0;
+    // Random segments, and segments between corners (which graze the obstacles they leave).
+    const auto& corners = env.corners();
+    for (int k = 0; k < 3000; ++k) {
+      Vec2 a, b;
+      if (k % 2 == 0 || corners.size() < 2) {
+        a = {200 * u(rng), 200 * u(rng)};
+        b = a + Vec2{40 * (u(rng) - 0.5), 40 * (u(rng) - 0.5)};
+      } else {
+        a = corners[rng() % corners.size()].point;
+        b = corners[rng() % corners.size()].point;
+      }
+      const bool is_free = env.segment_free(a, b);
+      EXPECT_EQ(is_free, env.blocked_length(a, b) == 0.0) << "radius " << radius << " segment " << k;
+      (is_free ? free : blocked)++;
+    }
+    EXPECT_GT(free, 300);
+    EXPECT_GT(blocked, 300);
+  }
+}
+
+// Groups of many touching parts: without point robots the verifier checks the parts alone
+// (no union of a thousand slivers); with one, the group is united. Either way a robot through
+// the wall fails, and a point robot along the seam between two parts fails.
+TEST(Trust, LargeTouchingGroupsStillFailEveryCrossing) {
+  for (const int parts : {10, 100, 400}) {
+    PlanFile p = plan_in({{0, 0}, {100, 100}});
+    // A wall x in [40, 60] made of `parts` strips stacked along y, each touching the next.
+    for (int k = 0; k < parts; ++k) {
+      const double y0 = 100.0 * k / parts, y1 = 100.0 * (k + 1) / parts;
+      p.workspace.obstacles.push_back(RectangleShape{{40, y0}, {60, y1}});
+    }
+    {
+      PlanFile disc = p;
+      disc.robots.push_back(robot("r1", 0.5, {{0, {10, 50.3}}, {80, {90, 50.3}}}));
+      const VerifyReport r = verify_plan(disc);
+      EXPECT_FALSE(r.ok()) << parts;
+      EXPECT_GE(deepest(r, ViolationKind::kObstacle), 0.5 - 1e-9) << parts;
+    }
+    {
+      // Exactly along the seam y = 50 (a part's top edge and the next one's bottom edge).
+      PlanFile point = p;
+      const double seam = 100.0 * (parts / 2) / parts;
+      point.robots.push_back(robot("r1", 0, {{0, {10, seam}}, {80, {90, seam}}}));
+      EXPECT_FALSE(verify_plan(point).ok()) << parts;
+    }
+  }
 }
 
 }  // namespace

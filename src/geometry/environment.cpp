@@ -14,6 +14,7 @@
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
+#include <tbb/parallel_for.h>
 #include <type_traits>
 
 namespace cpsm {
@@ -94,6 +95,171 @@ BMulti buffer_circumscribed(const Geometry& input, double radius, int segments) 
 
 BMulti offset(const Ring& ring, double radius, int segments) {
   return buffer_circumscribed(BMulti{to_boost(ring)}, radius, segments);
+}
+
+std::size_t vertex_count(const BMulti& multi) {
+  std::size_t n = 0;
+  for (const BPolygon& poly : multi) {
+    n += poly.outer().size();
+    for (const auto& inner : poly.inners()) n += inner.size();
+  }
+  return n;
+}
+
+/// Inflates one obstacle polygon by `radius` into regions that together cover exactly what
+/// offset() covers. A polygon of many vertices is cut into tiles first and each tile's part
+/// inflated alone: the Minkowski sum of a union is the union of the sums, so the parts'
+/// inflations (which overlap at the seams; free space is outside all of them) cover the same
+/// set. Boost.Geometry's buffer meets every pair of nearby offset pieces, and on one large
+/// polygon with fine detail (teeth far narrower than the robot) that grows as about n^1.8; in
+/// tiles of at most kTileVertices vertices it stays near linear. The tiles are split in two
+/// until the part in each is small enough (a k-d split, so that dense detail gets small
+/// tiles), and are inflated in parallel, kept in the order of the split.
+std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segments) {
+  constexpr std::size_t kTileFrom = 4096, kTileVertices = 512;
+  constexpr int kMaxDepth = 24;
+  std::vector<Region> out;
+  if (ring.size() < kTileFrom) {
+    for (Region& r : from_boost(offset(ring, radius, segments))) out.push_back(std::move(r));
+    return out;
+  }
+  using BBox = bg::model::box<BPoint>;
+  std::vector<BMulti> leaves;
+  // Depth first; a tile's halves share their cut exactly, so nothing is lost between them.
+  auto split = [&](auto&& self, BMulti part, BBox box, int depth) -> void {
+    if (part.empty()) return;
+    if (vertex_count(part) <= kTileVertices || depth >= kMaxDepth) {
+      leaves.push_back(std::move(part));
+      return;
+    }
+    // Cut at the median vertex along the axis whose cut line crosses fewer edges: the cost of
+    // an intersection grows with the crossings (a comb cut across its teeth crosses all of
+    // them), and the median keeps the halves balanced.
+    double cut[2];
+    std::size_t crossings[2] = {0, 0};
+    for (int axis = 0; axis < 2; ++axis) {
+      std::vector<double> coords;
+      auto coord = [axis](const BPoint& p) { return axis == 0 ? p.x() : p.y(); };
+      auto each_ring = [&](auto&& f) {
+        for (const BPolygon& poly : part) {
+          f(poly.outer());
+          for (const auto& inner : poly.inners()) f(inner);
+        }
+      };
+      each_ring([&](const auto& r) {
+        for (const BPoint& p : r) coords.push_back(coord(p));
+      });
+      std::nth_element(coords.begin(), coords.begin() + static_cast<std::ptrdiff_t>(coords.size() / 2), coords.end());
+      cut[axis] = coords[coords.size() / 2];
+      const double lo_edge = axis == 0 ? box.min_corner().x() : box.min_corner().y();
+      const double hi_edge = axis == 0 ? box.max_corner().x() : box.max_corner().y();
+      if (!(cut[axis] > lo_edge && cut[axis] < hi_edge)) cut[axis] = 0.5 * (lo_edge + hi_edge);
+      each_ring([&](const auto& r) {
+        for (std::size_t i = 0; i + 1 < r.size(); ++i) {
+          if ((coord(r[i]) < cut[axis]) != (coord(r[i + 1]) < cut[axis])) ++crossings[axis];
+        }
+      });
+    }
+    const int axis = crossings[0] <= crossings[1] ? 0 : 1;
+    BBox lo = box, hi = box;
+    if (axis == 0) {
+      lo.max_corner().x(cut[0]);
+      hi.min_corner().x(cut[0]);
+    } else {
+      lo.max_corner().y(cut[1]);
+      hi.min_corner().y(cut[1]);
+    }
+    BMulti a, b;
+    bg::intersection(part, lo, a);
+    bg::intersection(part, hi, b);
+    part.clear();
+    self(self, std::move(a), lo, depth + 1);
+    self(self, std::move(b), hi, depth + 1);
+  };
+  BMulti whole{to_boost(ring)};
+  BBox box = bg::return_envelope<BBox>(whole);
+  split(split, std::move(whole), box, 0);
+  std::vector<BMulti> parts(leaves.size());
+  tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t k) {
+    parts[k] = buffer_circumscribed(leaves[k], radius, segments);
+  });
+  for (const BMulti& part : parts) {
+    for (Region& r : from_boost(part)) out.push_back(std::move(r));
+  }
+  return out;
+}
+
+/// Simplifies a ring of an inflated region outward: a run of vertices is replaced by the chord
+/// between its ends only where every vertex of the run lies on the blocked side of the chord
+/// (or on it) and within `delta` of it, so the blocked set only grows, by at most `delta`.
+/// Inflating fine detail (teeth far narrower than the robot) leaves long ripples of tiny arcs,
+/// nearly collinear corners that every visibility test grazes; the chords remove them. The
+/// greedy walk keeps, per run, the window of chord directions that satisfies every vertex so
+/// far (an interval of angles), so a run costs one pass. The first vertex stays.
+Ring simplified_outward(const Ring& ring, bool blocked_left, double delta) {
+  const std::size_t n = ring.size();
+  if (n < 4 || !(delta > 0)) return ring;
+  Ring out;
+  out.push_back(ring[0]);
+  std::size_t i = 0;
+  while (i < n) {
+    const Vec2 o = ring[i];
+    const Vec2 ref = ring[(i + 1) % n] - o;
+    // Directions as angles from `ref`, positive counter-clockwise; blocked side on the left
+    // means a vertex must not be to the right of the chord: chord angle <= vertex angle.
+    auto angle = [&](Vec2 v) { return std::atan2(cross(ref, v), dot(ref, v)); };
+    double lo = -std::numbers::pi, hi = std::numbers::pi, farthest = 0.0;
+    std::size_t best = i + 1;
+    for (std::size_t j = i + 1; j <= n && j - i <= 4096; ++j) {
+      const Vec2 v = ring[j % n] - o;
+      const double d = std::sqrt(dot(v, v));
+      if (!(d > 0)) break;
+      if (d < farthest) break;  // the run must move away from o, so that each vertex projects onto the chord
+      farthest = d;
+      const double a = angle(v);
+      if (a >= lo && a <= hi) best = j;
+      // This vertex as an intermediate one for longer chords.
+      const double slack = d > delta ? std::asin(delta / d) : std::numbers::pi / 2;
+      if (blocked_left) {
+        hi = std::min(hi, a);
+        lo = std::max(lo, a - slack);
+      } else {
+        lo = std::max(lo, a);
+        hi = std::min(hi, a + slack);
+      }
+      if (lo > hi || std::abs(a) > std::numbers::pi / 2) break;  // no chord, or the run turns back
+    }
+    if (best >= n) break;
+    out.push_back(ring[best]);
+    i = best;
+  }
+  return out.size() >= 3 ? out : ring;
+}
+
+/// How much a simplified inflated ring may exceed the unsimplified one, as a share of the radius.
+constexpr double kSimplifyExcess = 0.0025;
+
+/// A large region of an inflated map simplified outward (simplified_outward on each ring), kept
+/// only if the result is still a valid polygon (a chord never crosses another part of the
+/// ring, checked by Boost.Geometry's is_valid); small rings are left as they are.
+void simplify_region(Region& region, bool obstacle, double delta) {
+  constexpr std::size_t kSimplifyFrom = 256;
+  std::size_t total = region.outer.size();
+  for (const Ring& h : region.holes) total += h.size();
+  if (total < kSimplifyFrom) return;
+  // Regions hold every ring counter-clockwise: an obstacle is blocked left of its outer ring
+  // and right of its holes, a container (free inside) the other way round.
+  Region simpler{simplified_outward(region.outer, obstacle, delta), {}, region.box};
+  for (const Ring& h : region.holes) simpler.holes.push_back(simplified_outward(h, !obstacle, delta));
+  BPolygon poly = to_boost(simpler.outer);
+  for (const Ring& h : simpler.holes) {
+    BPolygon hole = to_boost(h);
+    poly.inners().emplace_back(hole.outer().rbegin(), hole.outer().rend());
+  }
+  bg::correct(poly);
+  if (!bg::is_valid(poly)) return;
+  simpler.box = bounding_box(simpler.outer);
+  region = std::move(simpler);
 }
 
 struct Edge {
@@ -269,7 +435,7 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     } else if (radius == 0.0) {
       obstacles_.push_back(make_region(std::move(ring)));
     } else {
-      for (Region& r : from_boost(offset(ring, radius, n))) obstacles_.push_back(std::move(r));
+      for (Region& r : inflate_polygon(ring, radius, n)) obstacles_.push_back(std::move(r));
     }
   }
   if (radius == 0.0) obstacles_ = merge_touching(std::move(obstacles_), tolerance_);
@@ -281,6 +447,12 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     } else {
       containers_ = from_boost(offset(ring, -radius, n));
     }
+  }
+  if (radius > 0.0) {
+    // Large inflated rings lose their ripples, growing by at most kSimplifyExcess of the radius
+    // (on top of the circumscribed joins' 0.5%).
+    for (Region& r : obstacles_) simplify_region(r, /*obstacle=*/true, kSimplifyExcess * radius);
+    for (Region& r : containers_) simplify_region(r, /*obstacle=*/false, kSimplifyExcess * radius);
   }
 
   // Edges of every ring that separates free from blocked, plus the bounds box.
@@ -408,7 +580,9 @@ Environment& Environment::operator=(Environment&&) noexcept = default;
 std::size_t Environment::edge_count() const { return index_->edges.size(); }
 
 namespace {
-/// Calls f(cell) for every grid cell the segment [a, b] passes through (clipped to the domain).
+/// Calls f(cell, t_exit) for every grid cell the segment [a, b] passes through (clipped to the
+/// domain), in order from a; t_exit is the segment parameter (0 at a, 1 at b) where the walk
+/// leaves that cell.
 template <typename Grid, typename F>
 void visit_cells(const Grid& g, Vec2 a, Vec2 b, F&& f) {
   // Clip to the domain (Liang-Barsky); outside it there are no cells.
@@ -443,13 +617,11 @@ void visit_cells(const Grid& g, Vec2 a, Vec2 b, F&& f) {
   double t_y = boundary_t(s.y, g.domain.min.y, y, step_y, dy);
   const int max_steps = g.nx + g.ny + 2;
   for (int steps = 0; steps <= max_steps; ++steps) {
+    const bool last = x == x_end && y == y_end;
+    const double t_exit = last ? 1.0 : lo + std::min({t_x, t_y, 1.0}) * (hi - lo);
     // f may return false to stop the walk.
-    if constexpr (std::is_same_v<decltype(f(std::size_t{0})), bool>) {
-      if (!f(static_cast<std::size_t>(y) * g.nx + x)) return;
-    } else {
-      f(static_cast<std::size_t>(y) * g.nx + x);
-    }
-    if (x == x_end && y == y_end) break;
+    if (!f(static_cast<std::size_t>(y) * g.nx + x, t_exit)) return;
+    if (last) break;
     if (t_x < t_y) {
       x += step_x;
       t_x += delta_x;
@@ -478,29 +650,49 @@ bool in_region(Vec2 p, const Region& r, double tol, bool boundary_counts) {
 /// near p from p's grid cell (edges are listed in every cell their padded box meets, so any
 /// edge within the tolerance is there) and the crossing number of the ray to +x from the cells
 /// of p's row, instead of every edge of the region.
-bool Environment::in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> range, double tol,
-                                    bool boundary_counts) const {
+bool Environment::in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> range, const Box& box,
+                                    double tol, bool boundary_counts) const {
   const Index& g = *index_;
-  if (p.y < g.domain.min.y || p.y > g.domain.max.y || p.x > g.domain.max.x) return false;  // no edge near or right
-  const int row = g.cy(p.y), first = g.cx(p.x);
+  if (p.y < g.domain.min.y || p.y > g.domain.max.y || p.x < g.domain.min.x || p.x > g.domain.max.x) {
+    return false;  // no edge near
+  }
+  const int row = g.cy(p.y), column = g.cx(p.x);
   auto ours = [&](std::uint32_t e) { return e >= range.first && e < range.second; };
   {
-    const std::size_t c = static_cast<std::size_t>(row) * g.nx + first;
+    const std::size_t c = static_cast<std::size_t>(row) * g.nx + column;
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) {
       const std::uint32_t e = g.edge_items[k];
       if (ours(e) && point_segment_distance(p, g.edges[e].a, g.edges[e].b) <= tol) return boundary_counts;
     }
   }
+  // Crossing number along the ray that leaves the region's box soonest (right, left, up or
+  // down), walking the grid row or column the ray runs in: a point deep in one huge region
+  // meets only the edges between it and the nearest side of the box.
+  const double reach[4] = {box.max.x - p.x, p.x - box.min.x, box.max.y - p.y, p.y - box.min.y};
+  const int dir = static_cast<int>(std::min_element(reach, reach + 4) - reach);
+  if (reach[dir] < 0) return false;
+  const bool horizontal = dir < 2;
+  const int step = dir % 2 == 0 ? 1 : -1;
+  const int end = horizontal ? (step > 0 ? g.cx(box.max.x + tol) + 1 : g.cx(box.min.x - tol) - 1)
+                             : (step > 0 ? g.cy(box.max.y + tol) + 1 : g.cy(box.min.y - tol) - 1);
   thread_local EdgeMarks seen;
   seen.start(g.edges.size());
   bool inside = false;
-  for (int x = first; x < g.nx; ++x) {
-    const std::size_t c = static_cast<std::size_t>(row) * g.nx + x;
+  for (int i = horizontal ? column : row; i != end; i += step) {
+    const std::size_t c = horizontal ? static_cast<std::size_t>(row) * g.nx + i : static_cast<std::size_t>(i) * g.nx + column;
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) {
       const std::uint32_t e = g.edge_items[k];
       if (!ours(e) || !seen.first_visit(e)) continue;
       const Vec2 a = g.edges[e].a, b = g.edges[e].b;
-      if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y)) inside = !inside;
+      if (horizontal) {
+        if ((a.y > p.y) != (b.y > p.y)) {
+          const double x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+          if (step > 0 ? p.x < x : p.x > x) inside = !inside;
+        }
+      } else if ((a.x > p.x) != (b.x > p.x)) {
+        const double y = a.y + (p.x - a.x) * (b.y - a.y) / (b.x - a.x);
+        if (step > 0 ? p.y < y : p.y > y) inside = !inside;
+      }
     }
   }
   return inside;
@@ -515,7 +707,7 @@ bool Environment::point_free(Vec2 p) const {
   const Index& g = *index_;
   constexpr std::uint32_t kIndexedFrom = 64;  // edges; below, the plain ring test is cheaper
   auto inside = [&](const Region& r, std::pair<std::uint32_t, std::uint32_t> range, bool boundary_counts) {
-    return range.second - range.first >= kIndexedFrom ? in_region_indexed(p, range, tol, boundary_counts)
+    return range.second - range.first >= kIndexedFrom ? in_region_indexed(p, range, r.box, tol, boundary_counts)
                                                       : in_region(p, r, tol, boundary_counts);
   };
   if (has_boundary_) {
@@ -593,16 +785,47 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
       if (t > 0.0 && t < 1.0) cuts.push_back(t);
     }
   }
-  bool entered_solid = false;
-  visit_cells(g, a, b, [&](std::size_t c) {
-    if (stop_at_first && g.solid[c]) {
-      entered_solid = true;
+  if (stop_at_first && !free_out) {
+    // Whether any point is blocked, settled cell by cell along the walk so that a blocked segment
+    // stops near where it is first blocked. Every edge meeting the segment inside a cell is
+    // listed in that cell, so once the walk has left a cell (with a margin of one cell) the cuts
+    // before it are all known and the pieces between them are final. A blocked midpoint is a
+    // blocked point whatever is found later, so stopping early never changes the answer.
+    const double min_gap = tol / len;
+    double settled = 0.0;  // the last cut whose piece before it has been decided
+    std::size_t pending = 2;  // cuts[pending..] are not yet settled (cuts[1] is the end, 1.0)
+    auto settle_up_to = [&](double safe) {
+      std::sort(cuts.begin() + static_cast<std::ptrdiff_t>(pending), cuts.end());
+      while (pending < cuts.size() && cuts[pending] <= safe) {
+        const double t = std::max(cuts[pending++], settled);
+        if (t - settled > min_gap && !point_free(lerp(a, b, 0.5 * (settled + t)))) return true;
+        settled = t;
+      }
       return false;
-    }
+    };
+    bool blocked = false;
+    double safe = 0.0;
+    visit_cells(g, a, b, [&](std::size_t c, double t_exit) {
+      if (g.solid[c]) {
+        blocked = true;
+        return false;
+      }
+      for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
+      if (pending < cuts.size() && settle_up_to(safe - 2.0 * min_gap)) {
+        blocked = true;
+        return false;
+      }
+      safe = t_exit;
+      return true;
+    });
+    if (blocked) return len;  // how much is not asked when stopping at the first
+    if (settle_up_to(1.0)) return len;
+    return 1.0 - settled > min_gap && !point_free(lerp(a, b, 0.5 * (settled + 1.0))) ? len : 0.0;
+  }
+  visit_cells(g, a, b, [&](std::size_t c, double) {
     for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
     return true;
   });
-  if (entered_solid) return len;  // blocked (by how much is not asked when stopping at the first)
   if (cuts.size() == 2) {
     const bool free = point_free(lerp(a, b, 0.5));
     if (free && free_out) free_out->push_back({0.0, 1.0});

@@ -93,6 +93,15 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
         }
       }
       in_round[0] = in_round[1] = 1;
+      // The round's vertices as plain arrays (position, distance to the goal), so that the scan
+      // over them per expansion rejects most by the bound without a square root or a pointer.
+      std::vector<double> xs(inside.size()), ys(inside.size()), to_goal(inside.size());
+      for (std::size_t k = 0; k < inside.size(); ++k) {
+        const Vec2 p = point(inside[k]);
+        xs[k] = p.x;
+        ys[k] = p.y;
+        to_goal[k] = distance(p, goal);
+      }
       const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo;
       std::fill(g.begin(), g.end(), kInf);
       std::fill(closed.begin(), closed.end(), 0);
@@ -133,7 +142,18 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
           }
           for (std::size_t v = first_extra; v < n; ++v) relax(v, false);
         } else {
-          for (const std::uint32_t v : inside) relax(v, false);
+          // What relax() would refuse by length alone (the bound, or no better than g[v]) is
+          // skipped here, with a margin so that relax() alone decides every close case.
+          const double budget = bound - g[u];
+          for (std::size_t k = 0; k < inside.size(); ++k) {
+            const std::uint32_t v = inside[k];
+            if (closed[v]) continue;
+            const double reach = std::min(budget - to_goal[k], g[v] - g[u]);
+            if (reach < 0) continue;
+            const double dx = xs[k] - pu.x, dy = ys[k] - pu.y;
+            if (dx * dx + dy * dy > reach * reach * (1 + 1e-9) + 1e-300) continue;
+            relax(v, false);
+          }
         }
       }
       if (closed[1]) break;          // the shortest path, no longer than the bound

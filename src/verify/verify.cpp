@@ -416,10 +416,28 @@ SignedDistance to_boundary_wall(Vec2 a, Vec2 b, const BPolygon& boundary, const 
   return sd;
 }
 
+/// The Morton (Z-order) code of a cell: the bits of x and y interleaved.
+std::uint64_t morton(std::uint32_t x, std::uint32_t y) {
+  auto spread = [](std::uint64_t v) {
+    v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
+    v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
+    v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    v = (v | (v << 1)) & 0x5555555555555555ull;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1);
+}
+
 /// Groups the polygonal obstacles whose boxes meet and unites each group (Boost.Geometry
 /// union_): obstacles that touch or overlap are one obstacle, so a point robot cannot pass
-/// along the edge two of them share.
-std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>> polygons, double tol) {
+/// along the edge two of them share. Every part is checked on its own as well, which decides
+/// every disc of radius above the tolerance (a disc overlaps a union exactly when it overlaps
+/// one of its parts); so without point robots only groups of up to kUniteAlways parts are
+/// united (for the depth of an overlap), and a thousand crossing slivers are not.
+std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>> polygons, double tol,
+                                    bool point_robots) {
+  constexpr std::size_t kUniteAlways = 64, kUniteOneByOne = 256;
   const std::size_t n = polygons.size();
   std::vector<bg::model::box<BPoint>> boxes(n);
   for (std::size_t i = 0; i < n; ++i) boxes[i] = bg::return_envelope<bg::model::box<BPoint>>(polygons[i].first);
@@ -487,8 +505,30 @@ std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>
       add(polygons[group[0]].first, sources, false);
       continue;
     }
-    std::vector<Multi> level;  // united pairwise, level by level
-    for (std::size_t i : group) level.push_back(Multi{polygons[i].first});
+    if (!point_robots && group.size() > kUniteAlways) {
+      for (std::size_t i : group) add(polygons[i].first, {polygons[i].second}, false);
+      continue;
+    }
+    // United pairwise, level by level, neighbours first: the group in Morton order of the boxes'
+    // centres, so that each union meets parts near each other and the cost stays near linear.
+    std::vector<std::pair<std::uint64_t, std::size_t>> order;
+    {
+      bg::model::box<BPoint> all = boxes[group[0]];
+      for (std::size_t i : group) bg::expand(all, boxes[i]);
+      const double w = std::max(all.max_corner().x() - all.min_corner().x(), 1e-300);
+      const double h = std::max(all.max_corner().y() - all.min_corner().y(), 1e-300);
+      for (std::size_t i : group) {
+        BPoint c;
+        bg::centroid(boxes[i], c);
+        const auto cell = [](double f) {
+          return static_cast<std::uint32_t>(std::clamp(f, 0.0, 1.0) * 65535.0);
+        };
+        order.push_back({morton(cell((c.x() - all.min_corner().x()) / w), cell((c.y() - all.min_corner().y()) / h)), i});
+      }
+      std::sort(order.begin(), order.end());
+    }
+    std::vector<Multi> level;
+    for (const auto& [code, i] : order) level.push_back(Multi{polygons[i].first});
     while (level.size() > 1) {
       std::vector<Multi> up((level.size() + 1) / 2);
       for (std::size_t k = 0; k < level.size() / 2; ++k) bg::union_(level[2 * k], level[2 * k + 1], up[k]);
@@ -496,7 +536,7 @@ std::vector<PolygonObstacle> united(std::vector<std::pair<BPolygon, std::size_t>
       level = std::move(up);
     }
     Multi whole = std::move(level.front());
-    if (!holds_all(whole, group)) {  // once more, one part at a time
+    if (!holds_all(whole, group) && group.size() <= kUniteOneByOne) {  // once more, one part at a time
       whole.clear();
       for (std::size_t i : group) {
         Multi next;
@@ -607,7 +647,9 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
       polygons.push_back({polygon_of(std::get<PolygonShape>(s).points), i});
     }
   }
-  const std::vector<PolygonObstacle> obstacles = united(std::move(polygons), tol);
+  const bool point_robots =
+      std::any_of(plan.robots.begin(), plan.robots.end(), [&](const PlanRobot& r) { return r.radius <= tol; });
+  const std::vector<PolygonObstacle> obstacles = united(std::move(polygons), tol, point_robots);
   std::vector<std::pair<bg::model::box<BPoint>, std::size_t>> obstacle_boxes;
   for (std::size_t k = 0; k < obstacles.size(); ++k) obstacle_boxes.push_back({obstacles[k].box, k});
   const bgi::rtree<std::pair<bg::model::box<BPoint>, std::size_t>, bgi::rstar<16>> obstacle_tree(

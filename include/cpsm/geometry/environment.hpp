@@ -121,8 +121,8 @@ class Environment {
 
  private:
   struct Index;
-  bool in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> edge_range, double tol,
-                         bool boundary_counts) const;
+  bool in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> edge_range, const Box& box,
+                         double tol, bool boundary_counts) const;
   double sweep(Vec2 a, Vec2 b, bool stop_at_first,
                std::vector<std::pair<double, double>>* free_out = nullptr) const;
 
