@@ -603,7 +603,7 @@ TEST(ExactValidation, StartsAsCloseAsTheRadiusAreAcceptedAndPlanned) {
 // A comb of fine teeth (a polygon of thousands of vertices): inflated in tiles and simplified
 // outward, it must still block every centre closer than the radius to the comb (never less
 // than the exact Minkowski sum) and free every centre farther than the documented excess
-// (0.5% for the joins, 0.25% for the simplification) beyond it. The family varies the tooth
+// (0.5% for the joins, 0.4% for the simplification) beyond it. The family varies the tooth
 // width and gap against the radius, the vertex count (across the tiling threshold) and the
 // scale of the map.
 TEST(Trust, FineDetailInflatedInTilesIsNeverSmallerAndBarelyLarger) {
@@ -625,7 +625,7 @@ TEST(Trust, FineDetailInflatedInTilesIsNeverSmallerAndBarelyLarger) {
     ws.bounds = {{-50 * scale, -50 * scale}, {950 * scale, 1000 * scale}};
     ws.obstacles.push_back(PolygonShape{comb});
     const Environment env(ws, radius);
-    const double excess = (0.005 + 0.0025) * radius + 1e-6 * scale;
+    const double excess = (0.005 + 0.004) * radius + 1e-6 * scale;
     // Points near the comb's outline, where the inflation is decided: below the tips, beside
     // the end teeth, in the gaps' mouths.
     for (int k = 0; k < 1500; ++k) {
@@ -711,6 +711,63 @@ TEST(Trust, LargeTouchingGroupsStillFailEveryCrossing) {
       EXPECT_FALSE(verify_plan(point).ok()) << parts;
     }
   }
+}
+
+// The shared visibility lists leave out a segment that runs along an edge through a corner
+// (it is the two shorter graph edges joined), so that a row of equal obstacles, whose inflated
+// bottoms are collinear, is a chain and not a complete graph. Pinned against the definition: a
+// pair is listed exactly when the segment is free, tangent at both ends and holds no other
+// corner strictly inside; and every free tangent pair left out holds a corner inside. Rows of
+// squares at several spacings and radii, with random squares around them.
+TEST(Trust, VisibilityListsSkipOnlySegmentsThroughACorner) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(0, 1);
+  int listed = 0, through = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    Workspace ws;
+    ws.bounds = {{0, 0}, {200, 100}};
+    const double spacing = 3 + 2 * trial, radius = 0.3 + 0.2 * trial;
+    for (double x = 20; x + 1 < 180; x += spacing) ws.obstacles.push_back(RectangleShape{{x, 40}, {x + 1.5, 41.5}});
+    for (int k = 0; k < 10; ++k) {
+      const Vec2 c{10 + 180 * u(rng), 10 + 80 * u(rng)};
+      if (std::abs(c.y - 40.75) < 6) continue;
+      ws.obstacles.push_back(RectangleShape{c, c + Vec2{2, 2}});
+    }
+    const Environment env(ws, radius);
+    const auto& corners = env.corners();
+    const double tol = 1e-7;
+    auto holds_a_corner = [&](Vec2 a, Vec2 b) {
+      const Vec2 d = b - a;
+      const double len = std::sqrt(dot(d, d));
+      for (const Corner& c : corners) {
+        const double t = dot(c.point - a, d) / (len * len);
+        if (t > 1e-9 && t < 1 - 1e-9 && std::abs(cross(d, c.point - a)) / len <= tol) return true;
+      }
+      return false;
+    };
+    for (int sample = 0; sample < 300; ++sample) {
+      const std::size_t k = rng() % corners.size();
+      const auto& list = env.corner_neighbours(k);
+      for (std::size_t j = 0; j < corners.size(); ++j) {
+        if (j == k || !env.tangent_at(corners[k].point, corners[j]) || !env.tangent_at(corners[j].point, corners[k])) continue;
+        if (!env.segment_free(corners[k].point, corners[j].point)) {
+          EXPECT_FALSE(std::binary_search(list.begin(), list.end(), j));
+          continue;
+        }
+        const bool in_list = std::binary_search(list.begin(), list.end(), static_cast<std::uint32_t>(j));
+        const bool inside = holds_a_corner(corners[k].point, corners[j].point);
+        if (in_list) {
+          ++listed;
+          EXPECT_FALSE(inside) << "trial " << trial << ": a listed segment holds a corner";
+        } else {
+          ++through;
+          EXPECT_TRUE(inside) << "trial " << trial << ": a free tangent pair left out holds no corner";
+        }
+      }
+    }
+  }
+  EXPECT_GT(listed, 1000);
+  EXPECT_GT(through, 100);
 }
 
 }  // namespace

@@ -195,8 +195,10 @@ std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segment
 /// Inflating fine detail (teeth far narrower than the robot) leaves long ripples of tiny arcs,
 /// nearly collinear corners that every visibility test grazes; the chords remove them. The
 /// greedy walk keeps, per run, the window of chord directions that satisfies every vertex so
-/// far (an interval of angles), so a run costs one pass. The first vertex stays.
-Ring simplified_outward(const Ring& ring, bool blocked_left, double delta) {
+/// far (an interval of angles), so a run costs one pass. The first vertex stays. A vertex may
+/// lie up to `slack` on the free side (rounding: the circumscribed joins of a row of equal
+/// teeth leave collinear runs whose vertices wobble by 1e-13 either way).
+Ring simplified_outward(const Ring& ring, bool blocked_left, double delta, double slack) {
   const std::size_t n = ring.size();
   if (n < 4 || !(delta > 0)) return ring;
   Ring out;
@@ -219,13 +221,14 @@ Ring simplified_outward(const Ring& ring, bool blocked_left, double delta) {
       const double a = angle(v);
       if (a >= lo && a <= hi) best = j;
       // This vertex as an intermediate one for longer chords.
-      const double slack = d > delta ? std::asin(delta / d) : std::numbers::pi / 2;
+      const double inward = d > delta ? std::asin(delta / d) : std::numbers::pi / 2;
+      const double outward = d > slack ? std::asin(slack / d) : std::numbers::pi / 2;
       if (blocked_left) {
-        hi = std::min(hi, a);
-        lo = std::max(lo, a - slack);
+        hi = std::min(hi, a + outward);
+        lo = std::max(lo, a - inward);
       } else {
-        lo = std::max(lo, a);
-        hi = std::min(hi, a + slack);
+        lo = std::max(lo, a - outward);
+        hi = std::min(hi, a + inward);
       }
       if (lo > hi || std::abs(a) > std::numbers::pi / 2) break;  // no chord, or the run turns back
     }
@@ -237,20 +240,20 @@ Ring simplified_outward(const Ring& ring, bool blocked_left, double delta) {
 }
 
 /// How much a simplified inflated ring may exceed the unsimplified one, as a share of the radius.
-constexpr double kSimplifyExcess = 0.0025;
+constexpr double kSimplifyExcess = 0.004;
 
 /// A large region of an inflated map simplified outward (simplified_outward on each ring), kept
 /// only if the result is still a valid polygon (a chord never crosses another part of the
 /// ring, checked by Boost.Geometry's is_valid); small rings are left as they are.
-void simplify_region(Region& region, bool obstacle, double delta) {
+void simplify_region(Region& region, bool obstacle, double delta, double slack) {
   constexpr std::size_t kSimplifyFrom = 256;
   std::size_t total = region.outer.size();
   for (const Ring& h : region.holes) total += h.size();
   if (total < kSimplifyFrom) return;
   // Regions hold every ring counter-clockwise: an obstacle is blocked left of its outer ring
   // and right of its holes, a container (free inside) the other way round.
-  Region simpler{simplified_outward(region.outer, obstacle, delta), {}, region.box};
-  for (const Ring& h : region.holes) simpler.holes.push_back(simplified_outward(h, !obstacle, delta));
+  Region simpler{simplified_outward(region.outer, obstacle, delta, slack), {}, region.box};
+  for (const Ring& h : region.holes) simpler.holes.push_back(simplified_outward(h, !obstacle, delta, slack));
   BPolygon poly = to_boost(simpler.outer);
   for (const Ring& h : simpler.holes) {
     BPolygon hole = to_boost(h);
@@ -451,8 +454,8 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   if (radius > 0.0) {
     // Large inflated rings lose their ripples, growing by at most kSimplifyExcess of the radius
     // (on top of the circumscribed joins' 0.5%).
-    for (Region& r : obstacles_) simplify_region(r, /*obstacle=*/true, kSimplifyExcess * radius);
-    for (Region& r : containers_) simplify_region(r, /*obstacle=*/false, kSimplifyExcess * radius);
+    for (Region& r : obstacles_) simplify_region(r, /*obstacle=*/true, kSimplifyExcess * radius, tolerance_);
+    for (Region& r : containers_) simplify_region(r, /*obstacle=*/false, kSimplifyExcess * radius, tolerance_);
   }
 
   // Edges of every ring that separates free from blocked, plus the bounds box.
@@ -509,6 +512,13 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   }, g.region_start, g.region_items);
   // A corner is only useful where a centre may stand.
   std::erase_if(corners_, [&](const Corner& c) { return !point_free(c.point); });
+  // Which ring neighbours are corners too (the same point copied, so equal bits).
+  for (const Corner& c : corners_) corner_points_.push_back({c.point.x, c.point.y});
+  std::sort(corner_points_.begin(), corner_points_.end());
+  for (Corner& c : corners_) {
+    c.prev_is_corner = is_corner_point(c.prev);
+    c.next_is_corner = is_corner_point(c.next);
+  }
   // Solid cells: edge-free, wholly inside the bounds, centre blocked. Neighbouring edge-free
   // cells share their status (no boundary runs between them), so one point test per connected
   // group of them decides the group.
@@ -566,7 +576,9 @@ const std::vector<std::uint32_t>& Environment::corner_neighbours(std::size_t k, 
       if (j == k) continue;
       const Corner& w = corners_[j];
       if (!tangent_at(u.point, w) || !tangent_at(w.point, u)) continue;
-      if (segment_free(u.point, w.point)) out.push_back(static_cast<std::uint32_t>(j));
+      if (sweep(u.point, w.point, /*stop_at_first=*/true, nullptr, /*direct_only=*/true) == 0.0) {
+        out.push_back(static_cast<std::uint32_t>(j));
+      }
     }
     out.shrink_to_fit();
   });
@@ -729,8 +741,8 @@ bool Environment::point_free(Vec2 p) const {
   return true;
 }
 
-double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
-                          std::vector<std::pair<double, double>>* free_out) const {
+double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first, std::vector<std::pair<double, double>>* free_out,
+                          bool direct_only) const {
   const Vec2 r = b - a;
   const double len2 = dot(r, r);
   const double len = std::sqrt(len2);
@@ -751,6 +763,7 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
   // Edges seen in this sweep already (an edge may be listed in several cells).
   thread_local EdgeMarks seen;
   seen.start(g.edges.size());
+  bool through_vertex = false;  // runs along an edge whose end lies strictly inside the segment
   auto test_edge = [&](std::uint32_t index) {
     if (!seen.first_visit(index)) return;
     const Edge& e = g.edges[index];
@@ -772,6 +785,14 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
       if (lo <= hi) {
         cuts.push_back(lo);
         cuts.push_back(hi);
+        if (direct_only) {
+          // An end of the edge strictly inside the segment, and a corner.
+          const double m = 2 * tol / len;
+          for (const Vec2 end : {e.a, e.b}) {
+            const double t = dot(end - a, r) / len2;
+            if (t > m && t < 1 - m && is_corner_point(end)) through_vertex = true;
+          }
+        }
       }
     }
   };
@@ -811,7 +832,7 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
         return false;
       }
       for (std::uint32_t k = g.edge_start[c]; k < g.edge_start[c + 1]; ++k) test_edge(g.edge_items[k]);
-      if (pending < cuts.size() && settle_up_to(safe - 2.0 * min_gap)) {
+      if ((direct_only && through_vertex) || (pending < cuts.size() && settle_up_to(safe - 2.0 * min_gap))) {
         blocked = true;
         return false;
       }
@@ -849,6 +870,10 @@ double Environment::sweep(Vec2 a, Vec2 b, bool stop_at_first,
     }
   }
   return blocked;
+}
+
+bool Environment::is_corner_point(Vec2 p) const {
+  return std::binary_search(corner_points_.begin(), corner_points_.end(), std::pair{p.x, p.y});
 }
 
 bool Environment::segment_free(Vec2 a, Vec2 b) const { return sweep(a, b, true) == 0.0; }

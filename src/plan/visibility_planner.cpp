@@ -75,9 +75,13 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
   // Env's shared visibility lists pay off where many corners are searched again and again
   // (mazes, warehouses, repeated queries); a list costs a scan of all corners, so on rounds
   // with few corners the lazy scan of those is cheaper.
-  // A list scans all of env's corners, so beyond some tens of thousands of them (open fields of
-  // thousands of obstacles, where a path sees far) the lazy scan of the round's corners wins.
-  constexpr std::size_t kListsFrom = 4096, kListsUpTo = 40000;
+  // A list scans all of env's corners once, then serves every later round and robot (6,000
+  // crossing slivers, 95,000 corners: 34 s -> 7.6 s for 5 robots, the same paths). On a map of
+  // more than kListsAlways corners the first two rounds are scanned lazily: a list costs a scan of
+  // every corner, which pays only when corners are expanded again (later rounds, other
+  // robots), and where the first ellipse holds the path (an open field of 5,000 squares) they
+  // are not. Beyond kListsUpTo corners the lists' memory is not worth it.
+  constexpr std::size_t kListsFrom = 4096, kListsAlways = 40000, kListsUpTo = 200000;
   const std::function<void()> stop_if_due = [&] {
     if (termination.should_stop()) throw Stopped{};
   };
@@ -102,7 +106,8 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
         ys[k] = p.y;
         to_goal[k] = distance(p, goal);
       }
-      const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo;
+      const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo &&
+                         (corners.size() <= kListsAlways || excess > 0.05);
       std::fill(g.begin(), g.end(), kInf);
       std::fill(closed.begin(), closed.end(), 0);
       std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;

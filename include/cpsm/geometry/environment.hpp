@@ -33,6 +33,9 @@ struct Corner {
   Vec2 point;
   Vec2 prev;
   Vec2 next;
+  /// Whether the ring neighbour is a corner too (of the same free space).
+  bool prev_is_corner = false;
+  bool next_is_corner = false;
 };
 
 /// The polyline thickened by `radius` (round ends and joins, circumscribed so that the result
@@ -84,7 +87,17 @@ class Environment {
     const double cp = cross(dir, c.prev - c.point), cn = cross(dir, c.next - c.point);
     const bool p_left = cp > 0 && cp * cp > limit, p_right = cp < 0 && cp * cp > limit;
     const bool n_left = cn > 0 && cn * cn > limit, n_right = cn < 0 && cn * cn > limit;
-    return !(p_left && n_right) && !(p_right && n_left);
+    if ((p_left && n_right) || (p_right && n_left)) return false;
+    // A line that runs along an edge of c through c's neighbour (collinear, the neighbour
+    // strictly between `from` and c) is the path from -> neighbour -> c, already in the graph
+    // when the neighbour is a corner: skipped, so that a row of collinear corners (the flat
+    // runs of a comb's inflated teeth) links each to the next, not all to all.
+    auto passes_through = [&](Vec2 q, double cq) {
+      return cq * cq <= limit && dot(q - from, dir) > tol * std::sqrt(len2) && dot(c.point - q, dir) > tol * std::sqrt(len2);
+    };
+    if (c.prev_is_corner && passes_through(c.prev, cp)) return false;
+    if (c.next_is_corner && passes_through(c.next, cn)) return false;
+    return true;
   }
   /// The reduced visibility graph's edges at corner k: the corners j (in increasing order) with
   /// the segment k-j free and tangent at both ends. Computed on first use and kept, so that
@@ -123,8 +136,13 @@ class Environment {
   struct Index;
   bool in_region_indexed(Vec2 p, std::pair<std::uint32_t, std::uint32_t> edge_range, const Box& box,
                          double tol, bool boundary_counts) const;
-  double sweep(Vec2 a, Vec2 b, bool stop_at_first,
-               std::vector<std::pair<double, double>>* free_out = nullptr) const;
+  /// direct_only (with stop_at_first): a segment that runs along an edge through the edge's end
+  /// (a vertex strictly between a and b) counts as blocked. Such a free segment passes through
+  /// that vertex, a corner (a free convex vertex; a straight one continues the run to one), so
+  /// it is the two shorter graph edges joined: the visibility lists leave it out, and a row of
+  /// collinear corners (a comb's inflated teeth) is a chain instead of a complete graph.
+  double sweep(Vec2 a, Vec2 b, bool stop_at_first, std::vector<std::pair<double, double>>* free_out = nullptr,
+               bool direct_only = false) const;
 
   double radius_ = 0.0;
   double tolerance_ = 1e-9;
@@ -135,6 +153,8 @@ class Environment {
   std::vector<Region> obstacles_;
   std::vector<Region> containers_;
   std::vector<Corner> corners_;
+  std::vector<std::pair<double, double>> corner_points_;  // sorted, for is_corner_point
+  bool is_corner_point(Vec2 p) const;
   std::unique_ptr<Index> index_;
   struct Visibility;
   std::unique_ptr<Visibility> visibility_;
