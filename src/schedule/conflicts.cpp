@@ -310,6 +310,8 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
     });
     std::size_t c = 0;
     while (c < candidates.size()) {
+      // Per pair too: one robot's pairs along a maze of shared corridors take seconds.
+      if (termination.should_stop()) return zones;
       const std::uint32_t rj = segs[candidates[c].second].robot;
       settle_pair(robots, ri, rj, candidates, c, segs, params, zones);
     }
