@@ -49,6 +49,7 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
   for (const double limit : {1.0, 3.0, 8.0}) {  // 8 s: room to plan even under ASan
     SolveOptions options;
     options.time_limit = limit;
+    options.method = CoordinationMethod::kCpsm;  // CPSM's own improvement (the space-time one: space_time_test)
     SolveResult r;
     const double took = seconds_of([&] { r = solve(s, options); });
     if (r.status == SolveStatus::kTimeout) {
@@ -159,7 +160,7 @@ TEST(Budget, CliCutsARequiredPhaseWithExitOneAndWritesNothing) {
   EXPECT_EQ(from_file.status, 1) << from_file.output;
   EXPECT_FALSE(std::filesystem::exists(plan));
   // A small limit that planning fits in: the plan is written, the summary says what was cut.
-  const auto json = run("solve " + scenario.string() + " --time-limit 2 --json -o " + plan.string());
+  const auto json = run("solve " + scenario.string() + " --method cpsm --time-limit 2 --json -o " + plan.string());
   if (json.status == 0) {
     const auto summary = nlohmann::json::parse(json.output.substr(json.output.find('{')));
     bool cut_improvement = false;

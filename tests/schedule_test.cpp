@@ -47,7 +47,9 @@ Scenario circle_swap(int n) {
 
 TEST(Schedule, CircleSwaps) {
   for (int n : {4, 5, 8, 9, 16, 17, 32, 33}) {
-    const Solved r = solve_and_verify(circle_swap(n));
+    SolveOptions cpsm_only;  // the paper's method and its repairs (auto: never worse, space_time_test)
+    cpsm_only.method = CoordinationMethod::kCpsm;
+    const Solved r = solve_and_verify(circle_swap(n), cpsm_only);
     ASSERT_EQ(r.result.status, SolveStatus::kSolved) << n << ": " << r.result.message;
     EXPECT_TRUE(r.report.ok()) << n << ": " << (r.report.ok() ? "" : r.report.violations[0].message);
     const double ratio = r.plan.makespan / 200.0;
@@ -146,14 +148,21 @@ TEST(Schedule, CrowdThroughOneDoorway) {
   EXPECT_TRUE(r.report.ok()) << (r.report.ok() ? "" : r.report.violations[0].message);
 }
 
-TEST(Schedule, GivesUpWhenTwoMustPassInsideANarrowCorridor) {
+TEST(Schedule, CpsmGivesUpWhenTwoMustPassInsideANarrowCorridor) {
   Scenario s = corridor(7.0, false);
   s.robots[0].start = {100, 50};  // both start inside the corridor, facing each other's way
   s.robots[1].start = {120, 50};
   validate(s);
-  const SolveResult r = solve(s, {});
+  SolveOptions cpsm_only;
+  cpsm_only.method = CoordinationMethod::kCpsm;
+  const SolveResult r = solve(s, cpsm_only);
   EXPECT_EQ(r.status, SolveStatus::kNoSchedule);
   EXPECT_EQ(r.culprits.size(), 2u);
+  // With room outside the corridor, one backs out and waits: the space-time planner solves it.
+  const Solved auto_solved = solve_and_verify(s);
+  ASSERT_EQ(auto_solved.result.status, SolveStatus::kSolved) << auto_solved.result.message;
+  EXPECT_EQ(auto_solved.result.method, "space-time");
+  EXPECT_TRUE(auto_solved.report.ok());
 }
 
 TEST(Schedule, MakespanIsTheLongestRobotWhenFloatsAllow) {

@@ -20,7 +20,7 @@ struct Output {
 };
 
 struct SolveArgs {
-  std::string scenario, out, svg, html, sweep_svg, planner, conflicts = "continuous";
+  std::string scenario, out, svg, html, sweep_svg, planner, method, conflicts = "continuous";
   std::optional<double> safe_time, time_limit;
   bool no_repair = false, tables = false;
   std::optional<int> particles, iterations, m_min, m_max, threads;

@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
   cmd->add_option("--conflicts", solve.conflicts,
                   "continuous (default: discs apart at every instant) or nodes (the paper's model)")
       ->check(CLI::IsMember({"continuous", "nodes"}));
+  cmd->add_option("--method", solve.method,
+                  "how robots are coordinated: auto (default: CPSM, and the space-time planner where CPSM "
+                  "refuses or waits long), cpsm (the paper's method alone) or space-time (overrides schedule.method)")
+      ->check(CLI::IsMember({"auto", "cpsm", "space-time"}));
   cmd->add_flag("--tables", solve.tables, "print the paper's Tables II-IV (project diagram, CPM, passing)");
   cmd->add_flag("--no-repair", solve.no_repair, "report an impossible schedule instead of changing paths");
   add_output_flags(cmd, solve.output);

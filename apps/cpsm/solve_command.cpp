@@ -59,6 +59,11 @@ int run_solve(const SolveArgs& args) {
   solve_options.schedule.safe_time = args.safe_time ? args.safe_time : scenario.schedule.safe_time;
   solve_options.schedule.model = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
   solve_options.repair = !args.no_repair;
+  solve_options.method = args.method.empty() ? scenario.schedule.method : *coordination_method_from_string(args.method);
+  if (args.conflicts == "nodes" && solve_options.method == CoordinationMethod::kSpaceTime) {
+    return fail_input("--conflicts nodes is the paper's model, scheduled by CPSM alone: it cannot be combined with the space-time method");
+  }
+  solve_options.space_time.seed = s.seed;
   solve_options.time_limit = args.time_limit.value_or(s.time_limit.value_or(kDefaultTimeLimit));
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar(!args.output.quiet && !args.output.json);
@@ -88,6 +93,7 @@ int run_solve(const SolveArgs& args) {
       j["evaluations"] = p.pso->evaluations;
     }
     j["seconds"] = p.seconds;
+    if (i < solved.trajectory_method.size()) j["trajectory"] = solved.trajectory_method[i];
     summary["robots"].push_back(j);
   }
   summary["planning_seconds"] = planning_seconds;
@@ -99,6 +105,20 @@ int run_solve(const SolveArgs& args) {
   summary["phases"] = nlohmann::ordered_json::array();
   for (const PhaseReport& p : solved.phases) summary["phases"].push_back(phase_json(p));
   summary["status"] = to_string(solved.status);
+  summary["method"] = solved.method;
+  if (!solved.method_note.empty()) summary["method_note"] = solved.method_note;
+  if (solved.space_time) {
+    const SpaceTimeResult& st = *solved.space_time;
+    summary["space_time"] = {{"status", to_string(st.status)},
+                             {"roadmap_nodes", st.roadmap_nodes},
+                             {"roadmap_edges", st.roadmap_edges},
+                             {"restarts", st.restarts},
+                             {"lns_iterations", st.lns_iterations},
+                             {"lns_improvements", st.lns_improvements},
+                             {"roadmap_seconds", st.roadmap_seconds},
+                             {"planning_seconds", st.planning_seconds},
+                             {"improving_seconds", st.improving_seconds}};
+  }
   auto print_summary = [&] {
     if (args.output.quiet) return;
     if (args.output.json) {
@@ -146,7 +166,7 @@ int run_solve(const SolveArgs& args) {
                              solved.message);
     return 1;
   }
-  if (!failed.empty()) {
+  if (solved.status == SolveStatus::kNoPath && !failed.empty()) {
     bar.finish();
     print_summary();
     std::string names;
@@ -164,10 +184,13 @@ int run_solve(const SolveArgs& args) {
     return 1;
   }
   const bool faithful = solve_options.schedule.model == ConflictModel::kNodes;
+  const bool space_time = solved.method == "space-time";
   PlanFile plan = timed_plan(
-      scenario, paths, solved.schedule.trajectories, faithful ? "cpsm-nodes" : "cpsm",
-      faithful ? "the paper's model: robots separated by ST at crossing nodes only"
-               : "CPSM passing orders at every conflict zone, discs apart in continuous time");
+      scenario, paths, solved.schedule.trajectories, faithful ? "cpsm-nodes" : (space_time ? "space-time" : "cpsm"),
+      faithful     ? "the paper's model: robots separated by ST at crossing nodes only"
+      : space_time ? "safe-interval path planning on a roadmap (prioritized, improved by large-neighbourhood search), "
+                     "discs apart in continuous time; passing orders read off the trajectories"
+                   : "CPSM passing orders at every conflict zone, discs apart in continuous time");
   plan.safe_time = solve_options.schedule.safe_time;
   auto t1 = std::chrono::steady_clock::now();
   bar.update({"verifying", 0, 0});
@@ -225,6 +248,17 @@ int run_solve(const SolveArgs& args) {
     plan_json["collision_free"] = report.ok();
   }
   summary["makespan"] = plan.makespan;
+  {
+    double arrivals = 0, alone = 0, alone_sum = 0;
+    for (std::size_t i = 0; i < solved.schedule.arrival.size(); ++i) {
+      arrivals += solved.schedule.arrival[i];
+      alone = std::max(alone, solved.schedule.free_time[i]);
+      alone_sum += solved.schedule.free_time[i];
+    }
+    summary["sum_of_arrival_times"] = arrivals;
+    summary["longest_alone"] = alone;
+    summary["sum_alone"] = alone_sum;
+  }
   summary["schedule"] = plan.schedule;
   std::vector<std::string> pictures;
   try {
@@ -255,9 +289,12 @@ int run_solve(const SolveArgs& args) {
       longest = std::max(longest, solved.schedule.free_time[i]);
       waiting += solved.schedule.waiting[i];
     }
+    double arrivals = 0;
+    for (double a : solved.schedule.arrival) arrivals += a;
     std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
-                             "total waiting {:.2f}\n",
-                             plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, waiting);
+                             "sum of arrival times {:.2f}, total waiting {:.2f}\n",
+                             plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, arrivals, waiting);
+    if (!solved.method_note.empty()) std::cout << "method: " << solved.method << ": " << solved.method_note << "\n";
     for (const PhaseReport& p : solved.phases) {
       if (!p.cut) continue;
       if (p.name == "improving") {

@@ -39,6 +39,22 @@ const char* to_string(PlannerMethod method) {
   return "?";
 }
 
+const char* to_string(CoordinationMethod method) {
+  switch (method) {
+    case CoordinationMethod::kAuto: return "auto";
+    case CoordinationMethod::kCpsm: return "cpsm";
+    case CoordinationMethod::kSpaceTime: return "space-time";
+  }
+  return "?";
+}
+
+std::optional<CoordinationMethod> coordination_method_from_string(const std::string& text) {
+  if (text == "auto") return CoordinationMethod::kAuto;
+  if (text == "cpsm") return CoordinationMethod::kCpsm;
+  if (text == "space-time") return CoordinationMethod::kSpaceTime;
+  return std::nullopt;
+}
+
 std::optional<PlannerMethod> planner_method_from_string(const std::string& text) {
   if (text == "auto") return PlannerMethod::kAuto;
   if (text == "pso") return PlannerMethod::kPso;
@@ -523,7 +539,12 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
   if (const YAML::Node planner = root["planner"]) read_planner(in, planner, s.planner);
   if (const YAML::Node schedule = root["schedule"]) {
     in.require_map("schedule", schedule);
-    in.reject_unknown("schedule", schedule, {"safe_time"});
+    in.reject_unknown("schedule", schedule, {"safe_time", "method"});
+    if (schedule["method"]) {
+      const auto method = coordination_method_from_string(in.string("schedule.method", schedule["method"]));
+      if (!method) in.fail("schedule.method", schedule["method"], "expected auto, cpsm or space-time");
+      s.schedule.method = *method;
+    }
     if (schedule["safe_time"] && !schedule["safe_time"].IsNull()) {
       const double st = in.number("schedule.safe_time", schedule["safe_time"]);
       if (st < 0 || st > limits::kMaxTime) {

@@ -1,5 +1,7 @@
 #include <cpsm/schedule/solve.hpp>
 
+#include <cpsm/plan/path.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,6 +31,8 @@ void SolveOptions::validate() const {
   if (schedule.conflicts.max_slices < 1) throw std::invalid_argument("SolveOptions.schedule.conflicts.max_slices must be >= 1");
   if (max_repairs < -1) throw std::invalid_argument("SolveOptions.max_repairs must be >= -1");
   if (improvement_attempts < -1) throw std::invalid_argument("SolveOptions.improvement_attempts must be >= -1");
+  if (!(auto_ratio >= 1)) throw std::invalid_argument("SolveOptions.auto_ratio must be >= 1");
+  space_time.validate();
 }
 
 std::vector<PathGeometry> path_geometries(const Scenario& scenario, const std::vector<RobotPath>& paths) {
@@ -201,6 +205,294 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
   return finish(false);
 }
 
+/// The paper's Step 2 (CPSM) with cpsm's repairs; sets result.status, schedule, repairs.
+void schedule_cpsm(const Scenario& scenario, const SolveOptions& options, const Termination& required_share,
+                   const Termination& improvement_share, const Environments& environments, SolveResult& result,
+                   bool then_improve = true) {
+  const std::size_t n = scenario.robots.size();
+  auto stop = [&](const std::string& phase, std::vector<std::size_t> culprits, std::string message) {
+    result.status = SolveStatus::kTimeout;
+    result.cut_phase = phase;
+    result.culprits = std::move(culprits);
+    result.message = std::move(message);
+  };
+  const std::vector<MotionLimits> limits = motion_limits(scenario);
+  const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(n);
+  const auto t0 = std::chrono::steady_clock::now();
+  PhaseReport scheduling{"scheduling", 0, 0, 1};
+  PhaseReport repairing{"repairing"};
+  auto close_phases = [&](bool cut_now) {
+    // The first schedule is "scheduling"; everything after it, "repairing".
+    (result.repairs.empty() ? scheduling : repairing).cut = cut_now;
+    if (result.repairs.empty()) {
+      scheduling.seconds = since(t0);
+      result.phases.push_back(scheduling);
+    } else {
+      repairing.seconds = since(t0) - scheduling.seconds;
+      repairing.done = result.repairs.size();
+      result.phases.push_back(scheduling);
+      result.phases.push_back(repairing);
+    }
+  };
+  for (int attempt = 0;; ++attempt) {
+    if (attempt == 1) scheduling.seconds = since(t0);
+    if (options.progress) options.progress({attempt == 0 ? "scheduling" : "repairing", result.repairs.size(), 0});
+    result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule, required_share,
+                                     attempt == 0 ? options.progress : ProgressFn{});
+    if (result.schedule.status == ScheduleStatus::kTimeout) {
+      close_phases(true);
+      std::vector<std::size_t> everyone(n);
+      for (std::size_t i = 0; i < n; ++i) everyone[i] = i;
+      stop(attempt == 0 ? "scheduling" : "repairing", attempt == 0 ? everyone : result.culprits,
+           result.schedule.message);
+      return;
+    }
+    if (result.schedule.status == ScheduleStatus::kSolved) {
+      scheduling.done = 1;
+      close_phases(false);
+      result.status = SolveStatus::kSolved;
+      result.message.clear();
+      result.culprits.clear();
+      if (options.repair && then_improve) {
+        result.phases.push_back(improve(scenario, options, limits, improvement_share, environments, result));
+      }
+      return;
+    }
+    result.culprits = result.schedule.culprits;
+    result.where = result.schedule.where;
+    result.message = result.schedule.message;
+    result.status = SolveStatus::kNoSchedule;
+    if (!options.repair || attempt >= max_repairs || result.schedule.status != ScheduleStatus::kInfeasible ||
+        result.culprits.size() != 2) {
+      close_phases(false);
+      return;
+    }
+    const std::size_t a = result.culprits[0], b = result.culprits[1];
+    auto tried = [&](std::size_t robot, std::size_t around) {
+      for (const Repair& r : result.repairs) {
+        if (r.robot == robot && r.around == around) return true;
+      }
+      return false;
+    };
+    const VisibilityResult via_a =
+        tried(a, b) ? VisibilityResult{} : reroute(scenario, result.paths, a, b, options.planner, required_share, environments);
+    const VisibilityResult via_b =
+        tried(b, a) ? VisibilityResult{} : reroute(scenario, result.paths, b, a, options.planner, required_share, environments);
+    if (required_share.should_stop()) {
+      close_phases(true);
+      stop(result.repairs.empty() ? "scheduling" : "repairing", {a, b},
+           "the time limit ran out while rerouting one robot around the other");
+      return;
+    }
+    const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
+    if (!ok_a && !ok_b) {
+      result.message += "; no path around the other robot exists for either of them, so cpsm gives up";
+      close_phases(false);
+      return;
+    }
+    const double cost_a = ok_a ? via_a.length - result.paths[a].length : INFINITY;
+    const double cost_b = ok_b ? via_b.length - result.paths[b].length : INFINITY;
+    const bool pick_a = cost_a <= cost_b;
+    const std::size_t robot = pick_a ? a : b;
+    Repair repair{robot, pick_a ? b : a, result.paths[robot].length, 0};
+    result.paths[robot].path = pick_a ? via_a.path : via_b.path;
+    result.paths[robot].length = path_length(result.paths[robot].path);
+    result.paths[robot].method = "repaired";
+    result.paths[robot].status = PlanStatus::kFeasible;
+    repair.new_length = result.paths[robot].length;
+    result.repairs.push_back(repair);
+  }
+}
+
+/// Space-time trajectories as the result's schedule: arrival, waiting and time alone per robot,
+/// the conflict zones of the traced paths and the order in which the trajectories pass each
+/// (read off their times, as simulate does), so that the project diagram, the pictures and
+/// delayed execution work on it as on CPSM's.
+void adopt_space_time(const Scenario& scenario, const SolveOptions& options, SpaceTimeResult st,
+                      const Termination& termination, SolveResult& result) {
+  const std::size_t n = scenario.robots.size();
+  ScheduleResult sched;
+  result.trajectory_method.assign(n, "cpsm");
+  const std::vector<MotionLimits> limits = motion_limits(scenario);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Trajectory& t = st.trajectories[i];
+    RobotPath& p = result.paths[i];
+    if (st.planned[i]) {
+      p.path = traced_path(t);
+      p.length = path_length(p.path);
+      p.method = "space-time";
+      p.status = PlanStatus::kFeasible;
+      p.pso.reset();
+      result.trajectory_method[i] = "space-time";
+    }
+    const double alone = time_path(p.path, limits[i]).back().t;
+    sched.arrival.push_back(t.back().t);
+    sched.free_time.push_back(alone);
+    sched.waiting.push_back(std::max(0.0, t.back().t - alone));
+    sched.makespan = std::max(sched.makespan, t.back().t);
+  }
+  sched.zones = find_conflicts(path_geometries(scenario, result.paths), options.schedule.conflicts, termination);
+  if (termination.should_stop()) {
+    sched.zones.clear();
+    result.method_note += "; the time limit ran out before the conflict zones were listed, so the plan states no passing orders";
+  }
+  for (std::size_t z = 0; z < sched.zones.size(); ++z) {
+    const ConflictZone& zone = sched.zones[z];
+    const double ti = time_reaching(st.trajectories[zone.i], zone.ci), tj = time_reaching(st.trajectories[zone.j], zone.cj);
+    PassingDecision d;
+    d.zone = z;
+    d.first = ti <= tj ? zone.i : zone.j;
+    d.second = ti <= tj ? zone.j : zone.i;
+    d.first_time = std::min(ti, tj);
+    d.second_time = std::max(ti, tj);
+    sched.decisions.push_back(d);
+  }
+  sched.trajectories = std::move(st.trajectories);
+  st.trajectories.clear();
+  result.schedule = std::move(sched);
+  result.space_time = std::move(st);
+  result.method = "space-time";
+  result.status = SolveStatus::kSolved;
+  result.message.clear();
+  result.culprits.clear();
+  result.cut_phase.clear();
+}
+
+std::vector<Path> routes_of(const std::vector<RobotPath>& paths) {
+  std::vector<Path> out;
+  for (const RobotPath& p : paths) out.push_back(has_path(p.status) ? p.path : Path{});
+  return out;
+}
+
+PhaseReport space_time_phase(const SpaceTimeResult& st, double seconds, std::size_t robots) {
+  PhaseReport p{"space-time", seconds, st.status == SpaceTimeStatus::kSolved ? robots : 0, robots};
+  p.cut = st.status == SpaceTimeStatus::kTimeout || st.improvement_cut;
+  return p;
+}
+
+/// Step 2 and what cpsm adds: CPSM, and the space-time planner where the method says so.
+void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& options, const Termination& all,
+                             std::chrono::steady_clock::time_point started, const Environments& environments,
+                             SolveResult& result) {
+  const std::size_t n = scenario.robots.size();
+  const double limit = options.time_limit;
+  // A share of the whole solve's budget, counted from the solve's start.
+  auto until = [&](double share) { return all.within(share * limit - since(started)); };
+  const Termination required_share = until(0.9);
+  const Termination improvement_share = until(0.8);
+  CoordinationMethod method = options.schedule.model == ConflictModel::kNodes ? CoordinationMethod::kCpsm : options.method;
+  const bool given = std::any_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
+  // Given paths are kept as given, and without repair no path may change: CPSM alone.
+  if ((given || !options.repair) && method == CoordinationMethod::kAuto) method = CoordinationMethod::kCpsm;
+  result.trajectory_method.assign(n, "cpsm");
+  if (method == CoordinationMethod::kSpaceTime) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<Path> routes = routes_of(result.paths);
+    SpaceTimeResult st = plan_space_time(scenario, environments, options.space_time, required_share, improvement_share,
+                                         nullptr, options.progress, &routes);
+    result.phases.push_back(space_time_phase(st, since(t0), n));
+    if (st.status == SpaceTimeStatus::kSolved) {
+      result.method_note = "the space-time planner, as asked";
+      adopt_space_time(scenario, options, std::move(st), required_share, result);
+      return;
+    }
+    result.status = st.status == SpaceTimeStatus::kTimeout ? SolveStatus::kTimeout : SolveStatus::kNoSchedule;
+    if (st.status == SpaceTimeStatus::kTimeout) result.cut_phase = "space-time";
+    result.culprits = {st.failed_robot};
+    result.where = scenario.robots[st.failed_robot].start;
+    result.message = st.message;
+    result.method = "space-time";
+    result.space_time = std::move(st);
+    return;
+  }
+  const bool automatic = method == CoordinationMethod::kAuto;
+  // In auto, CPSM's optional improvement runs only once CPSM's schedule is the one kept.
+  schedule_cpsm(scenario, options, automatic ? until(0.45) : required_share, improvement_share,
+                environments, result, !automatic);
+  if (!automatic) return;
+  // Today's CPSM result first (with its own improvement, within 40% of the limit): the
+  // space-time plan replaces it only where it is no worse in both measures.
+  const bool cpsm_solved = result.status == SolveStatus::kSolved;
+  if (cpsm_solved && options.repair) {
+    result.phases.push_back(improve(scenario, options, motion_limits(scenario), until(0.4), environments, result));
+  }
+  double soc = 0, makespan = 0, alone_soc = 0, alone_makespan = 0;
+  if (cpsm_solved) {
+    for (std::size_t i = 0; i < n; ++i) {
+      soc += result.schedule.arrival[i];
+      makespan = std::max(makespan, result.schedule.arrival[i]);
+      alone_soc += result.schedule.free_time[i];
+      alone_makespan = std::max(alone_makespan, result.schedule.free_time[i]);
+    }
+    if (makespan <= options.auto_ratio * alone_makespan && soc <= options.auto_ratio * alone_soc) {
+      result.method_note = fmt::format("CPSM's makespan and sum of arrival times are within {:g} times the robots' own travel times",
+                                       options.auto_ratio);
+      return;
+    }
+  }
+  if (required_share.should_stop()) return;
+  // Prioritized planning from scratch; then the improvement from the better of its plan and
+  // CPSM's.
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Path> routes = routes_of(result.paths);
+  SpaceTimeParams first_pass = options.space_time;
+  first_pass.lns_iterations = 0;
+  SpaceTimeResult fresh = plan_space_time(scenario, environments, first_pass, required_share, improvement_share, nullptr,
+                                          options.progress, &routes);
+  auto cost = [](double sum, double span) { return sum + span; };
+  const bool fresh_solved = fresh.status == SpaceTimeStatus::kSolved;
+  const bool from_fresh = fresh_solved && (!cpsm_solved || cost(fresh.sum_of_arrivals, fresh.makespan) < cost(soc, makespan));
+  std::optional<SpaceTimeResult> improved;
+  if ((from_fresh || cpsm_solved) && !improvement_share.should_stop() && options.space_time.lns_iterations > 0) {
+    const std::vector<Trajectory>& start = from_fresh ? fresh.trajectories : result.schedule.trajectories;
+    improved = plan_space_time(scenario, environments, options.space_time, required_share, improvement_share, &start,
+                               options.progress, &routes);
+    if (improved->status != SpaceTimeStatus::kSolved) {
+      improved.reset();
+    } else if (from_fresh) {
+      improved->planned.assign(n, true);
+      improved->restarts = fresh.restarts;
+      improved->planning_seconds = fresh.planning_seconds;
+    }
+  }
+  std::optional<SpaceTimeResult> best;
+  if (improved) {
+    best = std::move(improved);
+  } else if (fresh_solved) {
+    best = std::move(fresh);
+  }
+  result.phases.push_back(space_time_phase(best ? *best : fresh, since(t0), n));
+  if (cpsm_solved && best) {
+    const double eps = 1e-9 * std::max(1.0, makespan);
+    if (!(best->makespan <= makespan + eps && best->sum_of_arrivals <= soc + eps &&
+          cost(best->sum_of_arrivals, best->makespan) < cost(soc, makespan) - eps)) {
+      result.method_note = fmt::format(
+          "CPSM's schedule waited long (makespan {:.4g}, sum of arrival times {:.4g}); the space-time planner's best "
+          "(makespan {:.4g}, sum {:.4g}) was not better in both, so CPSM's is kept",
+          makespan, soc, best->makespan, best->sum_of_arrivals);
+      return;
+    }
+  }
+  if (best) {
+    result.method_note = cpsm_solved ? fmt::format("CPSM's schedule waited long (makespan {:.4g}, sum of arrival times {:.4g}); "
+                                                   "the space-time planner's is better in both",
+                                                   makespan, soc)
+                                     : fmt::format("CPSM found no schedule ({}); the space-time planner did", result.message);
+    result.repairs.clear();
+    adopt_space_time(scenario, options, std::move(*best), required_share, result);
+    return;
+  }
+  // Neither: CPSM's result stands (a refusal names the robots and the place), with what the
+  // space-time planner found.
+  if (cpsm_solved) {
+    result.method_note = fmt::format("CPSM's schedule waited long; the space-time planner found none ({})", fresh.message);
+    return;
+  }
+  result.message += fmt::format("; the space-time planner found no plan either: {}", fresh.message);
+  if (fresh.status == SpaceTimeStatus::kTimeout && result.status == SolveStatus::kTimeout) result.cut_phase = "space-time";
+  result.space_time = std::move(fresh);
+}
+
 }  // namespace
 
 SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
@@ -210,8 +502,7 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
   if (options.cancel) all.with_cancel(options.cancel);
   all = all.within(options.time_limit);
   const Termination planning_share = all.within(0.6 * options.time_limit);
-  const Termination required_share = all.within(0.9 * options.time_limit);
-  const Termination improvement_share = all.within(0.8 * options.time_limit);
+  const auto started = std::chrono::steady_clock::now();
   SolveResult result;
   auto stop = [&](const std::string& phase, std::vector<std::size_t> culprits, std::string message) {
     result.status = SolveStatus::kTimeout;
@@ -221,10 +512,16 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
     return result;
   };
 
-  // Step 1: a path for every robot.
+  // Step 1: a path for every robot (the space-time planner alone plans its own).
   auto t0 = std::chrono::steady_clock::now();
   const Environments environments = build_environments(scenario, options.planner.inflation);
-  result.paths = plan_paths(scenario, options.planner, environments, planning_share, options.progress);
+  // The space-time planner alone needs only each robot's shortest route (to follow where it
+  // need not give way): the visibility planner's, not PSO's.
+  PlannerOptions planner = options.planner;
+  if (options.method == CoordinationMethod::kSpaceTime && options.schedule.model != ConflictModel::kNodes) {
+    planner.method = PlannerMethod::kVisibility;
+  }
+  result.paths = plan_paths(scenario, planner, environments, planning_share, options.progress);
   PhaseReport planning{"planning", since(t0), 0, n};
   std::vector<std::size_t> unplanned, cut;
   for (std::size_t i = 0; i < n; ++i) {
@@ -252,89 +549,8 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
     return result;
   }
 
-  // Step 2: the schedule, with repairs where no schedule exists for the paths as planned.
-  const std::vector<MotionLimits> limits = motion_limits(scenario);
-  const int max_repairs = options.max_repairs >= 0 ? options.max_repairs : 2 * static_cast<int>(n);
-  t0 = std::chrono::steady_clock::now();
-  PhaseReport scheduling{"scheduling", 0, 0, 1};
-  PhaseReport repairing{"repairing"};
-  auto close_phases = [&](bool cut_now) {
-    // The first schedule is "scheduling"; everything after it, "repairing".
-    (result.repairs.empty() ? scheduling : repairing).cut = cut_now;
-    if (result.repairs.empty()) {
-      scheduling.seconds = since(t0);
-      result.phases.push_back(scheduling);
-    } else {
-      repairing.seconds = since(t0) - scheduling.seconds;
-      repairing.done = result.repairs.size();
-      result.phases.push_back(scheduling);
-      result.phases.push_back(repairing);
-    }
-  };
-  for (int attempt = 0;; ++attempt) {
-    if (attempt == 1) scheduling.seconds = since(t0);
-    if (options.progress) options.progress({attempt == 0 ? "scheduling" : "repairing", result.repairs.size(), 0});
-    result.schedule = schedule_paths(path_geometries(scenario, result.paths), limits, options.schedule, required_share,
-                                     attempt == 0 ? options.progress : ProgressFn{});
-    if (result.schedule.status == ScheduleStatus::kTimeout) {
-      close_phases(true);
-      std::vector<std::size_t> everyone(n);
-      for (std::size_t i = 0; i < n; ++i) everyone[i] = i;
-      return stop(attempt == 0 ? "scheduling" : "repairing", attempt == 0 ? everyone : result.culprits,
-                  result.schedule.message);
-    }
-    if (result.schedule.status == ScheduleStatus::kSolved) {
-      scheduling.done = 1;
-      close_phases(false);
-      result.status = SolveStatus::kSolved;
-      result.message.clear();
-      result.culprits.clear();
-      if (options.repair) result.phases.push_back(improve(scenario, options, limits, improvement_share, environments, result));
-      return result;
-    }
-    result.culprits = result.schedule.culprits;
-    result.where = result.schedule.where;
-    result.message = result.schedule.message;
-    result.status = SolveStatus::kNoSchedule;
-    if (!options.repair || attempt >= max_repairs || result.schedule.status != ScheduleStatus::kInfeasible ||
-        result.culprits.size() != 2) {
-      close_phases(false);
-      return result;
-    }
-    const std::size_t a = result.culprits[0], b = result.culprits[1];
-    auto tried = [&](std::size_t robot, std::size_t around) {
-      for (const Repair& r : result.repairs) {
-        if (r.robot == robot && r.around == around) return true;
-      }
-      return false;
-    };
-    const VisibilityResult via_a =
-        tried(a, b) ? VisibilityResult{} : reroute(scenario, result.paths, a, b, options.planner, required_share, environments);
-    const VisibilityResult via_b =
-        tried(b, a) ? VisibilityResult{} : reroute(scenario, result.paths, b, a, options.planner, required_share, environments);
-    if (required_share.should_stop()) {
-      close_phases(true);
-      return stop(result.repairs.empty() ? "scheduling" : "repairing", {a, b},
-                  "the time limit ran out while rerouting one robot around the other");
-    }
-    const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
-    if (!ok_a && !ok_b) {
-      result.message += "; no path around the other robot exists for either of them, so cpsm gives up";
-      close_phases(false);
-      return result;
-    }
-    const double cost_a = ok_a ? via_a.length - result.paths[a].length : INFINITY;
-    const double cost_b = ok_b ? via_b.length - result.paths[b].length : INFINITY;
-    const bool pick_a = cost_a <= cost_b;
-    const std::size_t robot = pick_a ? a : b;
-    Repair repair{robot, pick_a ? b : a, result.paths[robot].length, 0};
-    result.paths[robot].path = pick_a ? via_a.path : via_b.path;
-    result.paths[robot].length = path_length(result.paths[robot].path);
-    result.paths[robot].method = "repaired";
-    result.paths[robot].status = PlanStatus::kFeasible;
-    repair.new_length = result.paths[robot].length;
-    result.repairs.push_back(repair);
-  }
+  schedule_and_coordinate(scenario, options, all, started, environments, result);
+  return result;
 }
 
 }  // namespace cpsm

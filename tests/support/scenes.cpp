@@ -280,3 +280,293 @@ PlanFile plan_with_names(const std::vector<std::string>& names, double duration,
 }
 
 }  // namespace cpsm::scenes
+
+namespace cpsm::scenes {
+
+namespace {
+
+using Grid = std::vector<std::vector<char>>;  // [y][x], 1: blocked
+
+/// Blocked cells as rectangles: runs along each row, merged with the identical run of the rows
+/// below.
+std::vector<Shape> grid_rectangles(const Grid& g) {
+  struct Run {
+    int x0, x1, y0, y1;
+  };
+  std::vector<Run> open, done;
+  for (int y = 0; y < static_cast<int>(g.size()); ++y) {
+    std::vector<Run> row;
+    const int w = static_cast<int>(g[static_cast<std::size_t>(y)].size());
+    for (int x = 0; x < w;) {
+      if (!g[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)]) {
+        ++x;
+        continue;
+      }
+      int e = x;
+      while (e < w && g[static_cast<std::size_t>(y)][static_cast<std::size_t>(e)]) ++e;
+      row.push_back({x, e, y, y + 1});
+      x = e;
+    }
+    std::vector<Run> next;
+    for (Run r : row) {
+      auto it = std::find_if(open.begin(), open.end(), [&](const Run& o) { return o.x0 == r.x0 && o.x1 == r.x1; });
+      if (it != open.end()) {
+        r.y0 = it->y0;
+        open.erase(it);
+      }
+      next.push_back(r);
+    }
+    for (const Run& o : open) done.push_back(o);
+    open = next;
+  }
+  for (const Run& o : open) done.push_back(o);
+  std::vector<Shape> out;
+  for (const Run& r : done) out.push_back(RectangleShape{{double(r.x0), double(r.y0)}, {double(r.x1), double(r.y1)}});
+  return out;
+}
+
+std::vector<std::pair<int, int>> largest_part(const Grid& g) {
+  const int h = static_cast<int>(g.size()), w = static_cast<int>(g[0].size());
+  std::vector<int> label(static_cast<std::size_t>(w * h), -1);
+  std::vector<std::pair<int, int>> best;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (g[y][x] || label[y * w + x] >= 0) continue;
+      std::vector<std::pair<int, int>> part{{x, y}};
+      label[y * w + x] = 1;
+      for (std::size_t k = 0; k < part.size(); ++k) {
+        const auto [cx, cy] = part[k];
+        for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int nx = cx + dx, ny = cy + dy;
+          if (nx < 0 || ny < 0 || nx >= w || ny >= h || g[ny][nx] || label[ny * w + nx] >= 0) continue;
+          label[ny * w + nx] = 1;
+          part.push_back({nx, ny});
+        }
+      }
+      if (part.size() > best.size()) best = std::move(part);
+    }
+  }
+  return best;
+}
+
+Grid room_grid(Rng& rng) {
+  const int n = 64;
+  Grid g(n, std::vector<char>(n, 0));
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) g[y][x] = ((x % 8 == 7 && x < n - 1) || (y % 8 == 7 && y < n - 1)) ? 1 : 0;
+  }
+  // A door of one cell in every wall between two neighbouring rooms.
+  for (int ry = 0; ry < 8; ++ry) {
+    for (int rx = 0; rx < 8; ++rx) {
+      if (rx < 7) g[ry * 8 + rng.integer(0, 6)][rx * 8 + 7] = 0;
+      if (ry < 7) g[ry * 8 + 7][rx * 8 + rng.integer(0, 6)] = 0;
+    }
+  }
+  return g;
+}
+
+Grid maze_grid(Rng& rng, double loops) {
+  const int n = 128, cells = (n - 1) / 2;
+  Grid g(n, std::vector<char>(n, 1));
+  std::vector<char> seen(static_cast<std::size_t>(cells * cells), 0);
+  std::vector<std::pair<int, int>> stack{{0, 0}};
+  seen[0] = 1;
+  g[1][1] = 0;
+  while (!stack.empty()) {
+    const auto [x, y] = stack.back();
+    std::vector<std::pair<int, int>> options;
+    for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx >= 0 && ny >= 0 && nx < cells && ny < cells && !seen[ny * cells + nx]) options.push_back({nx, ny});
+    }
+    if (options.empty()) {
+      stack.pop_back();
+      continue;
+    }
+    const auto [nx, ny] = options[static_cast<std::size_t>(rng.integer(0, static_cast<int>(options.size()) - 1))];
+    g[2 * ny + 1][2 * nx + 1] = 0;
+    g[y + ny + 1][x + nx + 1] = 0;
+    seen[ny * cells + nx] = 1;
+    stack.push_back({nx, ny});
+  }
+  // Loops: inner walls between two cells opened at random.
+  for (int y = 1; y < n - 1; ++y) {
+    for (int x = 1; x < n - 1; ++x) {
+      if (!g[y][x]) continue;
+      const bool between_x = x % 2 == 0 && y % 2 == 1 && !g[y][x - 1] && !g[y][x + 1];
+      const bool between_y = y % 2 == 0 && x % 2 == 1 && !g[y - 1][x] && !g[y + 1][x];
+      if ((between_x || between_y) && rng.uniform(0, 1) < loops) g[y][x] = 0;
+    }
+  }
+  return g;
+}
+
+Grid random_grid(Rng& rng, double blocked) {
+  const int n = 64;
+  Grid g(n, std::vector<char>(n, 0));
+  for (auto& row : g) {
+    for (auto& c : row) c = rng.uniform(0, 1) < blocked ? 1 : 0;
+  }
+  return g;
+}
+
+Grid warehouse_grid(int cols, int rows) {
+  const int shelf = 10, aisle = 2;
+  const int w = cols * (shelf + aisle) + aisle, h = rows * (1 + aisle) + aisle;
+  Grid g(h, std::vector<char>(w, 0));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      for (int x = 0; x < shelf; ++x) g[aisle + r * (1 + aisle)][aisle + c * (shelf + aisle) + x] = 1;
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+const char* to_string(MapFamily family) {
+  switch (family) {
+    case MapFamily::kRoom: return "room";
+    case MapFamily::kMaze: return "maze";
+    case MapFamily::kRandom: return "random";
+    case MapFamily::kWarehouse: return "warehouse";
+  }
+  return "?";
+}
+
+Scenario mapf_scene(MapFamily family, const MapfParams& p) {
+  Rng rng(p.seed);
+  Grid g;
+  switch (family) {
+    case MapFamily::kRoom: g = room_grid(rng); break;
+    case MapFamily::kMaze: g = maze_grid(rng, p.maze_loops); break;
+    case MapFamily::kRandom: g = random_grid(rng, p.blocked); break;
+    case MapFamily::kWarehouse: g = warehouse_grid(p.shelf_columns, p.shelf_rows); break;
+  }
+  std::vector<std::pair<int, int>> free = largest_part(g);
+  // Cells outside the part are blocked, so that every robot can reach every other's cell.
+  std::vector<std::vector<char>> in(g.size(), std::vector<char>(g[0].size(), 0));
+  for (auto [x, y] : free) in[y][x] = 1;
+  for (std::size_t y = 0; y < g.size(); ++y) {
+    for (std::size_t x = 0; x < g[y].size(); ++x) {
+      if (!in[y][x]) g[y][x] = 1;
+    }
+  }
+  Scenario s;
+  s.source = fmt::format("{}-{}-{}", to_string(family), p.robots, p.seed);
+  s.workspace.bounds = {{0, 0}, {double(g[0].size()), double(g.size())}};
+  s.workspace.obstacles = grid_rectangles(g);
+  // Distinct cells for all starts and goals.
+  for (std::size_t k = free.size(); k > 1; --k) std::swap(free[k - 1], free[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
+  const double radii[3] = {p.min_radius, 0.5 * (p.min_radius + p.max_radius), p.max_radius};
+  for (int i = 0; i < p.robots && static_cast<std::size_t>(2 * i + 1) < free.size(); ++i) {
+    const auto [sx, sy] = free[static_cast<std::size_t>(2 * i)];
+    const auto [gx, gy] = free[static_cast<std::size_t>(2 * i + 1)];
+    const double r = p.distinct_radii ? rng.uniform(p.min_radius, p.max_radius) : radii[i % 3];
+    s.robots.push_back(make_robot(fmt::format("r{}", i), {sx + 0.5, sy + 0.5}, {gx + 0.5, gy + 0.5}, r));
+  }
+  validate(s);
+  return s;
+}
+
+Scenario door_swap_scene(double door_width, double radius, double wall) {
+  Scenario s;
+  s.source = "door_swap";
+  const double x0 = 20, x1 = 20 + wall, h = 20;
+  s.workspace.bounds = {{0, 0}, {x1 + 20, h}};
+  const double lo = h / 2 - door_width / 2, hi = h / 2 + door_width / 2;
+  s.workspace.obstacles.push_back(RectangleShape{{x0, 0}, {x1, lo}});
+  s.workspace.obstacles.push_back(RectangleShape{{x0, hi}, {x1, h}});
+  s.robots.push_back(make_robot("a", {5, h / 2}, {x1 + 15, h / 2}, radius));
+  s.robots.push_back(make_robot("b", {x1 + 15, h / 2}, {5, h / 2}, radius));
+  validate(s);
+  return s;
+}
+
+Scenario corridor_swap_scene(double width, double radius, double length) {
+  Scenario s;
+  s.source = "corridor_swap";
+  const double h = 30, x0 = 20, x1 = 20 + length;
+  s.workspace.bounds = {{0, 0}, {x1 + 20, h}};
+  s.workspace.obstacles.push_back(RectangleShape{{x0, 0}, {x1, h / 2 - width / 2}});
+  s.workspace.obstacles.push_back(RectangleShape{{x0, h / 2 + width / 2}, {x1, h}});
+  s.robots.push_back(make_robot("a", {6, h / 2}, {x1 + 14, h / 2}, radius));
+  s.robots.push_back(make_robot("b", {x1 + 14, h / 2}, {6, h / 2}, radius));
+  validate(s);
+  return s;
+}
+
+Scenario rooms_swap_scene(int per_room) {
+  Scenario s;
+  s.source = "rooms_swap";
+  s.workspace.bounds = {{0, 0}, {41, 20}};
+  s.workspace.obstacles.push_back(RectangleShape{{20, 0}, {21, 8.5}});
+  s.workspace.obstacles.push_back(RectangleShape{{20, 11.5}, {21, 20}});
+  for (int k = 0; k < per_room; ++k) {
+    const Vec2 left{4.0 + 4.0 * (k % 4), 4.0 + 4.0 * (k / 4)}, right{left.x + 21 + 2, left.y};
+    s.robots.push_back(make_robot(fmt::format("l{}", k), left, {right.x, 20 - right.y}, 1.0));
+    s.robots.push_back(make_robot(fmt::format("r{}", k), right, {left.x, 20 - left.y}, 1.0));
+  }
+  validate(s);
+  return s;
+}
+
+Scenario parked_aisles_scene(std::uint64_t seed, int robots) {
+  Rng rng(seed);
+  Scenario s;
+  s.source = fmt::format("parked_aisles-{}-{}", robots, seed);
+  const int aisles = 6;
+  const double shelf = 2.0, aisle = 4.6, pitch = shelf + aisle, x0 = 15, x1 = 55;
+  s.workspace.bounds = {{0, 0}, {x1 + 15, aisles * pitch + shelf}};
+  for (int k = 0; k <= aisles; ++k) s.workspace.obstacles.push_back(RectangleShape{{x0, k * pitch}, {x1, k * pitch + shelf}});
+  // Goals: slots along the aisles, against a shelf (alternately each side), spaced 2.5 apart.
+  std::vector<Vec2> goals, starts;
+  for (int k = 0; k < aisles; ++k) {
+    const double y_low = k * pitch + shelf + 1.05, y_high = (k + 1) * pitch - 1.05;
+    for (int slot = 0; slot < 14; ++slot) goals.push_back({x0 + 3 + 2.6 * slot, slot % 2 ? y_high : y_low});
+  }
+  for (int k = 0; k < 24; ++k) {
+    starts.push_back({3.0 + 3.0 * (k % 4), 2.5 + 3.5 * (k / 4)});
+    starts.push_back({x1 + 3.0 + 3.0 * (k % 4), 2.5 + 3.5 * (k / 4)});
+  }
+  for (std::size_t k = goals.size(); k > 1; --k) std::swap(goals[k - 1], goals[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
+  for (std::size_t k = starts.size(); k > 1; --k) std::swap(starts[k - 1], starts[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
+  for (int i = 0; i < robots; ++i) s.robots.push_back(make_robot(fmt::format("r{}", i), starts.at(i), goals.at(i), 1.0));
+  validate(s);
+  return s;
+}
+
+Scenario open_mixed_scene(std::uint64_t seed, int robots) {
+  std::mt19937_64 rng(seed);
+  auto u = [&](double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
+  for (;;) {
+    Scenario s;
+    s.source = fmt::format("open_mixed-{}-{}", robots, seed);
+    s.workspace.bounds = {{0, 0}, {400, 300}};
+    for (int k = 0; k < 12; ++k) {
+      const Vec2 c{u(40, 340), u(30, 250)};
+      s.workspace.obstacles.push_back(RectangleShape{c, c + Vec2{u(10, 40), u(10, 40)}});
+    }
+    const Environment probe(s.workspace, 4.0);
+    int tries = 0;
+    while (static_cast<int>(s.robots.size()) < robots && ++tries < 100000) {
+      Robot r = make_robot(fmt::format("r{}", s.robots.size()), {u(5, 395), u(5, 295)}, {u(5, 395), u(5, 295)}, u(1, 4), u(0.5, 2));
+      if (s.robots.size() % 3 == 2) r.max_accel = u(0.2, 1.0);
+      if (!probe.point_free(r.start) || !probe.point_free(r.goal)) continue;
+      bool clash = false;
+      for (const Robot& o : s.robots) {
+        clash |= distance(o.start, r.start) < o.radius + r.radius + 2;
+        clash |= distance(o.goal, r.goal) < o.radius + r.radius + 2;
+      }
+      if (!clash) s.robots.push_back(r);
+    }
+    try {
+      validate(s);
+      return s;
+    } catch (const ScenarioError&) {
+      rng.seed(++seed);
+    }
+  }
+}
+
+}  // namespace cpsm::scenes

@@ -72,3 +72,51 @@ PlanRobot plan_robot(const std::string& name, double radius, Trajectory trajecto
 PlanFile plan_with_names(const std::vector<std::string>& names, double duration, bool crossing = false);
 
 }  // namespace cpsm::scenes
+
+namespace cpsm::scenes {
+
+/// The standard MAPF benchmark map families (Stern et al., SoCS 2019) as polygon maps: blocked
+/// cells of size 1 merged into rectangles, robots at the centres of distinct free cells of one
+/// connected part, random starts and goals.
+enum class MapFamily {
+  kRoom,       ///< 64 x 64: 8 x 8 rooms of 7 x 7 cells, walls one cell thick, a door of one cell between neighbours
+  kMaze,       ///< 128 x 128: corridors one cell wide (a depth-first maze, `maze_loops` of its walls opened)
+  kRandom,     ///< 64 x 64: `blocked` of the cells blocked at random
+  kWarehouse,  ///< shelves of 10 x 1 cells in `shelf_columns` x `shelf_rows`, aisles 2 wide
+};
+struct MapfParams {
+  int robots = 20;
+  std::uint64_t seed = 1;
+  /// Radii drawn from {min, mid, max} in turn (a mixed fleet) or, with `distinct_radii`,
+  /// uniformly in [min, max].
+  double min_radius = 0.40, max_radius = 0.49;
+  bool distinct_radii = false;
+  double maze_loops = 0.0;   ///< share of a maze's inner walls opened after carving, [0, 1]
+  double blocked = 0.10;     ///< random maps
+  int shelf_columns = 20, shelf_rows = 40;
+};
+Scenario mapf_scene(MapFamily family, const MapfParams& params);
+const char* to_string(MapFamily family);
+
+/// Two rooms 20 x 20 joined by a door of `door_width` in a wall `wall` thick; robot a starts in
+/// the left room on b's goal line, b in the right room on a's: they must pass in the door.
+Scenario door_swap_scene(double door_width, double radius, double wall = 1.0);
+
+/// Two open rooms 20 x 30 joined by a corridor `width` wide and `length` long; each robot
+/// starts in one room on the corridor's axis, on the other's line, and goes to the other room.
+Scenario corridor_swap_scene(double width, double radius, double length = 30.0);
+
+/// Two rooms of 20 x 20 joined by one door 3 wide, `per_room` robots of radius 1 in each, every
+/// robot to a cell of the other room.
+Scenario rooms_swap_scene(int per_room);
+
+/// A store of 6 aisles 4.6 wide (robots of radius 1 pass a parked one) between shelves 40
+/// long; `robots` robots from the open ends to goals inside the aisles (so the later ones pass
+/// the parked earlier ones), random from `seed`.
+Scenario parked_aisles_scene(std::uint64_t seed, int robots);
+
+/// `robots` robots of radii 1-4 and speeds 0.5-2 (every third with an acceleration limit) on an
+/// open 400 x 300 map with 12 rectangles, random starts and goals from `seed`.
+Scenario open_mixed_scene(std::uint64_t seed, int robots);
+
+}  // namespace cpsm::scenes

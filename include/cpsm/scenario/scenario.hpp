@@ -42,8 +42,19 @@ struct PlannerSettings {
   std::optional<double> time_limit;
 };
 
+/// How the robots are coordinated once each has a path (the `schedule.method` field).
+enum class CoordinationMethod {
+  kAuto,       ///< the paper's CPSM first; the space-time planner where CPSM refuses or waits long
+  kCpsm,       ///< the paper's CPSM alone (fixed paths, passing orders)
+  kSpaceTime,  ///< the space-time planner alone (safe intervals, prioritized, large neighbourhoods)
+};
+const char* to_string(CoordinationMethod method);
+/// "auto", "cpsm", "space-time"; nothing for anything else.
+std::optional<CoordinationMethod> coordination_method_from_string(const std::string& text);
+
 struct ScheduleSettings {
   std::optional<double> safe_time;  ///< the paper's ST
+  CoordinationMethod method = CoordinationMethod::kAuto;
 };
 
 struct Scenario {

@@ -12,6 +12,7 @@
 // best schedule found so far. Below the limit nothing depends on the clock: the same seed gives
 // the same result.
 #include <cpsm/plan/planner.hpp>
+#include <cpsm/plan/space_time.hpp>
 #include <cpsm/schedule/scheduler.hpp>
 
 #include <atomic>
@@ -25,6 +26,16 @@ inline constexpr double kDefaultTimeLimit = 60.0;
 struct SolveOptions {
   PlannerOptions planner;
   ScheduleParams schedule;
+  /// kAuto: CPSM first (with up to 45% of the time limit for its schedule and repairs); where it
+  /// finds no schedule, or its makespan or sum of arrival times exceeds `auto_ratio` times the
+  /// robots' own travel times, the space-time planner runs too (seeded with CPSM's schedule
+  /// where there is one, and from scratch) and the better plan is kept: the space-time one only
+  /// when neither its makespan nor its sum of arrival times is higher. The paper's node model
+  /// (ConflictModel::kNodes), robots with given paths and `repair` off (no path may change)
+  /// make kAuto use CPSM alone.
+  CoordinationMethod method = CoordinationMethod::kAuto;
+  double auto_ratio = 1.1;  ///< >= 1
+  SpaceTimeParams space_time;
   bool repair = true;
   int max_repairs = -1;  ///< -1: twice the number of robots
   /// After a schedule is found: try rerouting one robot of a long head-on shared stretch around
@@ -69,6 +80,14 @@ const char* to_string(SolveStatus status);
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kSolved;
+  /// Which coordination produced the schedule: "cpsm" or "space-time"; and why (auto).
+  std::string method = "cpsm";
+  std::string method_note;
+  /// Per robot, what produced its trajectory: "cpsm" or "space-time" (within a space-time plan,
+  /// robots the improvement left alone keep CPSM's).
+  std::vector<std::string> trajectory_method;
+  /// The space-time planner's run, when it ran (its trajectories moved into `schedule`).
+  std::optional<SpaceTimeResult> space_time;
   std::vector<RobotPath> paths;
   ScheduleResult schedule;
   std::vector<Repair> repairs;

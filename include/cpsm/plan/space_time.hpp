@@ -1,0 +1,100 @@
+#pragma once
+// Planning in space and time, for where fixed paths cannot work: one robot must leave another's
+// way (step into a room or a pocket, wait, go on later), as in doors, corridors, aisles, mazes
+// and warehouses.
+//
+// - One robot among moving ones: safe-interval path planning in continuous time (SIPP,
+//   Phillips & Likhachev, ICRA 2011; its continuous-time any-angle forms AA-SIPP(m), Yakovlev &
+//   Andreychuk, ICAPS 2017, and CCBS, Andreychuk et al., AIJ 2022) over the robot's roadmap
+//   (roadmap.hpp). A vertex's safe intervals and an edge's unsafe departure times against the
+//   other robots' trajectories are computed in closed form: both move piecewise linearly, so for
+//   one piece of each the times at which the discs overlap form a convex set in the plane of
+//   (departure time, time along the edge), whose projection is found exactly from its
+//   boundary (the vertices of the feasible parallelogram, its edges' crossings with the ellipse
+//   of overlap, and the ellipse's own extreme points). Robots wait at vertices; a robot with an
+//   acceleration limit moves rest to rest along each edge (the timing of timing.hpp).
+// - Prioritized planning (Erdmann & Lozano-Perez 1987) with the usual remedies: a robot that has
+//   arrived stays where it is for ever; a robot not planned yet is kept clear of where it
+//   waits (its start) as long as that leaves a way, and ignored otherwise; the priority order
+//   is a topological order of "must go first" (a robot whose route passes another's goal goes
+//   before it, one whose start lies on another's route too), cycles broken where fewest such
+//   rules are unmet; when a robot finds no plan, the planned robots in its way (parked on its
+//   route, or running over its start) step back, it is placed, and they are placed again after
+//   it (priority inversion); failing that, prioritized planning starts again with it first.
+// - Anytime improvement by large-neighbourhood search (MAPF-LNS, Li et al., IJCAI 2021): groups
+//   of robots (the most delayed one and those in its way, those around one place, random ones)
+//   are replanned against all others, and the result kept when it lowers the sum of arrival
+//   times without raising the makespan, or the makespan without raising the sum.
+// Deterministic: a seed in, the same trajectories out, whatever the thread count, unless the
+// termination fires.
+#include <cpsm/io/plan_file.hpp>
+#include <cpsm/plan/path.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/plan/progress.hpp>
+#include <cpsm/plan/roadmap.hpp>
+#include <cpsm/plan/termination.hpp>
+#include <cpsm/scenario/scenario.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cpsm {
+
+struct SpaceTimeParams {
+  RoadmapParams roadmap;
+  /// Times prioritized planning starts again (the robot that failed first) before giving up, >= 0.
+  int restarts = 8;
+  /// Most neighbourhoods the improvement replans, >= 0 (0: no improvement).
+  int lns_iterations = 200;
+  /// The improvement ends after this many neighbourhoods in a row brought nothing, >= 1.
+  int lns_stall = 50;
+  /// Robots replanned together, >= 1.
+  int neighbourhood = 8;
+  /// States one robot's search may expand before it gives up, >= 1000.
+  std::size_t max_expansions = 400'000;
+  /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
+  int ramp_slices = 4;
+  std::uint64_t seed = 1;
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+enum class SpaceTimeStatus {
+  kSolved,
+  kNotFound,  ///< prioritized planning found no plan for every robot (not a proof of infeasibility)
+  kTimeout,   ///< the termination fired before every robot had a plan
+};
+const char* to_string(SpaceTimeStatus status);
+
+struct SpaceTimeResult {
+  SpaceTimeStatus status = SpaceTimeStatus::kNotFound;
+  std::vector<Trajectory> trajectories;  ///< per robot (all of them when solved)
+  /// Per robot: its trajectory is the space-time planner's (false: kept from `initial`).
+  std::vector<bool> planned;
+  double makespan = 0.0, sum_of_arrivals = 0.0;
+  std::size_t restarts = 0;          ///< prioritized planning started again this often
+  std::size_t lns_iterations = 0;    ///< neighbourhoods replanned
+  std::size_t lns_improvements = 0;  ///< of those, kept
+  bool improvement_cut = false;      ///< the improvement's termination fired
+  std::size_t failed_robot = 0;      ///< kNotFound / kTimeout: a robot without a plan
+  std::string message;
+  double roadmap_seconds = 0, planning_seconds = 0, improving_seconds = 0;  ///< wall time, not deterministic
+  std::size_t roadmap_nodes = 0, roadmap_edges = 0;  ///< summed over the robot sizes
+};
+
+/// Plans every robot of `scenario` in space and time. `environments` holds one per radius (as
+/// build_environments gives). `required` bounds the roadmaps and the prioritized planning,
+/// `improvement` the large-neighbourhood search. With `initial` (collision-free trajectories
+/// for every robot, for example CPSM's), prioritized planning is skipped and the improvement
+/// starts from them. With `routes` (a free path per robot, for example its shortest), each
+/// robot's graph also holds its route's vertices, joined along the route and to the roadmap
+/// around them: a robot that need not give way follows its exact any-angle path. Robots with a
+/// given path are not supported (status kNotFound, message saying so). `progress` hears of
+/// robots planned ("space-time") and neighbourhoods ("improving").
+SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& environments,
+                                const SpaceTimeParams& params, const Termination& required = {},
+                                const Termination& improvement = {}, const std::vector<Trajectory>* initial = nullptr,
+                                const ProgressFn& progress = {}, const std::vector<Path>* routes = nullptr);
+
+}  // namespace cpsm

@@ -1,0 +1,256 @@
+// The space-time planner: the closed-form overlap times against brute force, and the families
+// of cases where robots must make room for each other (every plan through the verifier).
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/schedule/solve.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+
+#include "plan/motion_overlap.hpp"
+#include "scenes.hpp"
+
+#include <chrono>
+#include <fmt/format.h>
+#include <random>
+#include <tbb/global_control.h>
+
+namespace cpsm {
+namespace {
+
+/// The smallest distance between the piece's disc centre (departing at `depart`) and the
+/// segment's over the times both exist, by the closest approach of a linear relative motion.
+double min_gap(const detail::Piece& q, const detail::Segment& s, double depart) {
+  const double from = std::max(depart + q.ta, s.t0), to = std::min(depart + q.tb, s.t1);
+  if (from > to) return INFINITY;
+  auto rel = [&](double t) { return (q.pa + q.v * (t - depart - q.ta)) - (s.p0 + s.v * (t - s.t0)); };
+  const Vec2 d0 = rel(from), dv = q.v - s.v;
+  double best = norm(d0);
+  const double a = dot(dv, dv);
+  if (a > 0 && std::isfinite(to)) {
+    const double tau = std::clamp(-dot(d0, dv) / a, 0.0, to - from);
+    best = std::min(best, norm(d0 + dv * tau));
+  } else if (a > 0) {
+    best = std::min(best, norm(d0 + dv * std::max(0.0, -dot(d0, dv) / a)));
+  }
+  return best;
+}
+
+TEST(MotionOverlap, UnsafeDeparturesAgreeWithBruteForce) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-5, 5), pos(0, 10);
+  int bad_seen = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    detail::Piece q{pos(rng) * 0.2, 0, {u(rng), u(rng)}, {u(rng) * 0.3, u(rng) * 0.3}};
+    q.tb = q.ta + 0.1 + pos(rng) * 0.5;
+    detail::Segment s{pos(rng), 0, {u(rng), u(rng)}, {u(rng) * 0.3, u(rng) * 0.3}, 0.5, 0};
+    s.t1 = s.t0 + 0.1 + pos(rng) * 0.5;
+    if (trial % 5 == 0) s.v = {};                       // resting
+    if (trial % 7 == 0) s.v = q.v;                      // same velocity
+    if (trial % 11 == 0) s.v = q.v * 0.5;               // parallel
+    if (trial % 13 == 0) {  // resting for ever (only a resting robot's segment is unbounded)
+      s.v = {};
+      s.t1 = INFINITY;
+    }
+    const double reach = 1.0 + pos(rng) * 0.2;
+    const auto iv = detail::unsafe_departures(q, s, reach);
+    for (int k = 0; k <= 400; ++k) {
+      const double depart = -15 + 40.0 * k / 400;
+      const double gap = min_gap(q, s, depart);
+      const bool inside = iv && depart >= iv->first - 1e-9 && depart <= iv->second + 1e-9;
+      if (gap < reach - 1e-7) {
+        ++bad_seen;
+        EXPECT_TRUE(inside) << "trial " << trial << " depart " << depart << " gap " << gap;
+      }
+      if (gap > reach + 1e-7) EXPECT_FALSE(iv && depart > iv->first + 1e-7 && depart < iv->second - 1e-7) << "trial " << trial << " depart " << depart;
+    }
+  }
+  EXPECT_GT(bad_seen, 1000);
+}
+
+TEST(MotionOverlap, UnsafeTimesAtAPointAgreeWithBruteForce) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-5, 5), pos(0, 10);
+  for (int trial = 0; trial < 2000; ++trial) {
+    detail::Segment s{pos(rng), 0, {u(rng), u(rng)}, {u(rng), u(rng)}, 0.5, 0};
+    s.t1 = s.t0 + pos(rng);
+    if (trial % 4 == 0) s.v = {};
+    const Vec2 p{u(rng), u(rng)};
+    const double reach = 1.5;
+    const auto iv = detail::unsafe_at(p, s, reach);
+    for (int k = 0; k <= 200; ++k) {
+      const double t = s.t0 + (s.t1 - s.t0) * k / 200;
+      const double gap = distance(p, s.p0 + s.v * (t - s.t0));
+      if (gap < reach - 1e-9) EXPECT_TRUE(iv && t >= iv->first - 1e-9 && t <= iv->second + 1e-9);
+      if (gap > reach + 1e-9) EXPECT_FALSE(iv && t > iv->first && t < iv->second);
+    }
+  }
+}
+
+struct Outcome {
+  SolveResult result;
+  PlanFile plan;
+  VerifyReport report;
+  double seconds = 0;
+  double soc = 0, makespan = 0;
+};
+
+/// Solves and, when solved, assembles the plan file and runs the continuous-time verifier.
+Outcome solve_checked(const Scenario& s, CoordinationMethod method = CoordinationMethod::kAuto, double limit = kDefaultTimeLimit) {
+  SolveOptions options;
+  options.method = method;
+  options.planner.method = PlannerMethod::kVisibility;
+  options.time_limit = limit;
+  Outcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  out.result = solve(s, options);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (out.result.status != SolveStatus::kSolved) return out;
+  out.plan = timed_plan(s, out.result.paths, out.result.schedule.trajectories, out.result.method, "");
+  out.report = verify_plan(out.plan);
+  for (double a : out.result.schedule.arrival) {
+    out.soc += a;
+    out.makespan = std::max(out.makespan, a);
+  }
+  return out;
+}
+
+#define EXPECT_SOLVED_AND_VERIFIED(o, what)                                                               \
+  do {                                                                                                    \
+    ASSERT_EQ((o).result.status, SolveStatus::kSolved) << (what) << ": " << (o).result.message;           \
+    EXPECT_TRUE((o).report.ok()) << (what) << ": " << (o).report.violations.front().message;             \
+  } while (0)
+
+TEST(SpaceTime, DoorOneRobotWideSwapFamily) {
+  // Robots starting in the two rooms on each other's line; doors from barely wider than one
+  // robot to 1.6 m for 0.3 m robots, walls thin and thick: one must wait in its room.
+  for (const double radius : {0.3, 1.0, 2.5}) {
+    for (const double slack : {0.02, 0.3, 1.0}) {
+      for (const double wall : {0.2, 1.0, 4.0}) {
+        const double door = 2 * radius + slack * radius;
+        const Outcome o = solve_checked(scenes::door_swap_scene(door, radius, wall));
+        EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("door {} radius {} wall {}", door, radius, wall));
+      }
+    }
+  }
+  const Outcome o = solve_checked(scenes::door_swap_scene(1.6, 0.3, 0.2));
+  EXPECT_SOLVED_AND_VERIFIED(o, "door 1.6 m, robots 0.3 m");
+  // CPSM alone cannot: its fixed paths meet head-on in the door.
+  EXPECT_NE(solve_checked(scenes::door_swap_scene(2.1, 1.0), CoordinationMethod::kCpsm).result.status, SolveStatus::kSolved);
+}
+
+TEST(SpaceTime, CorridorSwapsSideBySideAndOneWaitingOutside) {
+  // Discs of diameter 5 in corridors 12 wide (they pass side by side) and 8 wide (one waits
+  // outside), of several lengths; each starts in the open room on the other's line.
+  for (const double width : {12.0, 8.0, 5.2}) {
+    for (const double length : {10.0, 30.0, 60.0}) {
+      const Outcome o = solve_checked(scenes::corridor_swap_scene(width, 2.5, length));
+      EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("corridor {} x {}", width, length));
+    }
+  }
+}
+
+TEST(SpaceTime, RoomsSwapThroughOneDoor) {
+  for (const int per_room : {1, 2, 4}) {
+    const Outcome o = solve_checked(scenes::rooms_swap_scene(per_room));
+    EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("{} per room", per_room));
+  }
+}
+
+TEST(SpaceTime, AislesWithParkedRobots) {
+  for (const int robots : {10, 15, 20}) {
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      const Outcome o = solve_checked(scenes::parked_aisles_scene(seed, robots));
+      EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("{} robots, seed {}", robots, seed));
+    }
+  }
+}
+
+TEST(SpaceTime, FortyMixedRobotsOnAnOpenMap) {
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const Outcome o = solve_checked(scenes::open_mixed_scene(seed, 40));
+    EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("seed {}", seed));
+  }
+}
+
+TEST(SpaceTime, MapfFamilies) {
+  struct Case {
+    scenes::MapFamily family;
+    int robots;
+    double radius_min, radius_max, loops;
+  };
+  for (const Case& c : {Case{scenes::MapFamily::kRoom, 100, 0.4, 0.4, 0}, Case{scenes::MapFamily::kRandom, 60, 0.4, 0.49, 0},
+                        Case{scenes::MapFamily::kWarehouse, 50, 0.4, 0.49, 0},
+                        Case{scenes::MapFamily::kMaze, 100, 0.4, 0.49, 0.1}}) {
+    scenes::MapfParams p;
+    p.robots = c.robots;
+    p.min_radius = c.radius_min;
+    p.max_radius = c.radius_max;
+    p.maze_loops = c.loops;
+    const Scenario s = scenes::mapf_scene(c.family, p);
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+    EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+  }
+}
+
+TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
+  // A closed tube too narrow for two, both robots inside it, each to the other's end: no plan
+  // exists. Refused within the limit, both named, "not found" rather than a proof.
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {60, 20}};
+  s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {60, 8}});
+  s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
+  s.robots.push_back(scenes::make_robot("a", {10, 10}, {50, 10}, 1.5));
+  s.robots.push_back(scenes::make_robot("b", {50, 10}, {10, 10}, 1.5));
+  validate(s);
+  const Outcome o = solve_checked(s, CoordinationMethod::kAuto, 10.0);
+  EXPECT_EQ(o.result.status, SolveStatus::kNoSchedule);
+  EXPECT_EQ(o.result.culprits.size(), 2u);
+  EXPECT_NE(o.result.message.find("found no plan"), std::string::npos) << o.result.message;
+  EXPECT_LT(o.seconds, 10.0);
+}
+
+TEST(SpaceTime, SameBytesWithOneAndTwoThreads) {
+  scenes::MapfParams p;
+  p.robots = 40;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  std::string one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+    ASSERT_EQ(o.result.status, SolveStatus::kSolved);
+    one = plan_to_json(o.plan);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+    ASSERT_EQ(o.result.status, SolveStatus::kSolved);
+    two = plan_to_json(o.plan);
+  }
+  EXPECT_EQ(one, two);
+}
+
+TEST(SpaceTime, SmallLimitsCutTheImprovementAndThePlanStillVerifies) {
+  scenes::MapfParams p;
+  p.robots = 60;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 1.5);
+  if (o.result.status == SolveStatus::kTimeout) {
+    EXPECT_FALSE(o.result.cut_phase.empty());
+    return;
+  }
+  EXPECT_SOLVED_AND_VERIFIED(o, "60 robots in 1.5 s");
+  EXPECT_LT(o.seconds, 1.5 * 1.5 + 1.0);
+}
+
+TEST(SpaceTime, AutoKeepsCpsmWhereItDoesWell) {
+  // An open random team: CPSM's schedule is within 10% of the robots' own times, so it stays.
+  const Scenario s = scenes::random_team(3, 8);
+  const Outcome o = solve_checked(s);
+  EXPECT_SOLVED_AND_VERIFIED(o, "random team");
+  const Outcome c = solve_checked(s, CoordinationMethod::kCpsm);
+  EXPECT_SOLVED_AND_VERIFIED(c, "random team, CPSM");
+  EXPECT_LE(o.makespan, c.makespan + 1e-9);
+  EXPECT_LE(o.soc, c.soc + 1e-9);
+}
+
+}  // namespace
+}  // namespace cpsm
