@@ -60,7 +60,9 @@ TEST(MotionOverlap, UnsafeDeparturesAgreeWithBruteForce) {
         ++bad_seen;
         EXPECT_TRUE(inside) << "trial " << trial << " depart " << depart << " gap " << gap;
       }
-      if (gap > reach + 1e-7) EXPECT_FALSE(iv && depart > iv->first + 1e-7 && depart < iv->second - 1e-7) << "trial " << trial << " depart " << depart;
+      if (gap > reach + 1e-7) {
+        EXPECT_FALSE(iv && depart > iv->first + 1e-7 && depart < iv->second - 1e-7) << "trial " << trial << " depart " << depart;
+      }
     }
   }
   EXPECT_GT(bad_seen, 1000);
@@ -79,8 +81,12 @@ TEST(MotionOverlap, UnsafeTimesAtAPointAgreeWithBruteForce) {
     for (int k = 0; k <= 200; ++k) {
       const double t = s.t0 + (s.t1 - s.t0) * k / 200;
       const double gap = distance(p, s.p0 + s.v * (t - s.t0));
-      if (gap < reach - 1e-9) EXPECT_TRUE(iv && t >= iv->first - 1e-9 && t <= iv->second + 1e-9);
-      if (gap > reach + 1e-9) EXPECT_FALSE(iv && t > iv->first && t < iv->second);
+      if (gap < reach - 1e-9) {
+        EXPECT_TRUE(iv && t >= iv->first - 1e-9 && t <= iv->second + 1e-9);
+      }
+      if (gap > reach + 1e-9) {
+        EXPECT_FALSE(iv && t > iv->first && t < iv->second);
+      }
     }
   }
 }
@@ -155,7 +161,7 @@ TEST(SpaceTime, RoomsSwapThroughOneDoor) {
   }
 }
 
-TEST(SpaceTime, AislesWithParkedRobots) {
+TEST(SpaceTime, AislesWithParkedRobotsSlow) {
   for (const int robots : {10, 15, 20}) {
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       const Outcome o = solve_checked(scenes::parked_aisles_scene(seed, robots));
@@ -171,7 +177,7 @@ TEST(SpaceTime, FortyMixedRobotsOnAnOpenMap) {
   }
 }
 
-TEST(SpaceTime, MapfFamilies) {
+TEST(SpaceTime, MapfFamiliesSlow) {
   struct Case {
     scenes::MapFamily family;
     int robots;

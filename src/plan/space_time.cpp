@@ -81,7 +81,7 @@ void merge(std::vector<Interval>& v) {
 /// whose swept disc's box touches it.
 class Reservations {
  public:
-  Reservations(const Box& bounds, double cell, std::size_t robots) : cell_(cell), origin_(bounds.min), of_robot_(robots) {
+  Reservations(const Box& bounds, double cell, std::size_t robots) : origin_(bounds.min), of_robot_(robots) {
     nx_ = limits::clamped_count(bounds.width() / cell + 1, 1, 1024);
     ny_ = limits::clamped_count(bounds.height() / cell + 1, 1, 1024);
     cell_x_ = bounds.width() / nx_ + 1e-300;
@@ -183,7 +183,7 @@ class Reservations {
     epoch_ = 0;
   }
 
-  double cell_ = 1, cell_x_ = 1, cell_y_ = 1;
+  double cell_x_ = 1, cell_y_ = 1;
   Vec2 origin_;
   int nx_ = 1, ny_ = 1;
   std::vector<std::vector<std::uint32_t>> cells_;
@@ -269,7 +269,8 @@ struct RobotGraph {
     dist[goal] = 0;
     open.push({0.0, goal});
     while (!open.empty()) {
-      const auto [d, v] = open.top();
+      const double d = open.top().first;
+      const std::uint32_t v = open.top().second;
       open.pop();
       if (d > dist[v]) continue;
       for_each_edge(v, [&](const RoadmapEdge& e) {
@@ -320,7 +321,7 @@ class Planner {
         return std::nullopt;
       }
       if (expansions > params_.max_expansions) return std::nullopt;
-      const auto [f, tie, id] = open_.top();
+      const std::uint32_t id = std::get<2>(open_.top());
       open_.pop();
       const State s = states_[id];
       NodeData& nd = nodes_[s.node];

@@ -516,12 +516,22 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
   auto t0 = std::chrono::steady_clock::now();
   const Environments environments = build_environments(scenario, options.planner.inflation);
   // The space-time planner alone needs only each robot's shortest route (to follow where it
-  // need not give way): the visibility planner's, not PSO's.
+  // need not give way): the visibility planner's, not PSO's, within a quarter of the limit (a
+  // robot without one plans on the roadmap alone).
   PlannerOptions planner = options.planner;
-  if (options.method == CoordinationMethod::kSpaceTime && options.schedule.model != ConflictModel::kNodes) {
-    planner.method = PlannerMethod::kVisibility;
+  const bool routes_only = options.method == CoordinationMethod::kSpaceTime && options.schedule.model != ConflictModel::kNodes &&
+                           std::none_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
+  if (routes_only) planner.method = PlannerMethod::kVisibility;
+  result.paths = plan_paths(scenario, planner, environments, routes_only ? all.within(0.25 * options.time_limit) : planning_share,
+                            options.progress);
+  if (routes_only) {
+    result.phases.push_back({"planning", since(t0), n, n});
+    for (RobotPath& p : result.paths) {
+      if (p.cut) p.status = PlanStatus::kNotFound;  // PSO's best so far is no route
+    }
+    schedule_and_coordinate(scenario, options, all, started, environments, result);
+    return result;
   }
-  result.paths = plan_paths(scenario, planner, environments, planning_share, options.progress);
   PhaseReport planning{"planning", since(t0), 0, n};
   std::vector<std::size_t> unplanned, cut;
   for (std::size_t i = 0; i < n; ++i) {

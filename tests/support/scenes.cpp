@@ -286,6 +286,7 @@ namespace cpsm::scenes {
 namespace {
 
 using Grid = std::vector<std::vector<char>>;  // [y][x], 1: blocked
+constexpr std::pair<int, int> kSteps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
 
 /// Blocked cells as rectangles: runs along each row, merged with the identical run of the rows
 /// below.
@@ -336,7 +337,7 @@ std::vector<std::pair<int, int>> largest_part(const Grid& g) {
       label[y * w + x] = 1;
       for (std::size_t k = 0; k < part.size(); ++k) {
         const auto [cx, cy] = part[k];
-        for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        for (const auto& [dx, dy] : kSteps) {
           const int nx = cx + dx, ny = cy + dy;
           if (nx < 0 || ny < 0 || nx >= w || ny >= h || g[ny][nx] || label[ny * w + nx] >= 0) continue;
           label[ny * w + nx] = 1;
@@ -375,7 +376,7 @@ Grid maze_grid(Rng& rng, double loops) {
   while (!stack.empty()) {
     const auto [x, y] = stack.back();
     std::vector<std::pair<int, int>> options;
-    for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+    for (const auto& [dx, dy] : kSteps) {
       const int nx = x + dx, ny = y + dy;
       if (nx >= 0 && ny >= 0 && nx < cells && ny < cells && !seen[ny * cells + nx]) options.push_back({nx, ny});
     }
