@@ -62,6 +62,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.planner.method = PlannerMethod::kVisibility;
   options.improvement_attempts = 0;
   options.max_repairs = 2;
+  // The space-time planner's properties hold at any size: a small roadmap and few rounds keep
+  // each input fast under the sanitizers (its defaults take seconds there on open scenes).
+  options.space_time.roadmap.max_lattice_nodes = 2000;
+  options.space_time.lns_iterations = 10;
+  options.space_time.restarts = 2;
   const SolveResult solved = solve(s, options);
   if (solved.status == SolveStatus::kNoPath) {
     bool named = false;

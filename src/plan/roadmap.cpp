@@ -60,14 +60,17 @@ double grid_cell(const Workspace& ws) {
 
 }  // namespace
 
-Lattice roadmap_lattice(const Workspace& ws, double radius, const RoadmapParams& params) {
-  const Box& b = ws.bounds;
-  const double extent = std::max(b.width(), b.height());
+Lattice roadmap_lattice(const Workspace& ws, const Box& region, double radius, const RoadmapParams& params) {
+  const Box b{{std::max(region.min.x, ws.bounds.min.x), std::max(region.min.y, ws.bounds.min.y)},
+              {std::min(region.max.x, ws.bounds.max.x), std::min(region.max.y, ws.bounds.max.y)}};
+  const double extent = std::max({b.width(), b.height(), 0.0});
   double h = params.spacing;
   bool aligned = false;
   double cell = 0;
   if (!(h > 0)) {
-    h = std::max(2.05 * radius, extent / 256.0);
+    h = std::max(2.05 * radius, extent / 128.0);
+    // A scene of one point: any spacing will do.
+    if (!(h > 0)) h = 1e-3 * std::max({1.0, ws.bounds.width(), ws.bounds.height()});
     cell = grid_cell(ws);
     // A grid map: the lattice on the cells' centres (or on an integer subdivision of a cell).
     if (cell > 0 && extent / cell <= 4096) {
@@ -77,12 +80,16 @@ Lattice roadmap_lattice(const Workspace& ws, double radius, const RoadmapParams&
     }
   }
   // Within the node budget.
-  const double cells = (b.width() / h + 1) * (b.height() / h + 1);
+  const double cells = (std::max(b.width(), 0.0) / h + 1) * (std::max(b.height(), 0.0) / h + 1);
   if (cells > static_cast<double>(params.max_lattice_nodes)) {
     const double grow = std::sqrt(cells / static_cast<double>(params.max_lattice_nodes));
     h *= aligned ? std::ceil(grow) : grow;
   }
-  Lattice out{h, b.min + Vec2{h / 2, h / 2}, false};
+  // The origin on the bounds' lattice (cells' centres on grid maps), at or before the region.
+  const Vec2 first = ws.bounds.min + Vec2{h / 2, h / 2};
+  const Vec2 origin{first.x + std::max(0.0, std::floor((b.min.x - first.x) / h)) * h,
+                    first.y + std::max(0.0, std::floor((b.min.y - first.y) / h)) * h};
+  Lattice out{h, origin, false};
   // Odd multiples of half a cell are the cells' centres when h is the cell.
   out.covers_grid = aligned && h == cell && 2 * radius < cell * (1 - 1e-9);
   return out;
@@ -101,12 +108,15 @@ void Roadmap::index_buckets() {
     box.max = {std::max(box.max.x, p.x), std::max(box.max.y, p.y)};
   }
   origin_ = box.min;
-  bx_ = limits::clamped_count((box.max.x - box.min.x) / spacing_ + 1, 1, 1 << 20);
-  by_ = limits::clamped_count((box.max.y - box.min.y) / spacing_ + 1, 1, 1 << 20);
+  // Buckets of the lattice's spacing, but at most 1024 along a side (corners may lie far from
+  // a small lattice).
+  bucket_ = std::max({spacing_, (box.max.x - box.min.x) / 1024, (box.max.y - box.min.y) / 1024});
+  bx_ = limits::clamped_count((box.max.x - box.min.x) / bucket_ + 1, 1, 1025);
+  by_ = limits::clamped_count((box.max.y - box.min.y) / bucket_ + 1, 1, 1025);
   std::vector<std::uint32_t> count(static_cast<std::size_t>(bx_) * by_ + 1, 0);
   auto cell_of = [&](Vec2 p) {
-    const int cx = std::clamp(static_cast<int>((p.x - origin_.x) / spacing_), 0, bx_ - 1);
-    const int cy = std::clamp(static_cast<int>((p.y - origin_.y) / spacing_), 0, by_ - 1);
+    const int cx = std::clamp(static_cast<int>((p.x - origin_.x) / bucket_), 0, bx_ - 1);
+    const int cy = std::clamp(static_cast<int>((p.y - origin_.y) / bucket_), 0, by_ - 1);
     return static_cast<std::size_t>(cy) * bx_ + cx;
   };
   for (Vec2 p : nodes_) ++count[cell_of(p) + 1];
@@ -119,10 +129,11 @@ void Roadmap::index_buckets() {
 template <class F>
 void Roadmap::for_each_near(Vec2 p, double radius, F&& f) const {
   if (nodes_.empty()) return;
-  const int x0 = std::clamp(static_cast<int>(std::floor((p.x - radius - origin_.x) / spacing_)), 0, bx_ - 1);
-  const int x1 = std::clamp(static_cast<int>(std::floor((p.x + radius - origin_.x) / spacing_)), 0, bx_ - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor((p.y - radius - origin_.y) / spacing_)), 0, by_ - 1);
-  const int y1 = std::clamp(static_cast<int>(std::floor((p.y + radius - origin_.y) / spacing_)), 0, by_ - 1);
+  auto cell = [&](double v, double o, int n) {
+    return std::clamp(static_cast<int>(std::floor(std::clamp((v - o) / bucket_, -1.0, 1e7))), 0, n - 1);
+  };
+  const int x0 = cell(p.x - radius, origin_.x, bx_), x1 = cell(p.x + radius, origin_.x, bx_);
+  const int y0 = cell(p.y - radius, origin_.y, by_), y1 = cell(p.y + radius, origin_.y, by_);
   for (int cy = y0; cy <= y1; ++cy) {
     for (int cx = x0; cx <= x1; ++cx) {
       const std::size_t c = static_cast<std::size_t>(cy) * bx_ + cx;
@@ -134,15 +145,16 @@ void Roadmap::for_each_near(Vec2 p, double radius, F&& f) const {
   }
 }
 
-Roadmap Roadmap::build(const Environment& env, const Workspace& ws, const RoadmapParams& params,
+Roadmap Roadmap::build(const Environment& env, const Workspace& ws, const Box& region, const RoadmapParams& params,
                        const Termination& termination) {
   params.validate();
   Roadmap map;
-  const Lattice lattice = roadmap_lattice(ws, env.radius(), params);
+  const Lattice lattice = roadmap_lattice(ws, region, env.radius(), params);
   const double h = lattice.spacing;
   const Vec2 origin = lattice.origin;
   map.spacing_ = h;
-  const Box& b = ws.bounds;
+  const Box b{{std::max(region.min.x, ws.bounds.min.x), std::max(region.min.y, ws.bounds.min.y)},
+              {std::min(region.max.x, ws.bounds.max.x), std::min(region.max.y, ws.bounds.max.y)}};
   const int nx = limits::clamped_count((b.max.x - origin.x) / h + 1, 1, 1 << 20), ny = limits::clamped_count((b.max.y - origin.y) / h + 1, 1, 1 << 20);
   // Lattice vertices: the free lattice points, row by row (rows in parallel, kept in order).
   std::vector<std::vector<std::int32_t>> free_in_row(static_cast<std::size_t>(ny));

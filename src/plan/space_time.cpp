@@ -24,6 +24,7 @@ void SpaceTimeParams::validate() const {
   if (restarts < 0) throw std::invalid_argument("SpaceTimeParams.restarts must be >= 0");
   if (lns_iterations < 0) throw std::invalid_argument("SpaceTimeParams.lns_iterations must be >= 0");
   if (lns_stall < 1) throw std::invalid_argument("SpaceTimeParams.lns_stall must be >= 1");
+  if (!(lns_target >= 0)) throw std::invalid_argument("SpaceTimeParams.lns_target must be >= 0");
   if (neighbourhood < 1) throw std::invalid_argument("SpaceTimeParams.neighbourhood must be >= 1");
   if (max_expansions < 1000) throw std::invalid_argument("SpaceTimeParams.max_expansions must be >= 1000");
   if (ramp_slices < 1) throw std::invalid_argument("SpaceTimeParams.ramp_slices must be >= 1");
@@ -517,8 +518,19 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     radii.push_back(radius);
     roadmaps.emplace(radius, Roadmap{});
   }
+  // Where the lattice goes: around the obstacles, the boundary and the robots, with a margin of
+  // a quarter of that box's size and of a few robot diameters.
+  SceneScale scene = scene_scale(scenario.workspace);
+  double largest_radius = 0;
+  for (const Robot& r : scenario.robots) {
+    scene.add(r.start);
+    scene.add(r.goal);
+    largest_radius = std::max(largest_radius, r.radius);
+  }
+  const double margin = 0.25 * std::max(scene.box.width(), scene.box.height()) + 8 * largest_radius;
+  const Box region{scene.box.min - Vec2{margin, margin}, scene.box.max + Vec2{margin, margin}};
   tbb::parallel_for_each(radii.begin(), radii.end(), [&](double radius) {
-    roadmaps.at(radius) = Roadmap::build(environments.at(radius), scenario.workspace, params.roadmap, required);
+    roadmaps.at(radius) = Roadmap::build(environments.at(radius), scenario.workspace, region, params.roadmap, required);
   });
   double spacing = 0;
   for (const auto& [radius, map] : roadmaps) {
@@ -772,6 +784,12 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         break;
       }
       result.failed_robot = *failed;
+      // First in the order, it failed with the map to itself (the waiting robots ignored): no
+      // order can help. With few robots, no more orders than there are.
+      const auto at_front = order.front() == *failed;
+      const std::size_t orders = n == 1 ? 1 : n == 2 ? 2 : n == 3 ? 6 : n == 4 ? 24 : std::numeric_limits<std::size_t>::max();
+      if (at_front) break;
+      if (static_cast<std::size_t>(attempt) + 1 >= orders) break;
       // Again, with the robot that failed first (MAPF's "priority promotion"); when it was first
       // already, the others in a random order behind it.
       const auto at = std::find(order.begin(), order.end(), *failed);
@@ -812,7 +830,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
   std::vector<int> tabu(n, -1000000);
   for (int it = 0; it < params.lns_iterations && n > 1; ++it) {
     if (stall >= params.lns_stall) break;
-    if (soc <= lower_soc * (1 + 1e-9) && makespan <= lower_makespan * (1 + 1e-9)) break;
+    if (soc <= lower_soc * (1 + params.lns_target + 1e-9) && makespan <= lower_makespan * (1 + params.lns_target + 1e-9)) break;
     if (improvement.should_stop()) {
       result.improvement_cut = true;
       break;

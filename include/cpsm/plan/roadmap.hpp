@@ -28,10 +28,11 @@ namespace cpsm {
 
 struct RoadmapParams {
   /// Lattice spacing, >= 0; 0: chosen from the map (grid maps: the cell, or an integer
-  /// fraction of it; else 2.05 radii, at least 1/256 of the map's larger side).
+  /// fraction of it; else 2.05 radii, at least 1/128 of the larger side of the region the
+  /// lattice covers).
   double spacing = 0.0;
   /// Most lattice vertices; the spacing grows to stay within it. >= 16.
-  std::size_t max_lattice_nodes = 200'000;
+  std::size_t max_lattice_nodes = 100'000;
   /// Up to this many corners, corners are also joined to each other by the reduced visibility
   /// graph (exact any-angle paths across open space); beyond, only to the vertices near them.
   std::size_t max_visibility_corners = 3000;
@@ -45,10 +46,13 @@ struct RoadmapEdge {
 
 class Roadmap {
  public:
-  /// Builds the roadmap of `env`'s free space. `workspace` is the scene (for the grid's
-  /// detection). Stops early, incomplete, when `termination` fires (check `complete()`).
-  static Roadmap build(const Environment& env, const Workspace& workspace, const RoadmapParams& params,
-                       const Termination& termination = {});
+  /// Builds the roadmap of `env`'s free space within `region` (clipped to the bounds; the part
+  /// of the map where the obstacles and the robots are, with room around them: bounds far
+  /// larger than the scene get no lattice where no robot needs to go). `workspace` is the
+  /// scene (for the grid's detection). Stops early, incomplete, when `termination` fires
+  /// (check `complete()`).
+  static Roadmap build(const Environment& env, const Workspace& workspace, const Box& region,
+                       const RoadmapParams& params, const Termination& termination = {});
 
   std::size_t size() const { return nodes_.size(); }
   Vec2 node(std::size_t k) const { return nodes_[k]; }
@@ -70,7 +74,8 @@ class Roadmap {
   std::size_t lattice_count_ = 0;
   double spacing_ = 1.0;
   Vec2 origin_;
-  // Buckets of vertices on a grid of cell `spacing_`, for "vertices near p".
+  // Buckets of vertices on a grid of cell `bucket_`, for "vertices near p".
+  double bucket_ = 1.0;
   int bx_ = 0, by_ = 0;
   std::vector<std::uint32_t> bucket_start_, bucket_nodes_;
   bool complete_ = true;
@@ -87,8 +92,8 @@ struct Lattice {
   /// connects the free space and the corners add nothing.
   bool covers_grid = false;
 };
-/// The lattice the roadmap uses for `radius` on `workspace` with `params` (see
+/// The lattice the roadmap uses for `radius` on `workspace` within `region` with `params` (see
 /// RoadmapParams::spacing).
-Lattice roadmap_lattice(const Workspace& workspace, double radius, const RoadmapParams& params);
+Lattice roadmap_lattice(const Workspace& workspace, const Box& region, double radius, const RoadmapParams& params);
 
 }  // namespace cpsm

@@ -48,7 +48,10 @@ struct SpaceTimeParams {
   /// Most neighbourhoods the improvement replans, >= 0 (0: no improvement).
   int lns_iterations = 200;
   /// The improvement ends after this many neighbourhoods in a row brought nothing, >= 1.
-  int lns_stall = 50;
+  int lns_stall = 30;
+  /// ... or once the makespan and the sum of arrival times are both within this fraction of
+  /// their lower bounds (each robot alone on its graph's shortest route), >= 0.
+  double lns_target = 0.01;
   /// Robots replanned together, >= 1.
   int neighbourhood = 8;
   /// States one robot's search may expand before it gives up, >= 1000.
