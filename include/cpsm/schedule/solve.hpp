@@ -26,11 +26,12 @@ inline constexpr double kDefaultTimeLimit = 60.0;
 struct SolveOptions {
   PlannerOptions planner;
   ScheduleParams schedule;
-  /// kAuto: CPSM first (with up to 45% of the time limit for its schedule and repairs); where it
-  /// finds no schedule, or its makespan or sum of arrival times exceeds `auto_ratio` times the
-  /// robots' own travel times, the space-time planner runs too (seeded with CPSM's schedule
-  /// where there is one, and from scratch) and the better plan is kept: the space-time one only
-  /// when neither its makespan nor its sum of arrival times is higher. The paper's node model
+  /// kAuto: CPSM first (up to 45% of the time limit for its schedule and repairs, its own
+  /// improvement up to 40%); where it finds no schedule, or its makespan or sum of arrival times
+  /// exceeds `auto_ratio` times the robots' own travel times, the space-time planner runs too
+  /// (prioritized planning from scratch, then the large-neighbourhood search from the better of
+  /// that plan and CPSM's) and the better plan is kept: the space-time one only when neither its
+  /// makespan nor its sum of arrival times is higher. The paper's node model
   /// (ConflictModel::kNodes), robots with given paths and `repair` off (no path may change)
   /// make kAuto use CPSM alone.
   CoordinationMethod method = CoordinationMethod::kAuto;
