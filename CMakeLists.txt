@@ -47,6 +47,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)
 
@@ -67,7 +68,7 @@ target_include_directories(cpsm
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
-target_link_libraries(cpsm PRIVATE Boost::headers fmt::fmt yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(cpsm PRIVATE Boost::headers fmt::fmt yaml-cpp nlohmann_json::nlohmann_json TBB::tbb PNG::PNG)
 target_compile_features(cpsm PUBLIC cxx_std_20)
 # Position-independent, so that the Python module (a shared object) can link the static library.
 set_target_properties(cpsm PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME cpsm)

@@ -272,7 +272,7 @@ PYBIND11_MODULE(_cpsm, m) {
          std::optional<std::string> conflicts, std::optional<int> particles, std::optional<int> iterations,
          std::optional<int> m_min, std::optional<int> m_max, std::optional<std::uint64_t> seed,
          std::optional<double> time_limit, std::optional<double> safe_time, std::optional<bool> repair,
-         std::optional<int> threads) {
+         std::optional<bool> allow_collisions, std::optional<int> threads) {
         try {
           SolveOverrides o;
           o.particles = particles;
@@ -283,6 +283,7 @@ PYBIND11_MODULE(_cpsm, m) {
           o.time_limit = time_limit;
           o.safe_time = safe_time;
           o.repair = repair;
+          o.allow_collisions = allow_collisions;
           return solve_with(scenario, planner, method, conflicts, o, threads);
         } catch (const std::invalid_argument& e) {
           throw py::value_error(e.what());
@@ -292,7 +293,7 @@ PYBIND11_MODULE(_cpsm, m) {
       py::arg("conflicts") = py::none(), py::arg("particles") = py::none(), py::arg("iterations") = py::none(),
       py::arg("m_min") = py::none(), py::arg("m_max") = py::none(), py::arg("seed") = py::none(),
       py::arg("time_limit") = py::none(), py::arg("safe_time") = py::none(), py::arg("repair") = py::none(),
-      py::arg("threads") = py::none());
+      py::arg("allow_collisions") = py::none(), py::arg("threads") = py::none());
 
   py::class_<SimulationResult>(m, "SimulationResult")
       .def_property_readonly("status", [](const SimulationResult& r) { return std::string(to_string(r.status)); })
@@ -325,9 +326,10 @@ PYBIND11_MODULE(_cpsm, m) {
 
   m.def(
       "render",
-      [](const PlanFile& plan, const std::string& kind, double scale) -> std::string {
+      [](const PlanFile& plan, const std::string& kind, double width, double scale) -> std::string {
         if (kind == "map") {
           SvgOptions options;
+          options.width = width;
           options.pixels_per_unit = scale;
           return render_plan_svg(plan, options);
         }
@@ -346,7 +348,7 @@ PYBIND11_MODULE(_cpsm, m) {
         if (kind == "html") return render_animation_html(plan, diagram);
         throw py::value_error("kind: expected map, sweep, project, schedule or html, not '" + kind + "'");
       },
-      py::arg("plan"), py::arg("kind") = "map", py::arg("scale") = 3.0);
+      py::arg("plan"), py::arg("kind") = "map", py::arg("width") = 1000.0, py::arg("scale") = 0.0);
   m.def(
       "svg_to_png",
       [](const std::string& svg, double scale) { return py::bytes(svg_to_png(svg, scale)); }, py::arg("svg"),

@@ -11,7 +11,7 @@ target_link_libraries(cpsm_scenes PUBLIC cpsm PRIVATE fmt::fmt Boost::headers)
 file(GLOB CPSM_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp)
 add_executable(cpsm_tests ${CPSM_TEST_SOURCES})
 target_include_directories(cpsm_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(cpsm_tests PRIVATE cpsm cpsm_render cpsm_scenes GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb fmt::fmt Boost::headers)
+target_link_libraries(cpsm_tests PRIVATE cpsm cpsm_render cpsm_scenes GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb fmt::fmt Boost::headers PNG::PNG)
 target_compile_definitions(cpsm_tests PRIVATE
   CPSM_BINARY="$<TARGET_FILE:cpsm_cli>"
   CPSM_EXAMPLE="$<TARGET_FILE:cpsm_example_solve>"

@@ -160,8 +160,21 @@ TEST(Cli, PapersNodeModelSaysWhetherItIsCollisionFree) {
                              "  - {start: [150, 250], goal: [150, 50], radius: 2.5}\n"
                              "  - {start: [50, 150], goal: [250, 150], radius: 2.5}\n"
                              "  - {start: [150, 50], goal: [150, 250], radius: 2.5}\n";
-  const CommandResult n = run("solve " + scenario.string() + " --conflicts nodes --no-repair --out " + nodes.string());
+  // Not asked for: refused (exit 1, the collision named, nothing written); asked for: written,
+  // marked, exit 0.
+  fs::remove(nodes);
+  const CommandResult refused = run("solve " + scenario.string() + " --conflicts nodes --no-repair --out " + nodes.string());
+  EXPECT_EQ(refused.status, 1) << refused.output;
+  EXPECT_NE(refused.output.find("--allow-collisions"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("collide"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(nodes));
+  const CommandResult json = run("solve " + scenario.string() + " --conflicts nodes --no-repair --json --out " + nodes.string());
+  EXPECT_EQ(json.status, 1);
+  EXPECT_NE(json.output.find("\"status\": \"collides\""), std::string::npos) << json.output;
+  const CommandResult n = run("solve " + scenario.string() + " --conflicts nodes --no-repair --allow-collisions --out " +
+                              nodes.string());
   EXPECT_EQ(n.status, 0) << n.output;
+  EXPECT_NE(n.output.find("NOT collision-free"), std::string::npos) << n.output;
   EXPECT_NE(read(nodes).find("\"collision_free\": false"), std::string::npos);
   EXPECT_FALSE(verify_plan(load_plan(nodes.string())).ok());
   const CommandResult c = run("solve " + scenario.string() + " --out " + cont.string());

@@ -183,7 +183,7 @@ TEST(Outputs, BadPlanFilesAreExitTwoNeverInternalErrors) {
        "{\"bounds\": [0, 0, 100, 100], \"robots\": [{\"name\": \"a\xff\", \"start\": [1, 1], \"goal\": [1, 1], "
        "\"trajectory\": [[0, 1, 1]]}]}",
        "JSON syntax error"},
-      {"a scenario, not a plan", "bounds: [0, 0, 100, 100]\nrobots: []\n", "JSON syntax error"},
+      {"a scenario, not a plan", "bounds: [0, 0, 100, 100]\nrobots: []\n", "this is a scenario, not a plan"},
   };
   for (const Case& c : cases) {
     const fs::path file = dir / "plan.json";

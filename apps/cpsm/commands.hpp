@@ -3,6 +3,7 @@
 // 0 success, 1 no collision-free plan (or a failed check), 2 bad input.
 #include <cpsm/io/output.hpp>
 #include <cpsm/io/plan_file.hpp>
+#include <cpsm/scenario/scenario.hpp>
 #include <cpsm/schedule/project.hpp>
 #include <cpsm/verify/verify.hpp>
 
@@ -19,10 +20,20 @@ struct Output {
   bool quiet = false, verbose = false, json = false;
 };
 
+/// How a MovingAI .scen file becomes a scenario (solve and import).
+struct ScenArgs {
+  std::optional<std::size_t> agents;
+  std::optional<double> radius, cell_size;
+  std::string map;
+};
+
 struct SolveArgs {
   std::string scenario, out, svg, html, sweep_svg, planner, method, conflicts = "continuous";
   std::optional<double> safe_time, time_limit;
-  bool no_repair = false, tables = false;
+  bool no_repair = false, tables = false, allow_collisions = false;
+  ScenArgs scen;
+  std::string csv, mrp;  ///< exports written beside the plan (empty: not wanted)
+  double csv_step = 0.1;
   std::optional<int> particles, iterations, m_min, m_max, threads;
   std::optional<std::uint64_t> seed;
   Output output;
@@ -34,6 +45,19 @@ struct SimulateArgs {
   int random_delays = 0;
   std::uint64_t seed = 1;
   double max_delay = 0.2;
+  Output output;
+};
+
+struct ExportArgs {
+  std::string plan, csv, mrp;
+  double step = 0.1;
+  Output output;
+};
+
+struct ImportArgs {
+  std::string input, out, unknown = "obstacle";
+  double tolerance = 0.0;
+  ScenArgs scen;
   Output output;
 };
 
@@ -63,6 +87,11 @@ int run_solve(const SolveArgs& args);
 int run_verify(const std::string& path, const Output& output);
 int run_simulate(const SimulateArgs& args);
 int run_render(const RenderArgs& args);
+int run_import(const ImportArgs& args);
+int run_export(const ExportArgs& args);
+
+/// A scenario file, or a MovingAI .scen file with `scen`'s choices. Throws ScenarioError.
+Scenario read_scenario(const std::string& path, const ScenArgs& scen);
 
 /// Prints "cpsm: message" on stderr and returns 2 (bad input).
 int fail_input(const std::string& message);

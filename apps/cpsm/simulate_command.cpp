@@ -12,7 +12,8 @@ namespace cpsm::cli {
 
 int run_simulate(const SimulateArgs& args) {
   OutputSet outputs({args.plan});
-  if (!args.out.empty()) {
+  const bool plan_to_stdout = args.out == "-";
+  if (!args.out.empty() && !plan_to_stdout) {
     try {
       outputs.reserve(args.out, "--out");
     } catch (const OutputError& e) {
@@ -44,6 +45,8 @@ int run_simulate(const SimulateArgs& args) {
   VerifyReport report;
   if (completed) report = verify_plan(sim.executed);
   const bool ok = completed && report.ok();
+  std::size_t effective = 0;
+  for (const AppliedDelay& d : sim.delays) effective += d.effective ? 1 : 0;
 
   if (args.output.json) {
     nlohmann::ordered_json j;
@@ -59,6 +62,7 @@ int run_simulate(const SimulateArgs& args) {
     j["zones"] = sim.zones;
     j["orders_read"] = sim.orders_read;
     j["orders_inferred"] = sim.orders_inferred;
+    j["effective_delays"] = effective;
     j["delays"] = nlohmann::ordered_json::array();
     for (const AppliedDelay& d : sim.delays) {
       j["delays"].push_back({{"robot", d.delay.robot}, {"at", d.delay.at}, {"duration", d.delay.duration},
@@ -78,7 +82,7 @@ int run_simulate(const SimulateArgs& args) {
     for (const Violation& v : report.violations) j["violations"].push_back(v.message);
     std::cout << j.dump(2) << "\n";
   } else if (!args.output.quiet || !ok) {
-    std::ostream& out = ok ? std::cout : std::cerr;
+    std::ostream& out = ok && !plan_to_stdout ? std::cout : std::cerr;
     out << fmt::format("{}: {} robot(s), {} conflict zone(s); passing orders read off the plan: {} exact, {} by "
                        "crossing time\n",
                        args.plan, plan.robots.size(), sim.zones, sim.orders_read, sim.orders_inferred);
@@ -86,9 +90,14 @@ int run_simulate(const SimulateArgs& args) {
       if (d.effective) {
         out << fmt::format("  delay: {} stops for {:.2f} at t={:.2f} at ({:.2f}, {:.2f})\n", d.delay.robot,
                            d.delay.duration, d.delay.at, d.where.x, d.where.y);
-      } else if (args.output.verbose) {
-        out << fmt::format("  delay: {} at t={:.2f}: already arrived, no effect\n", d.delay.robot, d.delay.at);
+      } else {
+        out << fmt::format("  delay: {} at t={:.2f}: no effect (it had arrived by then)\n", d.delay.robot, d.delay.at);
       }
+    }
+    if (!sim.delays.empty() && effective == 0) {
+      out << fmt::format("  none of the {} delay(s) had an effect: each came after its robot had arrived, so the "
+                         "execution is the plan itself\n",
+                         sim.delays.size());
     }
     if (!completed) {
       std::string names;
@@ -110,7 +119,9 @@ int run_simulate(const SimulateArgs& args) {
                           : "the executed trajectories FAIL the check\n");
     }
   }
-  if (ok && !args.out.empty()) {
+  if (ok && plan_to_stdout) {
+    std::cout << plan_to_json(sim.executed) << std::flush;
+  } else if (ok && !args.out.empty()) {
     try {
       outputs.stage(args.out, plan_to_json(sim.executed));
       outputs.commit();

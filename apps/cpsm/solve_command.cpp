@@ -1,13 +1,16 @@
 #include "commands.hpp"
 #include "progress_bar.hpp"
 
+#include <cpsm/io/export.hpp>
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/render/svg.hpp>
 #include <cpsm/schedule/project.hpp>
 #include <cpsm/solve.hpp>
+#include <cpsm/scenario/map_import.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -23,6 +26,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+/// Where the summary goes: standard output, or standard error when the plan itself goes there.
+std::ostream& info(const SolveArgs& args) { return args.out == "-" ? std::cerr : std::cout; }
 
 Json phase_json(const PhaseReport& p) {
   return Json{{"phase", p.name}, {"seconds", p.seconds}, {"done", p.done}, {"total", p.total}, {"cut", p.cut}};
@@ -57,6 +63,14 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
   summary["phases"] = Json::array();
   for (const PhaseReport& p : solved.phases) summary["phases"].push_back(phase_json(p));
   summary["status"] = to_string(solved.status);
+  if (solved.status != SolveStatus::kSolved) {
+    summary["message"] = solved.message;
+    Json culprits = Json::array();
+    for (std::size_t r : solved.culprits) culprits.push_back(scenario.robots[r].name);
+    summary["culprits"] = culprits;
+    if (solved.status == SolveStatus::kNoSchedule) summary["where"] = {solved.where.x, solved.where.y};
+    if (!solved.cut_phase.empty()) summary["cut_phase"] = solved.cut_phase;
+  }
   summary["method"] = solved.method;
   if (!solved.method_note.empty()) summary["method_note"] = solved.method_note;
   if (solved.space_time) {
@@ -79,13 +93,26 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                                   {"new_length", r.new_length}});
   }
   summary["collision_free"] = solved.verification.ok();
+  if (!solved.verification.ok()) {
+    Json v = Json::array();
+    for (const Violation& x : solved.verification.violations) v.push_back(x.message);
+    summary["violations"] = v;
+  }
   summary["makespan"] = solved.plan->makespan;
-  double arrivals = 0, alone = 0, alone_sum = 0;
+  double arrivals = 0, alone = 0, alone_sum = 0, waiting = 0;
   for (std::size_t i = 0; i < solved.schedule.arrival.size(); ++i) {
     arrivals += solved.schedule.arrival[i];
     alone = std::max(alone, solved.schedule.free_time[i]);
     alone_sum += solved.schedule.free_time[i];
+    if (i < solved.schedule.waiting.size()) waiting += solved.schedule.waiting[i];
+    if (i < summary["robots"].size()) {
+      summary["robots"][i]["arrival"] = solved.schedule.arrival[i];
+      summary["robots"][i]["alone"] = solved.schedule.free_time[i];
+      if (i < solved.schedule.waiting.size()) summary["robots"][i]["waiting"] = solved.schedule.waiting[i];
+    }
   }
+  summary["conflict_zones"] = solved.schedule.zones.size();
+  summary["total_waiting"] = waiting;
   summary["sum_of_arrival_times"] = arrivals;
   summary["longest_alone"] = alone;
   summary["sum_alone"] = alone_sum;
@@ -98,29 +125,29 @@ void print_summary(const SolveArgs& args, const Scenario& scenario, PlannerMetho
                    const Json& summary) {
   if (args.output.quiet) return;
   if (args.output.json) {
-    std::cout << summary.dump(2) << "\n";
+    info(args) << summary.dump(2) << "\n";
     return;
   }
   const std::vector<RobotPath>& paths = solved.paths;
-  std::cout << fmt::format("{}: {} robot(s), planner {}\n", args.scenario, paths.size(), to_string(planner));
-  std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10} {:>10} {:>9}\n", "robot", "planner", "status", "m",
+  info(args) << fmt::format("{}: {} robot(s), planner {}\n", args.scenario, paths.size(), to_string(planner));
+  info(args) << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10} {:>10} {:>9}\n", "robot", "planner", "status", "m",
                            "length", "straight", "seconds");
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const RobotPath& p = paths[i];
-    std::cout << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10.2f} {:>10.2f} {:>9.3f}\n", scenario.robots[i].name,
+    info(args) << fmt::format("  {:<10} {:<10} {:<9} {:>6} {:>10.2f} {:>10.2f} {:>9.3f}\n", scenario.robots[i].name,
                              p.method, to_string(p.status), p.pso ? std::to_string(p.pso->best_m) : "-", p.length,
                              distance(scenario.robots[i].start, scenario.robots[i].goal), p.seconds);
   }
   if (!args.output.verbose) return;
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const RobotPath& p = paths[i];
-    if (p.optimal_length) std::cout << fmt::format("  {}: exact shortest length {:.4f}\n", scenario.robots[i].name, *p.optimal_length);
+    if (p.optimal_length) info(args) << fmt::format("  {}: exact shortest length {:.4f}\n", scenario.robots[i].name, *p.optimal_length);
     if (!p.pso) continue;
     std::string sweep;
     for (const PsoSweepPoint& pt : p.pso->sweep) {
       sweep += pt.feasible ? fmt::format(" {}:{:.2f}", pt.m, pt.polished_length) : fmt::format(" {}:-", pt.m);
     }
-    std::cout << fmt::format("  {}: PSO {} evaluations; best length per m (m:length){}\n", scenario.robots[i].name,
+    info(args) << fmt::format("  {}: PSO {} evaluations; best length per m (m:length){}\n", scenario.robots[i].name,
                              p.pso->evaluations, sweep);
   }
 }
@@ -148,6 +175,12 @@ int report_no_plan(const Scenario& scenario, const SolveResult& solved, double t
                    "nothing written\n";
       print_verify(solved.verification, *solved.plan, std::cerr);
       return 3;
+    case SolveStatus::kCollides:
+      std::cerr << "cpsm: the paper's node model (--conflicts nodes) separates robots at crossing nodes only, and "
+                   "its plan collides between them; nothing written. Pass --allow-collisions to write it anyway "
+                   "(marked \"collision_free\": false), or drop --conflicts nodes for a collision-free plan\n";
+      print_verify(solved.verification, *solved.plan, std::cerr);
+      return 1;
     case SolveStatus::kNoSchedule:
     case SolveStatus::kSolved:
       break;
@@ -168,11 +201,11 @@ void print_schedule(const SolveArgs& args, const Scenario& scenario, const Solve
   std::vector<std::string> names;
   for (const Robot& r : scenario.robots) names.push_back(r.name);
   if (args.tables || args.output.verbose) {
-    std::cout << format_tables(*solved.project, names);
-    std::cout << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
+    info(args) << format_tables(*solved.project, names);
+    info(args) << "TABLE IV  passing order at each conflict (time each robot passes the crossing point)\n";
     for (const PassingDecision& d : solved.schedule.decisions) {
       const Vec2 p = solved.schedule.zones[d.zone].point;
-      std::cout << fmt::format("  near ({:7.2f}, {:7.2f}): {} at {:8.2f}, then {} at {:8.2f}{}\n", p.x, p.y,
+      info(args) << fmt::format("  near ({:7.2f}, {:7.2f}): {} at {:8.2f}, then {} at {:8.2f}{}\n", p.x, p.y,
                                names[d.first], d.first_time, names[d.second], d.second_time, d.forced ? " (forced)" : "");
     }
   }
@@ -182,32 +215,54 @@ void print_schedule(const SolveArgs& args, const Scenario& scenario, const Solve
     waiting += solved.schedule.waiting[i];
   }
   for (double a : solved.schedule.arrival) arrivals += a;
-  std::cout << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
+  info(args) << fmt::format("schedule: {}, {} conflict zone(s), makespan {:.2f} (longest robot alone {:.2f}), "
                            "sum of arrival times {:.2f}, total waiting {:.2f}\n",
                            plan.schedule, solved.schedule.zones.size(), plan.makespan, longest, arrivals, waiting);
-  if (!solved.method_note.empty()) std::cout << "method: " << solved.method << ": " << solved.method_note << "\n";
+  if (!solved.method_note.empty()) info(args) << "method: " << solved.method << ": " << solved.method_note << "\n";
   for (const PhaseReport& p : solved.phases) {
     if (!p.cut) continue;
     if (p.name == "improving") {
-      std::cout << fmt::format("improvement: cut by the time limit ({} s) after {} of {} attempt(s); the plan is "
+      info(args) << fmt::format("improvement: cut by the time limit ({} s) after {} of {} attempt(s); the plan is "
                                "the best verified schedule found by then\n",
                                time_limit, p.done, p.total);
     } else if (p.name == "planning") {
-      std::cout << fmt::format("planning: cut by the time limit ({} s); some robots keep the best path found by then\n",
+      info(args) << fmt::format("planning: cut by the time limit ({} s); some robots keep the best path found by then\n",
                                time_limit);
     }
   }
   for (const Repair& r : solved.repairs) {
-    std::cout << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n", scenario.robots[r.robot].name,
+    info(args) << fmt::format("repaired: {} rerouted around {}, length {:.2f} -> {:.2f}\n", scenario.robots[r.robot].name,
                              scenario.robots[r.around].name, r.old_length, r.new_length);
   }
-  std::cout << (solved.verification.ok() ? "verified collision-free; wrote " : "NOT collision-free (paper's model); wrote ")
-            << args.out;
-  for (const std::string& f : pictures) std::cout << ", " << f;
-  std::cout << "\n";
+  info(args) << (solved.verification.ok() ? "verified collision-free; wrote "
+                                           : "NOT collision-free (the paper's node model, --allow-collisions); wrote ")
+              << (args.out == "-" ? "the plan to standard output" : args.out);
+  for (const std::string& f : pictures) info(args) << ", " << f;
+  info(args) << "\n";
 }
 
 }  // namespace
+
+Scenario read_scenario(const std::string& path, const ScenArgs& scen) {
+  const bool is_scen = std::filesystem::path(path).extension() == ".scen";
+  if (!is_scen) {
+    if (scen.agents || scen.radius || scen.cell_size || !scen.map.empty()) {
+      throw ScenarioError(path, "", 0, "--agents, --radius, --cell-size and --map are for MovingAI .scen files");
+    }
+    if (std::filesystem::path(path).extension() == ".map") {
+      throw ScenarioError(path, "", 0,
+                          "a MovingAI map holds no robots: give its .scen file (with --agents K), or name the map in "
+                          "a scenario's map: entry ('cpsm import' writes one)");
+    }
+    return load_scenario(path);
+  }
+  ScenImportOptions options;
+  options.agents = scen.agents.value_or(0);
+  options.radius = scen.radius;
+  options.cell_size = scen.cell_size.value_or(1.0);
+  options.map_path = scen.map;
+  return scenario_from_scen(path, options);
+}
 
 int run_solve(const SolveArgs& args) {
   // Every output path is checked before any work, so that a bad one costs nothing.
@@ -215,15 +270,18 @@ int run_solve(const SolveArgs& args) {
   PictureFiles files = args.svg.empty() ? PictureFiles{} : PictureFiles::beside(args.svg);
   if (!args.sweep_svg.empty()) files.sweep = args.sweep_svg;
   files.html = args.html;
+  const bool plan_to_stdout = args.out == "-";
   try {
-    outputs.reserve(args.out, "--out");
+    if (!plan_to_stdout) outputs.reserve(args.out, "--out");
     reserve_pictures(outputs, files, "--svg/--html");
+    if (!args.csv.empty()) outputs.reserve(args.csv, "--csv");
+    if (!args.mrp.empty()) outputs.reserve(args.mrp, "--mrp");
   } catch (const OutputError& e) {
     return fail_input(e.what());
   }
   Scenario scenario;
   try {
-    scenario = load_scenario(args.scenario);
+    scenario = read_scenario(args.scenario, args.scen);
   } catch (const ScenarioError& e) {
     return fail_input(e.what());
   }
@@ -240,6 +298,7 @@ int run_solve(const SolveArgs& args) {
   if (!args.method.empty()) overrides.method = coordination_method_from_string(args.method);
   overrides.conflicts = args.conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
   overrides.repair = !args.no_repair;
+  overrides.allow_collisions = args.allow_collisions;
   SolveOptions solve_options;
   try {
     solve_options = SolveOptions::from(scenario, overrides);
@@ -261,10 +320,13 @@ int run_solve(const SolveArgs& args) {
   bar.update({"writing", 0, 0});
   std::vector<std::string> pictures;
   try {
-    outputs.stage(args.out, plan_to_json(*solved.plan));
+    if (!plan_to_stdout) outputs.stage(args.out, plan_to_json(*solved.plan));
     stage_pictures(outputs, *solved.plan, *solved.project, files, solve_options.schedule.safe_time, args.scenario);
+    if (!args.csv.empty()) outputs.stage(args.csv, trajectories_csv(*solved.plan, args.csv_step));
+    if (!args.mrp.empty()) outputs.stage(args.mrp, schedule_mrp_yaml(*solved.plan, seconds));
     pictures = outputs.commit();
-    pictures.erase(pictures.begin());  // the plan itself
+    if (!plan_to_stdout) pictures.erase(pictures.begin());  // the plan itself
+    else std::cout << plan_to_json(*solved.plan) << std::flush;
   } catch (const std::exception& e) {
     bar.finish();
     std::cerr << "cpsm: " << e.what() << "\n";

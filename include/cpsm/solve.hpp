@@ -40,6 +40,7 @@ struct SolveOverrides {
   std::optional<CoordinationMethod> method;
   std::optional<ConflictModel> conflicts;
   std::optional<bool> repair;
+  std::optional<bool> allow_collisions;
 };
 
 struct SolveOptions {
@@ -57,6 +58,11 @@ struct SolveOptions {
   double auto_ratio = 1.1;  ///< >= 1
   SpaceTimeParams space_time;
   bool repair = true;
+  /// The paper's node model separates robots at crossing nodes only, so its plans may collide
+  /// between nodes. Such a plan is a result only when this is set (status kSolved, the plan
+  /// marked collision_free: false); otherwise the status is kCollides. Never needed by the
+  /// continuous model, whose plans always pass the verifier.
+  bool allow_collisions = false;
   int max_repairs = -1;  ///< -1: twice the number of robots
   /// After a schedule is found: try rerouting one robot of a long head-on shared stretch around
   /// the other (side by side), keeping each change only if the makespan drops (or stays while the
@@ -104,6 +110,9 @@ enum class SolveStatus {
   /// The verifier refused the finished plan: a defect in cpsm (please report it with the
   /// scenario). `plan` and `verification` say what is wrong; the command line writes nothing.
   kUnverified,
+  /// The paper's node model (ConflictModel::kNodes) gave a plan whose discs collide between the
+  /// nodes, and `allow_collisions` is off: `plan` and `verification` say where.
+  kCollides,
 };
 const char* to_string(SolveStatus status);
 
@@ -126,14 +135,14 @@ struct SolveResult {
   std::vector<PhaseReport> phases;  ///< in the order they ran
   std::string cut_phase;            ///< kTimeout: the required phase the limit cut
 
-  /// kSolved (and kUnverified): the finished plan, all that the plan file holds: paths,
+  /// kSolved (and kUnverified, kCollides): the finished plan, all that the plan file holds: paths,
   /// trajectories, the schedule's kind and safe time, the passing orders and the project
   /// diagram (`plan->project`), `collision_free`, the seed and cpsm's version.
   std::optional<PlanFile> plan;
   /// The project diagram of the schedule (the paper's Tables II-IV), where `plan` is set.
   std::optional<ProjectDiagram> project;
   /// The continuous-time verifier's report on `plan` (empty where there is no plan). Not ok()
-  /// only for kUnverified and for the paper's node model, whose discs may touch between nodes.
+  /// only for kUnverified, kCollides and the node model with allow_collisions.
   VerifyReport verification;
 };
 

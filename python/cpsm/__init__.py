@@ -179,7 +179,9 @@ def solve(scenario, *, check=True, **overrides):
     """Plans and schedules every robot of ``scenario`` (a Scenario, a dict or a file path) with
     the scenario's own settings, overridden by keywords: planner ("auto", "pso", "visibility"),
     method ("auto", "cpsm", "space-time"), conflicts ("continuous", "nodes"), particles,
-    iterations, m_min, m_max, seed, time_limit, safe_time, repair, threads.
+    iterations, m_min, m_max, seed, time_limit, safe_time, repair, threads, allow_collisions
+    (the paper's node model may collide between nodes: such a plan is returned, marked
+    ``collision_free`` False, only with allow_collisions=True; otherwise SolveError "collides").
 
     Returns a Plan. Without a plan it raises SolveError (with ``check=False`` it returns the
     raw result instead, whose ``status`` says why). The GIL is released while planning."""
@@ -219,11 +221,12 @@ def executed_plan(result):
     return Plan(result.executed)
 
 
-def render(plan, kind="map", scale=3.0, png=False):
+def render(plan, kind="map", width=1000, scale=0, png=False):
     """A picture of a plan: kind "map" (SVG), "sweep" (length against m), "project" (Fig. 7),
-    "schedule" (Gantt chart) or "html" (the animation). ``png=True`` gives PNG bytes for the
-    SVG kinds."""
-    text = _cpsm.render(_plan_file(plan), kind, scale)
+    "schedule" (Gantt chart) or "html" (the animation). The map is ``width`` pixels wide, its
+    scale chosen to fit (or ``scale`` pixels per world unit where given). ``png=True`` gives
+    PNG bytes for the SVG kinds."""
+    text = _cpsm.render(_plan_file(plan), kind, width, scale)
     if png:
         if kind == "html":
             raise ValueError("png: the animation is HTML, not a picture")

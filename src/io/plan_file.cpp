@@ -444,11 +444,40 @@ json parse_strict(const std::string& text, const std::string& source) {
 
 }  // namespace
 
+/// True when the text reads as a scenario (a YAML mapping with bounds, obstacles or robots at
+/// its top level), so that a scenario given where a plan belongs gets a message that says so.
+bool looks_like_scenario_yaml(const std::string& text) {
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::string_view line(text.data() + start, end - start);
+    for (const char* key : {"bounds:", "boundary:", "obstacles:", "robots:", "map:"}) {
+      if (line.rfind(key, 0) == 0) return true;
+    }
+    start = end + 1;
+  }
+  return false;
+}
+
+constexpr const char* kScenarioNotPlan =
+    "this is a scenario, not a plan: 'cpsm solve SCENARIO -o PLAN.json' makes the plan that "
+    "'verify', 'simulate' and 'render' read";
+
 PlanFile plan_from_json(const std::string& text, const std::string& source) {
-  const json root = parse_strict(text, source);
+  json root;
+  try {
+    root = parse_strict(text, source);
+  } catch (const PlanFormatError&) {
+    if (looks_like_scenario_yaml(text)) throw PlanFormatError(fmt::format("{}: {}", source, kScenarioNotPlan));
+    throw;
+  }
   JsonReader in{source};
   PlanFile plan;
   if (!root.is_object()) in.fail("(root)", "expected an object");
+  if (!root.contains("format") && root.contains("robots") && root["robots"].is_array() && !root["robots"].empty() &&
+      root["robots"][0].is_object() && !root["robots"][0].contains("trajectory")) {
+    throw PlanFormatError(fmt::format("{}: {}", source, kScenarioNotPlan));
+  }
   if (root.contains("format") && root["format"].is_string()) plan.format = root["format"];
   if (root.contains("cpsm_version") && root["cpsm_version"].is_string()) plan.cpsm_version = root["cpsm_version"];
   const json& b = in.at(root, "bounds", "");

@@ -72,10 +72,15 @@ Lattice roadmap_lattice(const Workspace& ws, const Box& region, double radius, c
     // A scene of one point: any spacing will do.
     if (!(h > 0)) h = 1e-3 * std::max({1.0, ws.bounds.width(), ws.bounds.height()});
     cell = grid_cell(ws);
-    // A grid map: the lattice on the cells' centres (or on an integer subdivision of a cell).
+    // A grid map: the lattice on the cells' centres (or on an integer subdivision of a cell);
+    // where robots span many cells (a ROS map at 5 cm, robots of 25 cm), on every k-th centre,
+    // k the whole number of cells nearest below the spacing robots of this size need.
     if (cell > 0 && extent / cell <= 4096) {
-      const double m = std::max(1.0, std::floor(cell / h));
-      h = cell / m;
+      if (cell >= h) {
+        h = cell / std::max(1.0, std::floor(cell / h));
+      } else {
+        h = cell * std::floor(h / cell);
+      }
       aligned = true;
     }
   }

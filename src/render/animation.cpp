@@ -45,17 +45,20 @@ constexpr const char* kPlayer = R"JS(
                                                 height: (o.max[1] - o.min[1]) * scale, fill: '#333'});
     else el('polygon', {points: pts(o.points), fill: '#333'});
   }
-  const colours = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2',
-                   '#7f7f7f', '#bcbd22'];
+  const colours = JSON.parse(document.getElementById('style-data').textContent).colours;
   const robots = plan.robots;
   robots.forEach((r, i) => {
-    r.colour = colours[i % colours.length];
+    r.colour = colours[i];
     el('polyline', {points: pts(r.path), fill: 'none', stroke: r.colour, 'stroke-width': 1.5, 'stroke-opacity': 0.6});
     el('rect', {x: px(r.goal[0]) - 4, y: py(r.goal[1]) - 4, width: 8, height: 8, fill: 'none', stroke: r.colour});
   });
+  // Nodes are diamonds (places), robots discs: a lit node keeps its shape and takes the passing
+  // robot's colour on its outline only.
+  const diamond = (x, y, d) => `${x},${y - d} ${x + d},${y} ${x},${y + d} ${x - d},${y}`;
   const nodeEls = nodes.map(n => {
     const g = el('g', {class: 'node', 'data-node': n.name});
-    const c = el('circle', {cx: px(n.at[0]), cy: py(n.at[1]), r: 6, fill: 'white', stroke: '#000', 'stroke-width': 1.5}, g);
+    const c = el('polygon', {points: diamond(px(n.at[0]), py(n.at[1]), 6), fill: 'white', stroke: '#000',
+                             'stroke-width': 1.5}, g);
     const t = el('text', {x: px(n.at[0]) + 8, y: py(n.at[1]) - 8, 'font-size': 13, 'font-weight': 'bold'}, g);
     t.textContent = n.name;
     return c;
@@ -63,8 +66,16 @@ constexpr const char* kPlayer = R"JS(
   const discs = robots.map((r, i) => {
     const c = el('circle', {class: 'robot', 'data-robot': r.name, r: Math.max(r.radius * scale, 2),
                             fill: r.colour, 'fill-opacity': 0.75, stroke: '#000', 'stroke-width': 0.8});
+    el('title', {}, c).textContent = r.name;  // hover
     return c;
   });
+  // Names beside the robots while they fit; beyond 60 robots hovering names them.
+  const labels = robots.length <= 60 ? robots.map(r => {
+    const t = el('text', {class: 'robot-label', 'font-size': 11, 'font-weight': 'bold', fill: r.colour,
+                          stroke: 'white', 'stroke-width': 3, 'paint-order': 'stroke'});
+    t.textContent = r.name;
+    return t;
+  }) : [];
   const makespan = plan.makespan;
   function position(traj, t) {
     if (t <= traj[0][0]) return [traj[0][1], traj[0][2]];
@@ -84,7 +95,13 @@ constexpr const char* kPlayer = R"JS(
   function draw(t) {
     now = Math.min(Math.max(t, 0), makespan);
     const at = robots.map(r => position(r.trajectory, now));
-    at.forEach((p, i) => { discs[i].setAttribute('cx', px(p[0])); discs[i].setAttribute('cy', py(p[1])); });
+    at.forEach((p, i) => {
+      discs[i].setAttribute('cx', px(p[0])); discs[i].setAttribute('cy', py(p[1]));
+      if (labels.length) {
+        const d = Math.max(robots[i].radius * scale, 2);
+        labels[i].setAttribute('x', px(p[0]) + d + 2); labels[i].setAttribute('y', py(p[1]) - d - 2);
+      }
+    });
     nodes.forEach((n, k) => {
       let passing = null, passed = 0;
       for (const p of n.passes) {
@@ -93,8 +110,9 @@ constexpr const char* kPlayer = R"JS(
         if (Math.abs(now - p.t) <= window) passing = r;
         if (p.t <= now) passed++;
       }
-      nodeEls[k].setAttribute('fill', passing ? passing.colour : passed === n.passes.length ? '#bbb' : 'white');
-      nodeEls[k].setAttribute('r', passing ? 9 : 6);
+      nodeEls[k].setAttribute('fill', passed === n.passes.length ? '#bbb' : 'white');
+      nodeEls[k].setAttribute('stroke', passing ? passing.colour : '#000');
+      nodeEls[k].setAttribute('stroke-width', passing ? 4 : 1.5);
     });
     let best = null;
     if (robots.length <= 400) {
@@ -191,6 +209,8 @@ body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 16px; color: #222;
 )";
   html += "<script type=\"application/json\" id=\"plan-data\">" + script_safe(plan_to_json(plan)) + "</script>\n";
   html += "<script type=\"application/json\" id=\"node-data\">" + script_safe(nodes.dump()) + "</script>\n";
+  html += "<script type=\"application/json\" id=\"style-data\">" +
+          script_safe(nlohmann::json{{"colours", svg::colours(plan.robots.size())}}.dump()) + "</script>\n";
   html += std::string("<script>") + kPlayer + "</script>\n</body></html>\n";
   return html;
 }

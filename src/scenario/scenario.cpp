@@ -1,5 +1,6 @@
 #include <cpsm/geometry/environment.hpp>
 #include <cpsm/geometry/limits.hpp>
+#include <cpsm/scenario/map_import.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -12,6 +13,7 @@
 #include <boost/geometry/index/rtree.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
@@ -500,14 +502,56 @@ void validate_with(const Scenario& s, const LineMap* lines) {
   }
 }
 
+/// A scenario's `map:` entry: a file name, or {file, unknown, tolerance, cell_size}; the file
+/// relative to the scenario's directory.
+OccupancyGrid read_map(Reader& in, const YAML::Node& node, const std::string& source, MapImportOptions& options) {
+  in.remember("map", node);
+  // (Not `file = node["file"]`: assigning a yaml-cpp node writes through to the node it refers to.)
+  const YAML::Node file = node.IsMap() ? node["file"] : node;
+  if (node.IsMap()) {
+    in.reject_unknown("map", node, {"file", "unknown", "tolerance", "cell_size"});
+    if (!file) in.fail("map.file", node, "missing field");
+    if (const YAML::Node u = node["unknown"]) {
+      const std::string v = in.string("map.unknown", u);
+      if (v != "obstacle" && v != "free") in.fail("map.unknown", u, "expected obstacle or free");
+      options.unknown = v == "free" ? UnknownCells::kFree : UnknownCells::kObstacle;
+    }
+    if (const YAML::Node t = node["tolerance"]) {
+      options.tolerance = in.coordinate("map.tolerance", t);
+      if (options.tolerance < 0) in.fail("map.tolerance", t, "must be >= 0");
+    }
+    if (const YAML::Node c = node["cell_size"]) {
+      options.cell_size = in.coordinate("map.cell_size", c);
+      if (!(options.cell_size > 0)) in.fail("map.cell_size", c, "must be > 0");
+    }
+  }
+  std::filesystem::path path = in.string(node.IsMap() ? "map.file" : "map", file);
+  if (path.is_relative()) path = std::filesystem::path(source).parent_path() / path;
+  return load_map(path.string(), options.cell_size);
+}
+
 Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& lines) {
   Reader in(source, lines);
   if (!root.IsDefined() || root.IsNull()) throw ScenarioError(source, "", 0, "the file is empty");
   if (!root.IsMap()) in.fail("", root, "expected a mapping with bounds, obstacles and robots");
-  in.reject_unknown("", root, {"bounds", "boundary", "obstacles", "robots", "planner", "schedule"});
+  if (root["image"] && root["resolution"]) {
+    in.fail("", root, "this is a ROS map_server map, not a scenario: name it in a scenario's map: entry, "
+                      "or run 'cpsm import' on it");
+  }
+  if (root["format"] && root["format"].IsScalar() && root["format"].Scalar().rfind("cpsm-plan", 0) == 0) {
+    in.fail("", root, "this is a plan file, not a scenario: 'cpsm verify', 'simulate' and 'render' read plans");
+  }
+  in.reject_unknown("", root, {"bounds", "boundary", "obstacles", "map", "robots", "planner", "schedule"});
   Scenario s;
   s.source = source;
-  if (root["boundary"]) s.workspace.boundary = in.ring("boundary", root["boundary"]);
+  std::optional<OccupancyGrid> grid;
+  MapImportOptions map_options;
+  if (const YAML::Node m = root["map"]) grid = read_map(in, m, source, map_options);
+  if (root["boundary"]) {
+    s.workspace.boundary = in.ring("boundary", root["boundary"]);
+  } else if (grid && !root["bounds"]) {
+    s.workspace.boundary = grid_outline(*grid);  // nothing is known beyond the map: a wall
+  }
   if (const YAML::Node b = root["bounds"]) {
     in.remember("bounds", b);
     if (!b.IsSequence() || b.size() != 4) in.fail("bounds", b, "expected [xmin, ymin, xmax, ymax]");
@@ -530,6 +574,11 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
             read_obstacle(in, fmt::format("obstacles[{}]", i), obstacles[i]));
       }
     }
+  }
+  if (grid) {
+    std::vector<Shape> traced = trace_obstacles(*grid, map_options);
+    s.workspace.obstacles.insert(s.workspace.obstacles.end(), std::make_move_iterator(traced.begin()),
+                                 std::make_move_iterator(traced.end()));
   }
   const YAML::Node robots = root["robots"];
   if (!robots) in.fail("robots", root, "missing field");

@@ -18,6 +18,7 @@ const char* to_string(SolveStatus status) {
     case SolveStatus::kNoSchedule: return "no schedule";
     case SolveStatus::kTimeout: return "timeout";
     case SolveStatus::kUnverified: return "unverified";
+    case SolveStatus::kCollides: return "collides";
   }
   return "?";
 }
@@ -58,6 +59,7 @@ SolveOptions SolveOptions::from(const Scenario& scenario, const SolveOverrides& 
   options.schedule.model = o.conflicts.value_or(ConflictModel::kContinuous);
   options.method = o.method.value_or(scenario.schedule.method);
   options.repair = o.repair.value_or(true);
+  options.allow_collisions = o.allow_collisions.value_or(false);
   options.space_time.seed = s.seed;
   options.time_limit = o.time_limit.value_or(s.time_limit.value_or(kDefaultTimeLimit));
   options.validate();
@@ -639,6 +641,10 @@ void finish(const Scenario& scenario, const SolveOptions& options, SolveResult& 
   if (!result.verification.ok() && !faithful) {
     result.status = SolveStatus::kUnverified;
     result.message = "the verifier refused the finished plan: " + result.verification.violations.front().message;
+  } else if (!result.verification.ok() && !options.allow_collisions) {
+    result.status = SolveStatus::kCollides;
+    result.message = "the paper's node model separates robots at crossing nodes only, and this plan collides "
+                     "between them: " + result.verification.violations.front().message;
   }
   result.phases.push_back({"verifying", since(t0), 1, 1, false});
 }

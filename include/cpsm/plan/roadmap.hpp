@@ -27,9 +27,10 @@
 namespace cpsm {
 
 struct RoadmapParams {
-  /// Lattice spacing, >= 0; 0: chosen from the map (grid maps: the cell, or an integer
-  /// fraction of it; else 2.05 radii, at least 1/128 of the larger side of the region the
-  /// lattice covers).
+  /// Lattice spacing, >= 0; 0: chosen from the map: 2.05 radii, at least 1/128 of the larger
+  /// side of the region the lattice covers; on grid maps aligned to the cells (the cell or an
+  /// integer fraction of it where robots fit in a cell, an integer multiple where they span
+  /// several).
   double spacing = 0.0;
   /// Most lattice vertices; the spacing grows to stay within it. >= 16.
   std::size_t max_lattice_nodes = 100'000;

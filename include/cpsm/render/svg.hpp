@@ -14,8 +14,17 @@ struct MapLabel {
 };
 
 struct SvgOptions {
-  double pixels_per_unit = 3.0;  ///< scale of the map, > 0
-  bool show_inflation = true;    ///< outline each obstacle inflated by each robot radius
+  /// The picture's width in pixels, in [200, 20000]: the scale follows from it and from the
+  /// map's extent (whatever its units), and the text, line and marker sizes from it, so that a
+  /// map in metres and the same map in centimetres give the same picture. A tall map is scaled
+  /// down so that it is at most 1.25 times as high as wide.
+  double width = 1000.0;
+  /// Pixels per world unit; 0 (default): chosen from `width`. When set, `width` only sets the
+  /// text and line sizes.
+  double pixels_per_unit = 0.0;
+  /// Each distinct robot radius's inflated obstacles outlined in the colour of the robots of
+  /// that radius (up to 8 radii; beyond, only the robots' own discs are drawn).
+  bool show_inflation = true;
   std::string title;             ///< drawn above the map when not empty
   std::vector<MapLabel> labels;  ///< nodes to mark and name (like the paper's Fig. 6)
 };
