@@ -10,6 +10,7 @@
 #include <cpsm/scenario/scenario.hpp>
 #include <cpsm/schedule/project.hpp>
 #include <cpsm/sim/simulate.hpp>
+#include <cpsm/scenario/map_import.hpp>
 #include <cpsm/solve.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <cpsm/version.hpp>
@@ -163,6 +164,20 @@ PYBIND11_MODULE(_cpsm, m) {
       });
   m.def("load_scenario", &load_scenario, py::arg("path"));
   m.def("parse_scenario", &parse_scenario, py::arg("text"), py::arg("source") = "<python>");
+  m.def(
+      "scenario_from_scen",
+      [](const std::string& path, std::size_t agents, std::optional<double> radius, double cell_size,
+         const std::string& map) {
+        ScenImportOptions o;
+        o.agents = agents;
+        o.radius = radius;
+        o.cell_size = cell_size;
+        o.map_path = map;
+        return scenario_from_scen(path, o);
+      },
+      py::arg("path"), py::arg("agents") = 0, py::arg("radius") = py::none(), py::arg("cell_size") = 1.0,
+      py::arg("map") = "");
+  m.def("scenario_to_yaml", &scenario_to_yaml, py::arg("scenario"), py::arg("comment") = "");
 
   py::class_<PlanFile>(m, "PlanFile")
       .def_property_readonly("names", [](const PlanFile& p) {

@@ -234,3 +234,57 @@ TEST(Cli, SimulateSaysWhenADelayHadNoEffect) {
 
 }  // namespace
 }  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+TEST(Cli, AFailureIsDrawnAndNothingElseIsWritten) {
+  // Two robots that must pass each other inside a corridor too narrow for two.
+  const fs::path dir = temp("failure_picture");
+  fs::create_directories(dir);
+  const fs::path scenario = dir / "corridor.yaml";
+  std::ofstream(scenario) << "bounds: [0, 0, 100, 10]\nobstacles:\n"
+                             "  - rectangle: {min: [0, 0], max: [100, 3]}\n"
+                             "  - rectangle: {min: [0, 7], max: [100, 10]}\n"
+                             "robots:\n"
+                             "  - {name: a, start: [20, 5], goal: [80, 5], radius: 1.5}\n"
+                             "  - {name: b, start: [80, 5], goal: [20, 5], radius: 1.5}\n"
+                             "planner: {time_limit: 10}\n";
+  const CommandResult r = run("solve " + scenario.string() + " -o " + (dir / "plan.json").string() + " --svg " +
+                              (dir / "why.svg").string() + " --html " + (dir / "why.html").string() +
+                              " --png --width 800");
+  EXPECT_EQ(r.status, 1) << r.output;  // the exit status of a refusal, unchanged
+  EXPECT_FALSE(fs::exists(dir / "plan.json"));
+  EXPECT_FALSE(fs::exists(dir / "why-schedule.svg"));  // no schedule, no Gantt chart
+  const std::string svg = read(dir / "why.svg");
+  EXPECT_NE(svg.find("width=\"800\""), std::string::npos);
+  EXPECT_NE(svg.find("<g id=\"notes\""), std::string::npos);
+  EXPECT_NE(svg.find("no plan (no schedule)"), std::string::npos);
+  EXPECT_NE(svg.find("class=\"robot involved\" data-robot=\"a\""), std::string::npos);
+  EXPECT_NE(svg.find("class=\"robot involved\" data-robot=\"b\""), std::string::npos);
+  EXPECT_NE(svg.find("<g class=\"failure\"><circle cx"), std::string::npos);
+  EXPECT_NE(svg.find(">a / b</text>"), std::string::npos);
+  EXPECT_GT(fs::file_size(dir / "why.png"), 1000u);
+  const std::string html = read(dir / "why.html");
+  EXPECT_NE(html.find("no plan"), std::string::npos);
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(r.output.find("drew the failure in"), std::string::npos);
+
+  // The node model's refused plan: its collisions are drawn (robots and time), nothing else.
+  const fs::path swap = dir / "swap.yaml";
+  std::ofstream(swap) << "bounds: [0, 0, 300, 300]\nrobots:\n"
+                         "  - {start: [250, 150], goal: [50, 150], radius: 2.5}\n"
+                         "  - {start: [150, 250], goal: [150, 50], radius: 2.5}\n"
+                         "  - {start: [50, 150], goal: [250, 150], radius: 2.5}\n"
+                         "  - {start: [150, 50], goal: [150, 250], radius: 2.5}\n";
+  const CommandResult n = run("solve " + swap.string() + " --conflicts nodes --no-repair -o " +
+                              (dir / "nodes.json").string() + " --svg " + (dir / "nodes.svg").string());
+  EXPECT_EQ(n.status, 1) << n.output;
+  EXPECT_FALSE(fs::exists(dir / "nodes.json"));
+  const std::string nsvg = read(dir / "nodes.svg");
+  EXPECT_NE(nsvg.find("no plan (collides)"), std::string::npos);
+  EXPECT_NE(nsvg.find("t=100.00</text>"), std::string::npos) << nsvg.substr(0, 2000);
+}
+
+}  // namespace
+}  // namespace cpsm

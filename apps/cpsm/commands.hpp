@@ -4,6 +4,7 @@
 #include <cpsm/io/output.hpp>
 #include <cpsm/io/plan_file.hpp>
 #include <cpsm/scenario/scenario.hpp>
+#include <cpsm/solve.hpp>
 #include <cpsm/schedule/project.hpp>
 #include <cpsm/verify/verify.hpp>
 
@@ -34,6 +35,8 @@ struct SolveArgs {
   ScenArgs scen;
   std::string csv, mrp;  ///< exports written beside the plan (empty: not wanted)
   double csv_step = 0.1;
+  double width = 1000;   ///< the map picture's width, pixels
+  bool png = false;      ///< PNG beside every SVG
   std::optional<int> particles, iterations, m_min, m_max, threads;
   std::optional<std::uint64_t> seed;
   Output output;
@@ -64,6 +67,7 @@ struct ImportArgs {
 struct RenderArgs {
   std::string plan, out_dir, prefix;
   bool png = false;
+  double width = 1000;
   std::optional<double> safe_time;
   Output output;
 };
@@ -81,7 +85,14 @@ struct PictureFiles {
 void reserve_pictures(OutputSet& out, const PictureFiles& files, const std::string& option);
 /// Draws the wanted pictures and stages them in `out` (written by its commit()).
 void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& project,
-                    const PictureFiles& files, std::optional<double> safe_time, const std::string& title);
+                    const PictureFiles& files, std::optional<double> safe_time, const std::string& title,
+                    double width = 1000);
+
+/// Where solve found no plan: the map with what was planned, the robots involved, the place
+/// and, for a deadlock, the zones of the cycle (files.map, PNG beside it where asked) and a page
+/// with the same (files.html). The charts are not drawn: there is no schedule.
+void stage_failure_pictures(OutputSet& out, const Scenario& scenario, const SolveResult& solved,
+                            const PictureFiles& files, const std::string& title, double width);
 
 int run_solve(const SolveArgs& args);
 int run_verify(const std::string& path, const Output& output);

@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
                   "against m), STEM-project.svg (project diagram), STEM-schedule.svg (Gantt chart)");
   cmd->add_option("--html", solve.html, "also write the animation (one self-contained HTML file)");
   cmd->add_option("--sweep-svg", solve.sweep_svg, "also write the length-against-m chart (SVG)");
+  cmd->add_option("--width", solve.width, "the map picture's width in pixels (its scale, text and lines follow)")
+      ->check(CLI::Range(200.0, 20000.0));
+  cmd->add_flag("--png", solve.png, "also write a PNG beside every SVG");
   cmd->add_option("--planner", solve.planner, "auto (default: the exact visibility planner, PSO where it runs out of its budget), pso (the paper's) or visibility")
       ->check(CLI::IsMember({"auto", "pso", "visibility"}));
   cmd->add_option("--particles", solve.particles, fmt::format("PSO swarm size n (default: the scenario's planner.particles, else {})", cpsm::paper::kParticles))->check(CLI::Range(1, 100000000));
@@ -104,6 +107,8 @@ int main(int argc, char** argv) {
   ren->add_option("--out-dir,-d", render.out_dir, "directory to write into (default: the plan's)");
   ren->add_option("--prefix", render.prefix, "file name stem (default: the plan's)");
   ren->add_flag("--png", render.png, "also write PNG files");
+  ren->add_option("--width", render.width, "the map picture's width in pixels (its scale, text and lines follow)")
+      ->check(CLI::Range(200.0, 20000.0));
   ren->add_option("--safe-time", render.safe_time, "ST to draw in the Gantt chart")->check(CLI::NonNegativeNumber);
   add_output_flags(ren, render.output);
 

@@ -31,7 +31,7 @@ int run_render(const RenderArgs& args) {
   std::vector<std::string> written;
   try {
     stage_pictures(outputs, plan, build_project(plan), files, args.safe_time ? args.safe_time : plan.safe_time,
-                   source.filename().string());
+                   source.filename().string(), args.width);
     written = outputs.commit();
   } catch (const std::exception& e) {
     std::cerr << "cpsm: " << e.what() << "\n";

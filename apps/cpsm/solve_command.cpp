@@ -270,6 +270,7 @@ int run_solve(const SolveArgs& args) {
   PictureFiles files = args.svg.empty() ? PictureFiles{} : PictureFiles::beside(args.svg);
   if (!args.sweep_svg.empty()) files.sweep = args.sweep_svg;
   files.html = args.html;
+  files.png = args.png;
   const bool plan_to_stdout = args.out == "-";
   try {
     if (!plan_to_stdout) outputs.reserve(args.out, "--out");
@@ -314,14 +315,31 @@ int run_solve(const SolveArgs& args) {
   if (solved.status != SolveStatus::kSolved) {
     bar.finish();
     print_summary(args, scenario, solve_options.planner.method, solved, summary);
-    return report_no_plan(scenario, solved, solve_options.time_limit);
+    const int status = report_no_plan(scenario, solved, solve_options.time_limit);
+    // The picture of the failure (no plan file): what was planned and where it failed.
+    try {
+      OutputSet failure({args.scenario});
+      PictureFiles wanted;
+      wanted.map = files.map;
+      wanted.html = files.html;
+      wanted.png = files.png;
+      if (!wanted.map.empty()) failure.reserve(wanted.map, "--svg");
+      if (!wanted.map.empty() && wanted.png) failure.reserve(std::filesystem::path(wanted.map).replace_extension(".png").string(), "--png");
+      if (!wanted.html.empty()) failure.reserve(wanted.html, "--html");
+      stage_failure_pictures(failure, scenario, solved, wanted, args.scenario, args.width);
+      for (const std::string& f : failure.commit()) std::cerr << "cpsm: drew the failure in " << f << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "cpsm: the failure picture: " << e.what() << "\n";
+    }
+    return status;
   }
   const auto t1 = std::chrono::steady_clock::now();
   bar.update({"writing", 0, 0});
   std::vector<std::string> pictures;
   try {
     if (!plan_to_stdout) outputs.stage(args.out, plan_to_json(*solved.plan));
-    stage_pictures(outputs, *solved.plan, *solved.project, files, solve_options.schedule.safe_time, args.scenario);
+    stage_pictures(outputs, *solved.plan, *solved.project, files, solve_options.schedule.safe_time, args.scenario,
+                   args.width);
     if (!args.csv.empty()) outputs.stage(args.csv, trajectories_csv(*solved.plan, args.csv_step));
     if (!args.mrp.empty()) outputs.stage(args.mrp, schedule_mrp_yaml(*solved.plan, seconds));
     pictures = outputs.commit();

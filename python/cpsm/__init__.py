@@ -64,6 +64,19 @@ def load_scenario(path):
     return _cpsm.load_scenario(_os.fspath(path))
 
 
+def load_scen(path, agents=0, radius=None, cell_size=1.0, map=""):
+    """A scenario from a MovingAI .scen file: its first ``agents`` agents (0: all) on its map
+    (beside it, or ``map``), discs of ``radius`` (default 0.4 cell) at their cells' centres.
+    A scenario file's ``map:`` entry (ROS map_server or MovingAI maps) is read by
+    load_scenario itself."""
+    return _cpsm.scenario_from_scen(_os.fspath(path), agents, radius, cell_size, _os.fspath(map))
+
+
+def scenario_yaml(s, comment=""):
+    """The scenario as YAML in the scenario format (for a user to edit)."""
+    return _cpsm.scenario_to_yaml(_as_scenario(s), comment)
+
+
 def scenario(data=None, **fields):
     """A scenario from Python objects, in the layout of the scenario format: a dict (or keyword
     arguments) with ``bounds``, ``obstacles``, ``robots``, ``planner``, ``schedule``... Checked

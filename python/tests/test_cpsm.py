@@ -219,3 +219,27 @@ def test_example_script(tmp_path):
     done = subprocess.run([sys.executable, str(SOURCE / "examples" / "solve.py"), str(bad), str(out)],
                           env=env, capture_output=True, text=True)
     assert done.returncode == 2 and "robots" in done.stderr
+
+
+def test_maps_from_a_scen_and_a_ros_map(tmp_path):
+    """A MovingAI .scen solved from Python, and a ROS map named by a scenario's map: entry."""
+    s = cpsm.load_scen(SOURCE / "examples" / "maps" / "rooms-32.scen", agents=6, radius=0.35)
+    assert len(s.robots) == 6 and s.robots[0].name == "a0"
+    plan = cpsm.solve(s, time_limit=30)
+    assert plan.verification.ok
+    text = cpsm.scenario_yaml(s, "six agents")
+    assert text.startswith("# six agents\nbounds:") and "rectangle" in text
+    office = cpsm.load_scenario(SOURCE / "examples" / "office.yaml")
+    assert office.obstacle_count > 10
+    with pytest.raises(cpsm.ScenarioError) as e:
+        cpsm.load_scen(SOURCE / "examples" / "maps" / "rooms-32.scen", agents=1000)
+    assert e.value.field == "agents"
+
+
+def test_node_model_plans_that_collide_only_when_asked():
+    s = swap_scenario(4, radius=2.0)
+    with pytest.raises(cpsm.SolveError) as e:
+        cpsm.solve(s, conflicts="nodes", repair=False)
+    assert e.value.status == "collides"
+    plan = cpsm.solve(s, conflicts="nodes", repair=False, allow_collisions=True)
+    assert not plan.verification.ok

@@ -215,4 +215,18 @@ body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 16px; color: #222;
   return html;
 }
 
+std::string render_failure_html(const std::string& svg, const std::string& title, const std::vector<std::string>& notes) {
+  const std::string heading = title.empty() ? "cpsm: no plan" : title + ": no plan";
+  std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
+                     svg::escape(heading) + "</title>\n<style>body { font-family: \"DejaVu Sans\", Arial, sans-serif; "
+                     "margin: 16px; color: #222; } .why { color: #b00020; font-weight: bold; }</style></head><body>\n";
+  html += "<h3>" + svg::escape(heading) + "</h3>\n";
+  for (const std::string& n : notes) html += "<p class=\"why\">" + svg::escape(n) + "</p>\n";
+  // The SVG inline, without its XML declaration.
+  const auto start = svg.find("<svg");
+  html += start == std::string::npos ? svg : svg.substr(start);
+  html += "</body></html>\n";
+  return html;
+}
+
 }  // namespace cpsm

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <set>
+#include <sstream>
 
 namespace cpsm {
 
@@ -43,7 +44,23 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
   const double font = std::clamp(target / 75.0, 10.0, 24.0);
   const double line = std::max(1.5, font / 6.0), marker = std::max(2.0, font / 5.0);
   const double margin_left = 4.2 * font, margin_right = 3.0 * font;  // right: room for a label at the edge
-  const double margin_top = options.title.empty() ? 1.5 * font : 3.2 * font;
+  // The notes wrapped to the picture's width (bold text: about 0.66 of the font size a character).
+  std::vector<std::string> notes;
+  const auto columns_of_text = static_cast<std::size_t>(std::max(20.0, (target - margin_left - margin_right) / (0.66 * font)));
+  for (const std::string& note : options.notes) {
+    std::string line_text;
+    std::istringstream words(note);
+    for (std::string w; words >> w;) {
+      if (!line_text.empty() && line_text.size() + 1 + w.size() > columns_of_text) {
+        notes.push_back(line_text);
+        line_text.clear();
+      }
+      line_text += (line_text.empty() ? "" : " ") + w;
+    }
+    if (!line_text.empty()) notes.push_back(line_text);
+  }
+  const double margin_top = (options.title.empty() ? 1.5 * font : 3.2 * font) +
+                            1.35 * font * static_cast<double>(notes.size());
   double scale = options.pixels_per_unit;
   if (!(scale > 0)) {
     scale = (target - margin_left - margin_right) / world.width();
@@ -86,6 +103,15 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
   if (!options.title.empty()) {
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{:.1f}\" font-weight=\"bold\">{}</text>\n",
                      margin_left, 2.0 * font, 1.25 * font, escape(options.title));
+  }
+  if (!notes.empty()) {
+    s += fmt::format("<g id=\"notes\" fill=\"#b00020\" font-weight=\"bold\">\n");
+    for (std::size_t k = 0; k < notes.size(); ++k) {
+      s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", margin_left,
+                       (options.title.empty() ? 1.2 : 3.3) * font + 1.35 * font * static_cast<double>(k),
+                       escape(notes[k]));
+    }
+    s += "</g>\n";
   }
   // Bounds, axes and ticks.
   s += fmt::format(
@@ -140,11 +166,12 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
   for (std::size_t i = 0; i < plan.robots.size(); ++i) {
     const PlanRobot& r = plan.robots[i];
     const std::string c = colour(i);
+    const bool involved = std::find(options.highlight.begin(), options.highlight.end(), r.name) != options.highlight.end();
     std::string pts;
     for (const Vec2& p : r.path) pts += m.pt(p) + " ";
-    s += fmt::format("<g class=\"robot\" data-robot=\"{}\">\n<polyline class=\"path\" points=\"{}\" "
+    s += fmt::format("<g class=\"robot{}\" data-robot=\"{}\">\n<polyline class=\"path\" points=\"{}\" "
                      "fill=\"none\" stroke=\"{}\" stroke-width=\"{:.2f}\" stroke-linejoin=\"round\"/>\n",
-                     escape(r.name), pts, c, line);
+                     involved ? " involved" : "", escape(r.name), pts, c, involved ? 2.5 * line : line);
     for (std::size_t k = 1; k + 1 < r.path.size(); ++k) {
       s += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"{}\"/>\n", m.x(r.path[k].x),
                        m.y(r.path[k].y), 0.5 * marker, c);
@@ -182,6 +209,18 @@ std::string render_plan_svg(const PlanFile& plan, const SvgOptions& options) {
                        "<text x=\"{8:.2f}\" y=\"{9:.2f}\" stroke=\"white\" stroke-width=\"{10:.1f}\" "
                        "paint-order=\"stroke\">{0}</text></g>\n",
                        escape(label.name), x, y - d, x + d, y, y + d, x - d, line, x + d + 2, y - d - 2, 0.25 * font);
+    }
+    s += "</g>\n";
+  }
+  if (!options.failures.empty()) {
+    s += fmt::format("<g id=\"failures\" font-weight=\"bold\" fill=\"#b00020\">\n");
+    const double ring = 1.1 * font;
+    for (const MapLabel& f : options.failures) {
+      const double x = m.x(f.at.x), y = m.y(f.at.y);
+      s += fmt::format("<g class=\"failure\"><circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"none\" "
+                       "stroke=\"#b00020\" stroke-width=\"{:.2f}\"/><text x=\"{:.2f}\" y=\"{:.2f}\" stroke=\"white\" "
+                       "stroke-width=\"{:.1f}\" paint-order=\"stroke\">{}</text></g>\n",
+                       x, y, ring, 1.5 * line, x + ring + 3, y + ring + font, 0.3 * font, escape(f.name));
     }
     s += "</g>\n";
   }

@@ -10,10 +10,15 @@
 #include <cpsm/schedule/project.hpp>
 
 #include <string>
+#include <vector>
 
 namespace cpsm {
 
 std::string render_animation_html(const PlanFile& plan, const ProjectDiagram& diagram,
                                   const std::string& title = "");
+
+/// Where solving failed there is nothing to play: one page with the failure picture (`svg`,
+/// from render_plan_svg with notes and failures) under the title and the reasons.
+std::string render_failure_html(const std::string& svg, const std::string& title, const std::vector<std::string>& notes);
 
 }  // namespace cpsm

@@ -27,6 +27,12 @@ struct SvgOptions {
   bool show_inflation = true;
   std::string title;             ///< drawn above the map when not empty
   std::vector<MapLabel> labels;  ///< nodes to mark and name (like the paper's Fig. 6)
+  /// The failure picture: lines of text under the title (why there is no plan), red rings
+  /// with labels where it failed (a conflict, a collision: robots, place, time), and the robots
+  /// involved drawn with thick paths.
+  std::vector<std::string> notes;
+  std::vector<MapLabel> failures;
+  std::vector<std::string> highlight;
 };
 
 /// The environment (obstacles, their inflation, boundary, bounds), every path with its
