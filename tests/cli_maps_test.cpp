@@ -47,6 +47,17 @@ void write_movingai(const fs::path& dir) {
                                       "0\tgrid.map\t7\t5\t6\t0\t0\t4\t7.65685425\n";
 }
 
+/// Two robots that must pass each other inside a corridor too narrow for two, both starting in it.
+void write_narrow_corridor(const fs::path& path) {
+  std::ofstream(path) << "bounds: [0, 0, 100, 10]\nobstacles:\n"
+                             "  - rectangle: {min: [0, 0], max: [100, 3]}\n"
+                             "  - rectangle: {min: [0, 7], max: [100, 10]}\n"
+                             "robots:\n"
+                             "  - {name: a, start: [20, 5], goal: [80, 5], radius: 1.5}\n"
+                             "  - {name: b, start: [80, 5], goal: [20, 5], radius: 1.5}\n"
+                             "planner: {time_limit: 10}\n";
+}
+
 TEST(Cli, ImportARosMapAddRobotsAndSolve) {
   const fs::path dir = temp("ros_import");
   fs::create_directories(dir);
@@ -196,13 +207,7 @@ TEST(Cli, JsonSummaryIsCompleteOnSuccessAndOnFailure) {
                    j["robots"][0]["arrival"].get<double>() + j["robots"][1]["arrival"].get<double>());
   // A head-on swap in a corridor too narrow for two, both starting inside it: refused, with the
   // status, the robots and the place.
-  std::ofstream(scenario) << "bounds: [0, 0, 100, 10]\nobstacles:\n"
-                             "  - rectangle: {min: [0, 0], max: [100, 3]}\n"
-                             "  - rectangle: {min: [0, 7], max: [100, 10]}\n"
-                             "robots:\n"
-                             "  - {name: a, start: [20, 5], goal: [80, 5], radius: 1.5}\n"
-                             "  - {name: b, start: [80, 5], goal: [20, 5], radius: 1.5}\n"
-                             "planner: {time_limit: 10}\n";
+  write_narrow_corridor(scenario);
   const CommandResult bad = run("solve " + scenario.string() + " -o " + temp("json_none.json").string() + " --json");
   EXPECT_EQ(bad.status, 1) << bad.output;
   const auto start = bad.output.find('{');
@@ -243,13 +248,7 @@ TEST(Cli, AFailureIsDrawnAndNothingElseIsWritten) {
   const fs::path dir = temp("failure_picture");
   fs::create_directories(dir);
   const fs::path scenario = dir / "corridor.yaml";
-  std::ofstream(scenario) << "bounds: [0, 0, 100, 10]\nobstacles:\n"
-                             "  - rectangle: {min: [0, 0], max: [100, 3]}\n"
-                             "  - rectangle: {min: [0, 7], max: [100, 10]}\n"
-                             "robots:\n"
-                             "  - {name: a, start: [20, 5], goal: [80, 5], radius: 1.5}\n"
-                             "  - {name: b, start: [80, 5], goal: [20, 5], radius: 1.5}\n"
-                             "planner: {time_limit: 10}\n";
+  write_narrow_corridor(scenario);
   const CommandResult r = run("solve " + scenario.string() + " -o " + (dir / "plan.json").string() + " --svg " +
                               (dir / "why.svg").string() + " --html " + (dir / "why.html").string() +
                               " --png --width 800");

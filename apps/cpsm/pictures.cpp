@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include <cpsm/plan/assemble.hpp>
 #include <cpsm/render/animation.hpp>
 #include <cpsm/render/charts.hpp>
 #include <cpsm/render/png.hpp>
@@ -71,30 +72,7 @@ void stage_failure_pictures(OutputSet& out, const Scenario& scenario, const Solv
   auto name = [&](std::size_t r) { return scenario.robots[r].name; };
   // What was planned: the finished plan where there is one (its collisions marked), else each
   // robot's path (or its start and goal alone) without timing.
-  PlanFile plan;
-  if (solved.plan) {
-    plan = *solved.plan;
-  } else {
-    plan.workspace = scenario.workspace;
-    for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
-      const Robot& r = scenario.robots[i];
-      PlanRobot p;
-      p.name = r.name;
-      p.radius = r.radius;
-      p.max_speed = r.max_speed;
-      p.max_accel = r.max_accel;
-      p.start = r.start;
-      p.goal = r.goal;
-      if (i < solved.paths.size() && solved.paths[i].path.size() >= 2) {
-        p.path = solved.paths[i].path;
-        p.length = solved.paths[i].length;
-      } else {
-        p.path = {r.start};
-      }
-      p.trajectory = {{0.0, r.start}};
-      plan.robots.push_back(std::move(p));
-    }
-  }
+  const PlanFile plan = solved.plan ? *solved.plan : planned_so_far(scenario, solved.paths);
   SvgOptions options;
   options.title = title;
   options.width = width;

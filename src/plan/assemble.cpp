@@ -6,16 +6,20 @@
 
 namespace cpsm {
 
-PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths) {
-  if (paths.size() != scenario.robots.size()) throw std::invalid_argument("plan_skeleton: sizes");
+namespace {
+
+PlanFile skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths, bool every_robot_planned) {
+  if (paths.size() > scenario.robots.size() || (every_robot_planned && paths.size() != scenario.robots.size())) {
+    throw std::invalid_argument("plan_skeleton: sizes");
+  }
   PlanFile plan;
   plan.cpsm_version = kVersion;
   plan.workspace = scenario.workspace;
   plan.seed = scenario.planner.seed;
-  for (std::size_t i = 0; i < paths.size(); ++i) {
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
     const Robot& r = scenario.robots[i];
-    const RobotPath& p = paths[i];
-    if (!has_path(p.status)) throw std::invalid_argument("plan_skeleton: robot without a path");
+    const bool planned = i < paths.size() && has_path(paths[i].status) && paths[i].path.size() >= 2;
+    if (!planned && every_robot_planned) throw std::invalid_argument("plan_skeleton: robot without a path");
     PlanRobot out;
     out.name = r.name;
     out.radius = r.radius;
@@ -23,19 +27,37 @@ PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& p
     out.max_accel = r.max_accel;
     out.start = r.start;
     out.goal = r.goal;
+    if (!every_robot_planned) out.trajectory = {{0.0, r.start}};  // standing at the start
+    if (!planned) {
+      out.path = {r.start};
+      out.status = i < paths.size() ? to_string(paths[i].status) : "not_planned";
+      plan.robots.push_back(std::move(out));
+      continue;
+    }
+    const RobotPath& p = paths[i];
     out.path = p.path;
     out.planner = p.method;
     out.status = to_string(p.status);
     out.length = p.length;
     if (p.pso) {
       out.best_m = p.pso->best_m;
-      for (const PsoSweepPoint& s : p.pso->sweep) {
-        if (s.feasible) out.pso_sweep.emplace_back(s.m, s.length);
+      for (const PsoSweepPoint& sweep : p.pso->sweep) {
+        if (sweep.feasible) out.pso_sweep.emplace_back(sweep.m, sweep.length);
       }
     }
     plan.robots.push_back(std::move(out));
   }
   return plan;
+}
+
+}  // namespace
+
+PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths) {
+  return skeleton(scenario, paths, true);
+}
+
+PlanFile planned_so_far(const Scenario& scenario, const std::vector<RobotPath>& paths) {
+  return skeleton(scenario, paths, false);
 }
 
 PlanFile timed_plan(const Scenario& scenario, const std::vector<RobotPath>& paths,

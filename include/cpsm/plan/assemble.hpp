@@ -8,6 +8,9 @@ namespace cpsm {
 
 /// The plan's robots with their paths and cpsm's per-robot extras, no trajectory yet.
 PlanFile plan_skeleton(const Scenario& scenario, const std::vector<RobotPath>& paths);
+/// What was planned when solving stopped short, for a picture of the failure: every robot, with
+/// its path where it has one (else its start alone), standing at its start (no schedule).
+PlanFile planned_so_far(const Scenario& scenario, const std::vector<RobotPath>& paths);
 /// The plan with the given trajectories (one per robot) and makespan.
 PlanFile timed_plan(const Scenario& scenario, const std::vector<RobotPath>& paths,
                     const std::vector<Trajectory>& trajectories, std::string schedule,
