@@ -54,9 +54,7 @@ void stage_pictures(OutputSet& out, const PlanFile& plan, const ProjectDiagram& 
   SvgOptions map;
   map.title = title;
   map.width = width;
-  for (const ProjectNode& n : project.nodes) {
-    if (n.robots.size() > 1) map.labels.push_back({n.name, n.where});
-  }
+  for (const MeetingPlace& place : meeting_places(project)) map.labels.push_back({place.name, place.where});
   stage_svg(files.map, [&] { return render_plan_svg(plan, map); });
   stage_svg(files.sweep, [&] { return render_sweep_svg(plan); });
   stage_svg(files.project, [&] { return render_project_svg(project, names); });

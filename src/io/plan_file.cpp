@@ -46,14 +46,24 @@ ordered shape_json(const Shape& shape) {
 
 ordered project_json(const PlanProject& project) {
   ordered pj;
+  const bool events = project.kind == "events";
+  pj["kind"] = project.kind;
   pj["nodes"] = ordered::array();
   for (const PlanProject::Node& v : project.nodes) {
-    pj["nodes"].push_back({{"name", v.name}, {"at", point(v.at)}, {"robots", v.robots}, {"ET", v.et}, {"LT", v.lt}});
+    ordered node{{"name", v.name}, {"at", point(v.at)}, {"robots", v.robots}, {"ET", v.et}, {"LT", v.lt}};
+    if (events) node["place"] = v.place;
+    pj["nodes"].push_back(node);
   }
   pj["activities"] = ordered::array();
   for (const PlanProject::Activity& a : project.activities) {
-    pj["activities"].push_back({{"robot", a.robot}, {"from", a.from}, {"to", a.to}, {"duration", a.duration},
-                                {"TF", a.total_float}, {"MLT_from", a.mlt_from}});
+    ordered act{{"robot", a.robot}, {"from", a.from}, {"to", a.to}, {"duration", a.duration},
+                {"TF", a.total_float}, {"MLT_from", a.mlt_from}};
+    if (events) act["wait"] = a.wait;
+    pj["activities"].push_back(act);
+  }
+  if (events) {
+    pj["orders"] = ordered::array();
+    for (const PlanProject::Order& o : project.orders) pj["orders"].push_back({{"from", o.from}, {"to", o.to}, {"lag", o.lag}});
   }
   pj["critical_path"] = project.critical_path;
   pj["critical_robot"] = project.critical_robot;
@@ -330,10 +340,13 @@ std::optional<PlanProject> read_project(const json& j) {
     return std::nullopt;
   }
   PlanProject p;
+  if (j.contains("kind") && (!str(j["kind"], p.kind) || (p.kind != "nodes" && p.kind != "events"))) return std::nullopt;
+  const bool events = p.kind == "events";
   for (const json& v : j["nodes"]) {
     PlanProject::Node& n = p.nodes.emplace_back();
     if (!has(v, {"name", "at", "robots", "ET", "LT"}) || !str(v["name"], n.name) || !pt(v["at"], n.at) ||
-        !strings(v["robots"], n.robots) || !num(v["ET"], n.et) || !num(v["LT"], n.lt)) {
+        !strings(v["robots"], n.robots) || !num(v["ET"], n.et) || !num(v["LT"], n.lt) ||
+        (events && (!v.contains("place") || !str(v["place"], n.place)))) {
       return std::nullopt;
     }
   }
@@ -341,8 +354,18 @@ std::optional<PlanProject> read_project(const json& j) {
     PlanProject::Activity& a = p.activities.emplace_back();
     if (!has(v, {"robot", "from", "to", "duration", "TF", "MLT_from"}) || !str(v["robot"], a.robot) ||
         !str(v["from"], a.from) || !str(v["to"], a.to) || !num(v["duration"], a.duration) ||
-        !num(v["TF"], a.total_float) || !num(v["MLT_from"], a.mlt_from)) {
+        !num(v["TF"], a.total_float) || !num(v["MLT_from"], a.mlt_from) ||
+        (events && (!v.contains("wait") || !num(v["wait"], a.wait)))) {
       return std::nullopt;
+    }
+  }
+  if (events) {
+    if (!j.contains("orders") || !j["orders"].is_array()) return std::nullopt;
+    for (const json& v : j["orders"]) {
+      PlanProject::Order& o = p.orders.emplace_back();
+      if (!has(v, {"from", "to", "lag"}) || !str(v["from"], o.from) || !str(v["to"], o.to) || !num(v["lag"], o.lag)) {
+        return std::nullopt;
+      }
     }
   }
   for (const json& v : j["passing"]) {

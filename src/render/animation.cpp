@@ -176,15 +176,14 @@ std::string script_safe(const std::string& text) {
 
 std::string render_animation_html(const PlanFile& plan, const ProjectDiagram& diagram, const std::string& title) {
   nlohmann::json nodes = nlohmann::json::array();
-  for (std::size_t v = 0; v < diagram.nodes.size(); ++v) {
-    const ProjectNode& n = diagram.nodes[v];
-    if (n.robots.size() < 2) continue;
+  for (const MeetingPlace& place : meeting_places(diagram)) {
     nlohmann::json passes = nlohmann::json::array();
-    for (const Activity& a : diagram.activities) {
-      if (a.to != v || a.robot >= plan.robots.size()) continue;
+    for (std::size_t k : place.arriving) {
+      const Activity& a = diagram.activities[k];
+      if (a.robot >= plan.robots.size()) continue;
       passes.push_back({{"robot", a.robot}, {"t", time_reaching(plan.robots[a.robot].trajectory, a.to_s)}});
     }
-    nodes.push_back({{"name", n.name}, {"at", {n.where.x, n.where.y}}, {"passes", passes}});
+    nodes.push_back({{"name", place.name}, {"at", {place.where.x, place.where.y}}, {"passes", passes}});
   }
   const std::string heading = title.empty() ? "cpsm plan" : title;
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +

@@ -39,7 +39,9 @@ std::string time_axis(double span, double y, F X, double grid_top) {
 
 std::string render_project_svg(const ProjectDiagram& d, const std::vector<std::string>& names) {
   const std::size_t robots = names.size();
-  const double lane = 70, L = 80, R = 90, T = 70, B = 60, node_r = 15;
+  const double lane = 70, L = 80, R = 90, T = 70, node_r = 15;
+  const std::size_t legend_rows = (std::min<std::size_t>(robots, 40) + 7) / 8;
+  const double B = 60 + 14.0 * static_cast<double>(legend_rows);  // the time axis, then the legend
   const double pw = std::max(700.0, 120.0 * std::sqrt(static_cast<double>(d.nodes.size())) * 2.5);
   const double W = L + pw + R, H = T + lane * std::max<std::size_t>(robots, 1) + B;
   const double span = std::max(d.project_time, 1e-9);
@@ -82,16 +84,20 @@ std::string render_project_svg(const ProjectDiagram& d, const std::vector<std::s
   s += "<defs>" + arrow_marker("arrow", "#555") + arrow_marker("arrow-critical", "#000");
   for (std::size_t r = 0; r < robots; ++r) s += arrow_marker(fmt::format("arrow{}", r), colour(r));
   s += "</defs>\n";
-  s += svg::title(L - 60, fmt::format("Project diagram (the paper's Fig. 7): project time {:.2f}, critical "
-                                      "path {}",
+  const bool events = d.kind == ProjectKind::kEvents;
+  s += svg::title(L - 60, fmt::format("{}: project time {:.2f}, critical path {}",
+                                      events ? "Event network of the schedule (Fig. 7 on its events)"
+                                             : "Project diagram (the paper's Fig. 7)",
                                       d.project_time, [&] {
                                         std::string p;
                                         for (std::size_t v : d.critical_path) p += (p.empty() ? "" : "-") + d.nodes[v].name;
                                         return p;
                                       }()));
-  s += fmt::format("<text x=\"{:.1f}\" y=\"44\" font-size=\"11\" fill=\"#444\">nodes at their early time ET "
-                   "(axis); arcs: duration | total float TF; heavy: critical path{}</text>\n",
-                   L - 60, d.case5_corrected ? " (Case 5 correction applied)" : "");
+  s += fmt::format("<text x=\"{:.1f}\" y=\"44\" font-size=\"11\" fill=\"#444\">{} at their early time ET "
+                   "(axis); arcs: duration{} | total float TF; heavy: critical path{}</text>\n",
+                   L - 60, events ? "events (a robot at a node)" : "nodes", events ? " + wait" : "",
+                   events ? "; dashed: passing orders (the next robot at a node, lag after the one before)"
+                          : (d.case5_corrected ? " (Case 5 correction applied)" : ""));
   s += time_axis(span, H - B + 10, X, T - 10);
   // Dummy activities: the start to every S, every G to the finish.
   s += "<g id=\"dummies\" stroke=\"#888\" stroke-dasharray=\"4,3\" fill=\"none\">\n";
@@ -128,9 +134,29 @@ std::string render_project_svg(const ProjectDiagram& d, const std::vector<std::s
     const double mx = (x1 + x2) / 2, my = (y1 + y2) / 2;
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" fill=\"{}\" "
                      "transform=\"rotate({:.1f} {:.1f} {:.1f})\" stroke=\"white\" stroke-width=\"3\" "
-                     "paint-order=\"stroke\">{:.1f} | TF {:.1f}</text></g>\n",
+                     "paint-order=\"stroke\">{} | TF {:.1f}</text></g>\n",
                      mx, my - 5, colour(a.robot), std::abs(angle) > 90 ? angle + 180 : angle, mx, my,
-                     a.duration, a.total_float);
+                     events && a.wait > 1e-9 ? fmt::format("{:.1f} + {:.1f}", a.duration, a.wait)
+                                             : fmt::format("{:.1f}", a.duration),
+                     a.total_float);
+  }
+  if (events) {
+    s += "</g>\n<g id=\"orders\" font-size=\"9\" fill=\"#555\">\n";
+    std::vector<char> on_path(d.nodes.size(), 0);
+    for (std::size_t v : d.critical_path) on_path[v] = 1;
+    for (const OrderArc& o : d.orders) {
+      const double x1 = nx[o.from], y1 = ny[o.from], x2 = nx[o.to], y2 = ny[o.to];
+      const double len = std::hypot(x2 - x1, y2 - y1);
+      if (len < 1e-9) continue;
+      const double ux = (x2 - x1) / len, uy = (y2 - y1) / len;
+      const bool crit = on_path[o.from] && on_path[o.to];
+      s += fmt::format("<g class=\"order\"><line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
+                       "stroke=\"{}\" stroke-width=\"{}\" stroke-dasharray=\"5,3\" marker-end=\"url(#{})\"/>"
+                       "<text x=\"{:.1f}\" y=\"{:.1f}\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">"
+                       "{:.1f}</text></g>\n",
+                       x1 + ux * node_r, y1 + uy * node_r, x2 - ux * node_r, y2 - uy * node_r, crit ? "#000" : "#777",
+                       crit ? 3 : 1.2, crit ? "arrow-critical" : "arrow", (x1 + x2) / 2 + 4, (y1 + y2) / 2, o.lag);
+    }
   }
   s += "</g>\n<g id=\"nodes\">\n";
   auto node = [&](double x, double y, const std::string& name, const std::string& sub, bool shared) {
@@ -149,8 +175,8 @@ std::string render_project_svg(const ProjectDiagram& d, const std::vector<std::s
   }
   s += "</g>\n<g id=\"legend\" font-size=\"11\">\n";
   for (std::size_t r = 0; r < robots && r < 40; ++r) {
-    const double lx = W - R - 10 - 70.0 * static_cast<double>(std::min<std::size_t>(robots, 8) - r % 8),
-                 ly = 20 + 14.0 * static_cast<double>(r / 8);
+    const double lx = L + 80.0 * static_cast<double>(r % 8),
+                 ly = H - 14.0 * static_cast<double>(legend_rows) + 14.0 * static_cast<double>(r / 8);
     s += fmt::format("<line x1=\"{0:.1f}\" x2=\"{1:.1f}\" y1=\"{2:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\" "
                      "stroke-width=\"3\"/><text x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
                      lx, lx + 16, ly, colour(r), lx + 20, ly + 4, escape(names[r]));
@@ -211,12 +237,21 @@ std::string render_schedule_svg(const PlanFile& plan, const ProjectDiagram& d,
   s += "</g>\n";
   // Node passes, windows and gaps.
   std::map<std::size_t, std::vector<std::pair<double, std::size_t>>> passes;  // node -> (time, robot)
-  for (const Activity& a : d.activities) {
-    if (a.robot >= robots || d.nodes[a.to].robots.size() < 2) continue;
-    passes[a.to].push_back({time_reaching(plan.robots[a.robot].trajectory, a.to_s), a.robot});
+  std::map<std::size_t, std::string> place_name;
+  const std::vector<MeetingPlace> places = meeting_places(d);
+  for (const MeetingPlace& place : places) {
+    for (std::size_t k : place.arriving) {
+      const Activity& a = d.activities[k];
+      if (a.robot >= robots) continue;
+      // One key per place: its first arriving activity's node.
+      const std::size_t key = d.activities[place.arriving.front()].to;
+      place_name[key] = place.name;
+      passes[key].push_back({time_reaching(plan.robots[a.robot].trajectory, a.to_s), a.robot});
+    }
   }
+  // The paper's Step 4 windows exist on its node diagram only.
   std::optional<NodeSchedule> windows;
-  if (d.acyclic) windows = schedule_nodes(d, robots, options.safe_time.value_or(0.0));
+  if (d.acyclic && d.kind == ProjectKind::kNodes) windows = schedule_nodes(d, robots, options.safe_time.value_or(0.0));
   s += "<g id=\"passes\" font-size=\"10\">\n";
   for (auto& [v, list] : passes) {
     std::sort(list.begin(), list.end());
@@ -225,7 +260,7 @@ std::string render_schedule_svg(const PlanFile& plan, const ProjectDiagram& d,
       s += fmt::format("<g class=\"pass\" data-node=\"{0}\"><path d=\"M{1:.1f},{2:.1f} l6,6 l-6,6 l-6,-6 z\" "
                        "fill=\"white\" stroke=\"#000\"/><text x=\"{1:.1f}\" y=\"{3:.1f}\" text-anchor=\"middle\" "
                        "font-weight=\"bold\">{0}</text></g>\n",
-                       escape(d.nodes[v].name), x, y - 6, y - 8);
+                       escape(place_name[v]), x, y - 6, y - 8);
       if (windows) {
         if (const NodePass* p = windows->find(r, v)) {
           const double wy = Y(r) + 30;

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 namespace cpsm {
@@ -25,6 +26,7 @@ std::string letter_name(std::size_t k) {
 }  // namespace
 
 double ProjectDiagram::modified_late_time(std::size_t robot, std::size_t node) const {
+  if (kind == ProjectKind::kEvents) return nodes.at(node).lt;  // an event is one robot's already
   // Along the robot's own chain only, back from the project end.
   double late = project_time;
   for (auto it = activities.rbegin(); it != activities.rend(); ++it) {
@@ -36,6 +38,11 @@ double ProjectDiagram::modified_late_time(std::size_t robot, std::size_t node) c
 }
 
 std::vector<double> ProjectDiagram::modified_late_times() const {
+  if (kind == ProjectKind::kEvents) {
+    std::vector<double> out;
+    for (const Activity& a : activities) out.push_back(nodes[a.from].lt);
+    return out;
+  }
   // Back from the project end along each robot's chain; the first activity met (from the back)
   // leaving a node gives that node's MLT for the robot, as modified_late_time finds it.
   std::size_t robots = 0;
@@ -246,6 +253,187 @@ ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std:
   return d;
 }
 
+ProjectDiagram schedule_events(const ProjectDiagram& d, const std::vector<Trajectory>& trajectories, double safe_time) {
+  const std::size_t nr = trajectories.size();
+  ProjectDiagram e;
+  e.kind = ProjectKind::kEvents;
+  std::vector<double> time;        // per event, when the schedule passes it
+  std::vector<std::size_t> depth;  // its place along its robot's chain (start 0)
+  auto add_event = [&](ProjectNode node, double t) {
+    e.nodes.push_back(std::move(node));
+    time.push_back(t);
+    depth.push_back(0);
+    return e.nodes.size() - 1;
+  };
+  auto arrival = [&](std::size_t r) { return trajectories[r].empty() ? 0.0 : trajectories[r].back().t; };
+  // Starts and goals keep their indices (0..nr-1, nr..2nr-1) and names.
+  for (std::size_t r = 0; r < nr && r < d.nodes.size(); ++r) add_event({d.nodes[r].name, d.nodes[r].where, {r}, 0, 0, ""}, 0.0);
+  for (std::size_t r = 0; r < nr && nr + r < d.nodes.size(); ++r) {
+    add_event({d.nodes[nr + r].name, d.nodes[nr + r].where, {r}, 0, 0, ""}, arrival(r));
+  }
+  // One event per robot and meeting node it passes; its chain of activities through them.
+  std::unordered_map<std::string, int> seen;
+  std::vector<std::vector<std::size_t>> at_place(d.nodes.size());
+  std::size_t from = 0;
+  for (const Activity& a : d.activities) {
+    if (a.robot >= nr) continue;
+    const std::size_t r = a.robot;
+    if (a.from == r) from = r;  // the robot's chain begins at its start
+    std::size_t to;
+    if (a.to == nr + r) {
+      to = nr + r;
+    } else {
+      const ProjectNode& v = d.nodes[a.to];
+      std::string name = fmt::format("{}/{}", v.name, r + 1);
+      if (const int k = seen[name]++; k > 0) name += fmt::format("#{}", k + 1);  // a second pass
+      to = add_event({name, v.where, {r}, 0, 0, v.name}, time_reaching(trajectories[r], a.to_s));
+      at_place[a.to].push_back(to);
+    }
+    depth[to] = depth[from] + 1;
+    const double gap = std::max(0.0, time[to] - time[from]);
+    Activity ea = a;
+    ea.from = from;
+    ea.to = to;
+    ea.duration = std::min(a.duration, gap);
+    ea.wait = gap - ea.duration;
+    e.activities.push_back(ea);
+    from = to;
+  }
+  // Passing orders: at each node, each robot after the one before it. A robot that waited on
+  // its way to the node waited for the one before it: the order holds it back by the whole gap.
+  // One that did not passes freely: the order asks only for ST (never more than the gap, so
+  // that every event's ET stays the time the schedule passes it).
+  std::vector<double> wait_before(e.nodes.size(), 0.0);
+  for (const Activity& a : e.activities) wait_before[a.to] = a.wait;
+  const double waited = 1e-9 * std::max(1.0, time.empty() ? 1.0 : *std::max_element(time.begin(), time.end()));
+  for (std::vector<std::size_t>& list : at_place) {
+    std::stable_sort(list.begin(), list.end(), [&](std::size_t x, std::size_t y) { return time[x] < time[y]; });
+    for (std::size_t k = 1; k < list.size(); ++k) {
+      const double gap = time[list[k]] - time[list[k - 1]];
+      e.orders.push_back({list[k - 1], list[k], wait_before[list[k]] > waited ? gap : std::min(gap, safe_time)});
+    }
+  }
+  // CPM on the network. Every arc runs forward in time, so the events in order of time (ties
+  // by their place along their chains, a goal at the instant of the robot's last node after
+  // it) are a topological order; an order arc of length 0 against it joins events at one
+  // instant and cannot lengthen a path.
+  const std::size_t n = e.nodes.size();
+  struct Arc {
+    std::size_t from, to;
+    double length;
+    std::size_t activity;  // SIZE_MAX: an order
+  };
+  std::vector<Arc> arcs;
+  for (std::size_t k = 0; k < e.activities.size(); ++k) {
+    const Activity& a = e.activities[k];
+    arcs.push_back({a.from, a.to, a.duration + a.wait, k});
+  }
+  for (const OrderArc& o : e.orders) arcs.push_back({o.from, o.to, o.lag, SIZE_MAX});
+  std::vector<std::size_t> order(n), rank(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return time[x] != time[y] ? time[x] < time[y] : depth[x] < depth[y];
+  });
+  for (std::size_t k = 0; k < n; ++k) rank[order[k]] = k;
+  std::vector<std::vector<std::size_t>> out(n), in(n);
+  for (std::size_t k = 0; k < arcs.size(); ++k) {
+    if (rank[arcs[k].from] >= rank[arcs[k].to]) continue;  // length 0 at one instant
+    out[arcs[k].from].push_back(k);
+    in[arcs[k].to].push_back(k);
+  }
+  for (std::size_t v : order) {
+    for (std::size_t k : in[v]) e.nodes[v].et = std::max(e.nodes[v].et, e.nodes[arcs[k].from].et + arcs[k].length);
+  }
+  double finish = 0;
+  for (std::size_t r = 0; r < nr; ++r) finish = std::max(finish, e.nodes[nr + r].et);
+  e.project_time = finish;
+  for (ProjectNode& v : e.nodes) v.lt = finish;
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    for (std::size_t k : out[*it]) e.nodes[*it].lt = std::min(e.nodes[*it].lt, e.nodes[arcs[k].to].lt - arcs[k].length);
+  }
+  for (Activity& a : e.activities) {
+    a.total_float = std::max(0.0, e.nodes[a.to].lt - e.nodes[a.from].et - a.duration - a.wait);
+  }
+  // The critical path: back from the last arrival along arcs without float, the robot's own
+  // chain first, a passing order where the robot waited for another.
+  const double eps = 1e-9 * std::max(1.0, finish);
+  e.critical_robot = 0;
+  for (std::size_t r = 0; r < nr; ++r) {
+    if (e.nodes[nr + r].et >= e.nodes[nr + e.critical_robot].et) e.critical_robot = r;
+  }
+  std::size_t v = nr + e.critical_robot;
+  e.critical_path = {v};
+  for (std::size_t guard = 0; guard < n; ++guard) {
+    // Where the robot waited on its way here, the path goes on through the robot it waited for
+    // (the passing order); else along its own activity.
+    std::optional<std::size_t> next;
+    const bool wait_here = wait_before[v] > waited;
+    for (std::size_t k : in[v]) {
+      const Arc& arc = arcs[k];
+      const bool tight = e.nodes[arc.from].et + arc.length >= e.nodes[v].et - eps &&
+                         e.nodes[arc.from].lt - e.nodes[arc.from].et <= eps;
+      if (!tight) continue;
+      const bool order = arc.activity == SIZE_MAX;
+      if (!next || (order == wait_here && (arcs[*next].activity == SIZE_MAX) != wait_here)) next = k;
+    }
+    if (!next) break;
+    v = arcs[*next].from;
+    e.critical_path.push_back(v);
+  }
+  std::reverse(e.critical_path.begin(), e.critical_path.end());
+  return e;
+}
+
+bool node_diagram_holds(const ProjectDiagram& d, double makespan) {
+  if (!d.acyclic) return false;
+  const double eps = 1e-6 * std::max(1.0, makespan);
+  if (std::abs(d.project_time - makespan) > eps) return false;
+  for (const Activity& a : d.activities) {
+    if (a.total_float < -eps) return false;
+  }
+  for (const ProjectNode& v : d.nodes) {
+    if (v.lt < v.et - eps) return false;
+  }
+  return true;
+}
+
+ProjectDiagram project_of_schedule(ProjectDiagram nodes, const std::vector<Trajectory>& trajectories,
+                                   double safe_time) {
+  double makespan = 0;
+  for (const Trajectory& t : trajectories) makespan = std::max(makespan, t.empty() ? 0.0 : t.back().t);
+  if (node_diagram_holds(nodes, makespan)) return nodes;
+  return schedule_events(nodes, trajectories, safe_time);
+}
+
+std::vector<MeetingPlace> meeting_places(const ProjectDiagram& d) {
+  std::vector<MeetingPlace> places;
+  std::unordered_map<std::string, std::size_t> index;
+  std::vector<std::size_t> place_of(d.nodes.size(), SIZE_MAX);
+  for (std::size_t v = 0; v < d.nodes.size(); ++v) {
+    const ProjectNode& n = d.nodes[v];
+    const std::string& name = d.kind == ProjectKind::kEvents ? n.place : n.name;
+    if (d.kind == ProjectKind::kEvents ? name.empty() : n.robots.size() < 2) continue;
+    auto [it, added] = index.try_emplace(name, places.size());
+    if (added) places.push_back({name, n.where, {}});
+    place_of[v] = it->second;
+  }
+  for (std::size_t k = 0; k < d.activities.size(); ++k) {
+    if (place_of[d.activities[k].to] != SIZE_MAX) places[place_of[d.activities[k].to]].arriving.push_back(k);
+  }
+  // Events: a place met by one robot alone is no meeting.
+  if (d.kind == ProjectKind::kEvents) {
+    std::vector<MeetingPlace> shared;
+    for (MeetingPlace& p : places) {
+      std::vector<std::size_t> robots;
+      for (std::size_t k : p.arriving) robots.push_back(d.activities[k].robot);
+      std::sort(robots.begin(), robots.end());
+      if (std::unique(robots.begin(), robots.end()) - robots.begin() > 1) shared.push_back(std::move(p));
+    }
+    return shared;
+  }
+  return places;
+}
+
 const NodePass* NodeSchedule::find(std::size_t robot, std::size_t node) const {
   for (const NodePass& p : passes) {
     if (p.robot == robot && p.node == node) return &p;
@@ -337,6 +525,29 @@ NodeSchedule schedule_nodes(const ProjectDiagram& d, std::size_t robot_count, do
 }
 
 std::string format_tables(const ProjectDiagram& d, const std::vector<std::string>& names) {
+  if (d.kind == ProjectKind::kEvents) {
+    std::string s = "TABLE II  time parameters of events (the solved schedule's event network: one event per robot "
+                    "and node it passes)\n  event          ET          LT     robot\n";
+    for (const ProjectNode& v : d.nodes) {
+      s += fmt::format("  {:<10} {:>10.2f}  {:>10.2f}     {}\n", v.name, v.et, v.lt, v.robots.empty() ? "" : names[v.robots[0]]);
+    }
+    s += "TABLE III  time parameters of activities\n  activity        robot     duration      wait        TF\n";
+    for (const Activity& a : d.activities) {
+      s += fmt::format("  {:<14}  {:<8} {:>9.2f} {:>9.2f} {:>9.2f}\n", d.nodes[a.from].name + "-" + d.nodes[a.to].name,
+                       names[a.robot], a.duration, a.wait, a.total_float);
+    }
+    s += "  passing orders (the next robot at a node, this long after the one before it)\n";
+    for (const OrderArc& o : d.orders) {
+      s += fmt::format("  {:<10} -> {:<10} {:>9.2f}\n", d.nodes[o.from].name, d.nodes[o.to].name, o.lag);
+    }
+    std::string path;
+    for (std::size_t v : d.critical_path) path += (path.empty() ? "" : "-") + d.nodes[v].name;
+    s += fmt::format("critical path: {} (ends with {}), project time {:.2f} = the makespan; the paper's node "
+                     "diagram does not hold for this schedule (crossed orders, or times it cannot give), so the "
+                     "tables are of the schedule's own event network\n",
+                     path, names[d.critical_robot], d.project_time);
+    return s;
+  }
   std::string s = "TABLE II  time parameters of nodes\n  node        ET          LT     robots\n";
   for (const ProjectNode& v : d.nodes) {
     std::string who;
@@ -365,7 +576,10 @@ ProjectDiagram build_project(const PlanFile& plan, const ConflictParams& params)
     robots.push_back(PathGeometry::of(path, r.radius));
     limits.push_back(motion_limits(r));
   }
-  return build_project(robots, limits, find_conflicts(robots, params));
+  std::vector<Trajectory> trajectories;
+  for (const PlanRobot& r : plan.robots) trajectories.push_back(r.trajectory);
+  return project_of_schedule(build_project(robots, limits, find_conflicts(robots, params)), trajectories,
+                             plan.safe_time.value_or(0.0));
 }
 
 }  // namespace cpsm

@@ -596,6 +596,7 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
 PlanProject project_section(const Scenario& scenario, const ProjectDiagram& project, const ScheduleResult& schedule) {
   auto name = [&](std::size_t r) { return scenario.robots[r].name; };
   PlanProject out;
+  out.kind = project.kind == ProjectKind::kEvents ? "events" : "nodes";
   for (const ProjectNode& v : project.nodes) {
     PlanProject::Node& node = out.nodes.emplace_back();
     node.name = v.name;
@@ -603,13 +604,15 @@ PlanProject project_section(const Scenario& scenario, const ProjectDiagram& proj
     for (std::size_t r : v.robots) node.robots.push_back(name(r));
     node.et = v.et;
     node.lt = v.lt;
+    node.place = v.place;
   }
   const std::vector<double> mlt = project.modified_late_times();
   for (std::size_t k = 0; k < project.activities.size(); ++k) {
     const Activity& a = project.activities[k];
     out.activities.push_back({name(a.robot), project.nodes[a.from].name, project.nodes[a.to].name, a.duration,
-                              a.total_float, mlt[k]});
+                              a.total_float, mlt[k], a.wait});
   }
+  for (const OrderArc& o : project.orders) out.orders.push_back({project.nodes[o.from].name, project.nodes[o.to].name, o.lag});
   for (std::size_t v : project.critical_path) out.critical_path.push_back(project.nodes[v].name);
   if (!scenario.robots.empty()) out.critical_robot = name(project.critical_robot);
   out.project_time = project.project_time;
@@ -635,7 +638,9 @@ void finish(const Scenario& scenario, const SolveOptions& options, SolveResult& 
   if (options.progress) options.progress({"verifying", 0, 0});
   result.verification = verify_plan(plan);
   plan.collision_free = result.verification.ok();
-  result.project = build_project(path_geometries(scenario, result.paths), motion_limits(scenario), result.schedule.zones);
+  result.project = project_of_schedule(
+      build_project(path_geometries(scenario, result.paths), motion_limits(scenario), result.schedule.zones),
+      result.schedule.trajectories, options.schedule.safe_time.value_or(0.0));
   plan.project = project_section(scenario, *result.project, result.schedule);
   result.plan = std::move(plan);
   if (!result.verification.ok() && !faithful) {

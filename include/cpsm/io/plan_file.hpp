@@ -39,13 +39,23 @@ struct PlanProject {
     Vec2 at;
     std::vector<std::string> robots;
     double et = 0.0, lt = 0.0;  ///< ET, LT (Definitions 3, 4)
+    std::string place;          ///< events: the meeting node ("A" for event "A/2"); else empty
   };
   struct Activity {
     std::string robot, from, to;  ///< robot name, node names
     double duration = 0.0;
     double total_float = 0.0;     ///< TF (Definition 7)
     double mlt_from = 0.0;        ///< MLT of the robot at `from` (Definition 9)
+    double wait = 0.0;            ///< events: the schedule's waiting over the stretch
   };
+  /// Events: the robot at `to` passes the node `lag` after the one at `from`.
+  struct Order {
+    std::string from, to;
+    double lag = 0.0;
+  };
+  /// "nodes": the paper's node diagram; "events": the solved schedule's event network, where
+  /// the node diagram cannot give one consistent set of times (docs/FORMATS.md).
+  std::string kind = "nodes";
   struct Passing {
     std::array<std::string, 2> robots;  ///< first, then second
     Vec2 at;                            ///< the zone's crossing point
@@ -59,6 +69,7 @@ struct PlanProject {
   double project_time = 0.0;
   bool case5_corrected = false;
   std::vector<Passing> passing;
+  std::vector<Order> orders;  ///< events only
 };
 
 struct PlanFile {

@@ -15,10 +15,11 @@
 namespace cpsm {
 
 struct ProjectNode {
-  std::string name;  ///< "S1", "G2", or "A", "B", ... in order of ET
+  std::string name;  ///< "S1", "G2", or "A", "B", ... in order of ET; events: "A/2" (robot 2 at A)
   Vec2 where;
-  std::vector<std::size_t> robots;  ///< who passes it
+  std::vector<std::size_t> robots;  ///< who passes it (an event: its one robot)
   double et = 0, lt = 0;            ///< Definitions 4 and 5
+  std::string place;                ///< an event's meeting node ("A"); empty for nodes and S, G
 };
 
 struct Activity {
@@ -27,6 +28,21 @@ struct Activity {
   double duration = 0;           ///< Definition 3: the robot's shortest time over the stretch
   double total_float = 0;        ///< Definition 6
   double from_s = 0, to_s = 0;   ///< arc positions along the robot's path
+  /// Events only: the time the solved schedule makes the robot wait over the stretch (its arc
+  /// in the event network is duration + wait long).
+  double wait = 0;
+};
+
+/// What the diagram is: the paper's node diagram (one event per meeting node, Definitions 1-10),
+/// or the solved schedule's event network (one event per robot and node it passes, its waits on
+/// its activities, and passing-order arcs between the robots at each node).
+enum class ProjectKind { kNodes, kEvents };
+
+/// A passing order in the event network: `to` (an event) comes `lag` after `from` (the robot
+/// before it at the same node), as the solved schedule keeps them apart (ST, the discs' sizes).
+struct OrderArc {
+  std::size_t from = 0, to = 0;
+  double lag = 0;
 };
 
 struct ProjectDiagram {
@@ -37,6 +53,8 @@ struct ProjectDiagram {
   double project_time = 0;           ///< ET of the finish
   bool acyclic = true;               ///< false: robots pass nodes in crossed orders; no CPM
   bool case5_corrected = false;      ///< CPM's critical path was not a single robot's (Case 5)
+  ProjectKind kind = ProjectKind::kNodes;
+  std::vector<OrderArc> orders;      ///< events only
   /// Definition 9: MLT of robot r at node n, for every (robot, node) it passes.
   double modified_late_time(std::size_t robot, std::size_t node) const;
   /// modified_late_time(a.robot, a.from) of every activity a, in one pass (linear, for plans of
@@ -50,12 +68,39 @@ struct ProjectDiagram {
 ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
                              const std::vector<ConflictZone>& zones);
 
-/// The diagram of a plan file's paths (any plan, not only cpsm's) with its robots' limits.
+/// The diagram of a plan file's paths (any plan, not only cpsm's) with its robots' limits:
+/// project_of_schedule of its paths' diagram and its trajectories.
 ProjectDiagram build_project(const PlanFile& plan, const ConflictParams& params = {});
 
 /// CPM on a given diagram (nodes and activities with durations): fills ET, LT, TF, the critical
 /// robot and path, with Case 5's correction. Exposed for diagrams built by hand.
 void compute_times(ProjectDiagram& diagram, std::size_t robot_count);
+
+/// The solved schedule's own event network (see ProjectKind), from the node diagram of its paths
+/// and its trajectories (one per robot): every event at the time the schedule passes it, ET by
+/// CPM's forward pass (equal to those times), LT by the backward pass from the makespan, TF of
+/// every activity (>= 0), the critical path from a start to the last arrival through waits and
+/// passing orders, and the project time equal to the makespan. A robot that waited on its way
+/// to a node is held by the robot before it there for the whole gap; one that did not, by ST
+/// (`safe_time`) at most. It generalises the paper's diagram where that cannot give one
+/// consistent set of times (docs/PAPER.md).
+ProjectDiagram schedule_events(const ProjectDiagram& nodes, const std::vector<Trajectory>& trajectories,
+                               double safe_time = 0.0);
+/// True where the paper's node diagram holds for the schedule: no crossed orders, no negative
+/// float, and its project time equal to the makespan.
+bool node_diagram_holds(const ProjectDiagram& nodes, double makespan);
+/// The paper's diagram where it holds, else the event network.
+ProjectDiagram project_of_schedule(ProjectDiagram nodes, const std::vector<Trajectory>& trajectories,
+                                   double safe_time = 0.0);
+
+/// A meeting place of a diagram (a shared node, or the events at one) and who passes it, by
+/// activity (the activity that ends there).
+struct MeetingPlace {
+  std::string name;
+  Vec2 where;
+  std::vector<std::size_t> arriving;  ///< activity indices
+};
+std::vector<MeetingPlace> meeting_places(const ProjectDiagram& diagram);
 
 /// One robot's pass of one node in the paper's Step 4: a time and the window it may move in.
 struct NodePass {
