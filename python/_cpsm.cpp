@@ -61,15 +61,18 @@ py::array_t<double> values_array(const std::vector<double>& values) {
 py::tuple xy(Vec2 p) { return py::make_tuple(p.x, p.y); }
 
 py::dict project_dict(const PlanProject& p) {
-  py::list nodes, activities, passing;
+  py::list nodes, activities, passing, orders;
   for (const PlanProject::Node& v : p.nodes) {
     nodes.append(py::dict(py::arg("name") = v.name, py::arg("at") = xy(v.at), py::arg("robots") = v.robots,
-                          py::arg("ET") = v.et, py::arg("LT") = v.lt));
+                          py::arg("ET") = v.et, py::arg("LT") = v.lt, py::arg("place") = v.place));
   }
   for (const PlanProject::Activity& a : p.activities) {
     activities.append(py::dict(py::arg("robot") = a.robot, py::arg("from") = a.from, py::arg("to") = a.to,
                                py::arg("duration") = a.duration, py::arg("TF") = a.total_float,
-                               py::arg("MLT_from") = a.mlt_from));
+                               py::arg("MLT_from") = a.mlt_from, py::arg("wait") = a.wait));
+  }
+  for (const PlanProject::Order& o : p.orders) {
+    orders.append(py::dict(py::arg("from") = o.from, py::arg("to") = o.to, py::arg("lag") = o.lag));
   }
   for (const PlanProject::Passing& q : p.passing) {
     passing.append(py::dict(py::arg("robots") = py::make_tuple(q.robots[0], q.robots[1]), py::arg("at") = xy(q.at),
@@ -78,7 +81,7 @@ py::dict project_dict(const PlanProject& p) {
   return py::dict(py::arg("nodes") = nodes, py::arg("activities") = activities,
                   py::arg("critical_path") = p.critical_path, py::arg("critical_robot") = p.critical_robot,
                   py::arg("project_time") = p.project_time, py::arg("case5_corrected") = p.case5_corrected,
-                  py::arg("passing") = passing);
+                  py::arg("passing") = passing, py::arg("kind") = p.kind, py::arg("orders") = orders);
 }
 
 py::dict violation_dict(const Violation& v) {

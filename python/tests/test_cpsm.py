@@ -243,3 +243,12 @@ def test_node_model_plans_that_collide_only_when_asked():
     assert e.value.status == "collides"
     plan = cpsm.solve(s, conflicts="nodes", repair=False, allow_collisions=True)
     assert not plan.verification.ok
+
+
+def test_event_network_tables():
+    """A team whose node diagram does not hold gets the schedule's event network."""
+    plan = cpsm.solve(SOURCE / "examples" / "first.yaml")
+    p = plan.project
+    assert p["kind"] == "events" and p["orders"]
+    assert abs(p["project_time"] - plan.makespan) < 1e-9
+    assert all(a["TF"] >= -1e-9 for a in p["activities"])
