@@ -157,17 +157,24 @@ int main(int argc, char** argv) {
     if (impossible) continue;  // needs path repair, not a scheduling instance
     auto now = [] { return std::chrono::steady_clock::now(); };
     auto since = [&](auto t0) { return std::chrono::duration<double>(now() - t0).count(); };
-    // CPSM.
+    // CPSM alone (the float rule zone by zone), and with the order search (the default).
     auto t0 = now();
+    ScheduleParams alone;
+    alone.order_search_evaluations = 0;
+    const ScheduleResult zone_by_zone = schedule_paths(robots, limits, alone);
+    const double alone_seconds = since(t0);
+    t0 = now();
     const ScheduleResult cpsm = schedule_paths(robots, limits, {});
     const double cpsm_seconds = since(t0);
-    if (cpsm.status != ScheduleStatus::kSolved) continue;
+    if (cpsm.status != ScheduleStatus::kSolved || zone_by_zone.status != ScheduleStatus::kSolved) continue;
     const double cpsm_waiting = std::accumulate(cpsm.waiting.begin(), cpsm.waiting.end(), 0.0);
     auto row = [&](const char* method, double makespan, double waiting, double seconds, int proved) {
       std::cout << fmt::format("{},{},{},{},{:.6f},{:.6f},{:.6f},{}\n", name, n, zones.size(), method, makespan, waiting,
                                seconds, proved);
       std::cout.flush();
     };
+    row("cpsm-zone-by-zone", zone_by_zone.makespan,
+        std::accumulate(zone_by_zone.waiting.begin(), zone_by_zone.waiting.end(), 0.0), alone_seconds, 0);
     row("cpsm", cpsm.makespan, cpsm_waiting, cpsm_seconds, 0);
     // Prioritized: the robot earlier in the scenario passes first, unless only the other order
     // is possible.

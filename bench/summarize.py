@@ -113,14 +113,21 @@ def schedule(results):
     classes = defaultdict(list)
     for name, methods in by.items():
         classes[name.split("-")[0]].append((name, methods))
-    body, losses = [], []
+    body, losses, zone_losses = [], [], []
     for cls, items in classes.items():
         c_ratio, p_ratio, deadlocks, c_wait, p_wait, o_wait, proved = [], [], 0, [], [], [], 0
-        t_c, t_o = [], []
+        t_c, t_o, z_ratio = [], [], []
         for name, m in items:
             opt = float(m["optimal"]["makespan"])
             c = float(m["cpsm"]["makespan"]) / opt
             c_ratio.append(c)
+            if "cpsm-zone-by-zone" in m:
+                z = float(m["cpsm-zone-by-zone"]["makespan"]) / opt
+                z_ratio.append(z)
+                if z > 1 + 1e-6:
+                    zone_losses.append(f"{name}: zone by zone {float(m['cpsm-zone-by-zone']['makespan']):.1f} "
+                                       f"(+{(z - 1) * 100:.1f}%), with the order search "
+                                       f"{float(m['cpsm']['makespan']):.1f} (+{(c - 1) * 100:.1f}%), optimal {opt:.1f}")
             c_wait.append(float(m["cpsm"]["waiting"]))
             o_wait.append(float(m["optimal"]["waiting"]))
             proved += int(m["optimal"]["proved_optimal"])
@@ -135,15 +142,22 @@ def schedule(results):
                 losses.append(f"{name} ({m['cpsm']['robots']} robots, {m['cpsm']['zones']} zones): CPSM "
                               f"{float(m['cpsm']['makespan']):.1f} vs optimal {opt:.1f} (+{(c - 1) * 100:.1f}%)")
         body.append([cls, len(items), f"{sum(1 for x in c_ratio if x <= 1 + 1e-6)}/{len(items)}",
+                     f"{statistics.mean(z_ratio):.4f} / {max(z_ratio):.4f}" if z_ratio else "—",
                      f"{statistics.mean(c_ratio):.4f}", f"{max(c_ratio):.4f}",
                      f"{statistics.mean(p_ratio):.4f}" if p_ratio else "—", f"{max(p_ratio):.4f}" if p_ratio else "—",
                      deadlocks, f"{sum(c_wait):.0f} / {sum(p_wait):.0f} / {sum(o_wait):.0f}", f"{proved}/{len(items)}",
                      secs(median(t_c)), secs(median(t_o))])
-    text = table(["instances", "count", "CPSM optimal", "CPSM ÷ optimal (mean)", "worst", "prioritized ÷ optimal (mean)",
+    text = table(["instances", "count", "CPSM optimal", "zone by zone ÷ optimal (mean / worst)",
+                  "CPSM ÷ optimal (mean)", "worst", "prioritized ÷ optimal (mean)",
                   "worst", "prioritized deadlocks", "total waiting CPSM / prioritized / optimal", "optimum proved",
                   "CPSM time (median)", "branch and bound time (median)"], body)
     if losses:
         text += "\n\nWhere CPSM's orders lose to the optimum:\n\n" + "\n".join(f"- {x}" for x in losses)
+    else:
+        text += "\n\nCPSM (with its order search) reaches the optimum on every instance."
+    if zone_losses:
+        text += ("\n\nWhere CPSM's zone-by-zone orders (the float rule alone, `order_search_evaluations = 0`) lose, "
+                 "and what the order search makes of them:\n\n" + "\n".join(f"- {x}" for x in zone_losses))
     return text
 
 

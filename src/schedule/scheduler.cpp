@@ -226,6 +226,111 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     if (!next.ok || next.makespan >= best.makespan - 1e-9) break;
     best = std::move(next);
   }
+  // Re-sequencing crowded points. CPSM chooses each zone's order on its own (by float); where
+  // many robots meet at one point those choices need not form one sequence, and some robots
+  // wait twice. Here each crowded point's robots get one sequence, improved by moving one robot
+  // at a time, every zone of the point ordered by it.
+  if (params.order_search_evaluations > 0 && !zones.empty() && !termination.should_stop()) {
+    // Each evaluation solves the whole network: fewer of them on large networks.
+    const std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(params.order_search_evaluations),
+                                                     std::max<std::size_t>(20, 40'000'000 / std::max<std::size_t>(total, 1)));
+    auto objective = [&](const Solution& sol) {
+      double soc = 0;
+      for (std::size_t r = 0; r < n; ++r) soc += network.time_at(sol, r, robots[r].length());
+      return std::pair{sol.makespan, soc};
+    };
+    auto better = [](std::pair<double, double> a, std::pair<double, double> b) {
+      const double eps = 1e-9 * std::max(1.0, b.first);
+      return a.first < b.first - eps || (a.first <= b.first + eps && a.second < b.second - eps * 10);
+    };
+    // Crowded points: zones whose crossing points lie within the robots' sizes of each other.
+    std::vector<std::size_t> parent(zones.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::function<std::size_t(std::size_t)> find = [&](std::size_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    if (zones.size() <= 4000) {
+      for (std::size_t a = 0; a < zones.size(); ++a) {
+        for (std::size_t b = a + 1; b < zones.size(); ++b) {
+          const double size = std::max(robots[zones[a].i].radius + robots[zones[a].j].radius,
+                                       robots[zones[b].i].radius + robots[zones[b].j].radius);
+          if (distance(zones[a].point, zones[b].point) <= std::max(size, 1e-9)) parent[find(a)] = find(b);
+        }
+      }
+    }
+    std::vector<std::vector<std::size_t>> points(zones.size());
+    for (std::size_t z = 0; z < zones.size(); ++z) points[find(z)].push_back(z);
+    std::vector<std::vector<std::size_t>> crowded;
+    for (auto& p : points) {
+      std::vector<std::size_t> who;
+      for (std::size_t z : p) {
+        who.push_back(zones[z].i);
+        who.push_back(zones[z].j);
+      }
+      std::sort(who.begin(), who.end());
+      if (std::unique(who.begin(), who.end()) - who.begin() >= 3) crowded.push_back(std::move(p));
+    }
+    std::stable_sort(crowded.begin(), crowded.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+    auto current = objective(best);
+    for (const std::vector<std::size_t>& point : crowded) {
+      if (result.order_evaluations >= budget) break;
+      // Its robots in the order the schedule passes them there.
+      std::vector<std::pair<double, std::size_t>> passing;
+      for (std::size_t z : point) {
+        passing.push_back({network.time_at(best, zones[z].i, zones[z].ci), zones[z].i});
+        passing.push_back({network.time_at(best, zones[z].j, zones[z].cj), zones[z].j});
+      }
+      std::sort(passing.begin(), passing.end());
+      std::vector<std::size_t> sequence;
+      for (const auto& [t, r] : passing) {
+        if (std::find(sequence.begin(), sequence.end(), r) == sequence.end()) sequence.push_back(r);
+      }
+      auto orders_of = [&](const std::vector<std::size_t>& seq) {
+        std::vector<char> i_first = best.i_first;
+        std::vector<std::size_t> rank(n, 0);
+        for (std::size_t k = 0; k < seq.size(); ++k) rank[seq[k]] = k;
+        for (std::size_t z : point) {
+          if (!forced[z]) i_first[z] = rank[zones[z].i] < rank[zones[z].j];
+        }
+        return i_first;
+      };
+      auto evaluate = [&](const std::vector<std::size_t>& seq) -> bool {
+        if (result.order_evaluations >= budget || termination.should_stop()) return false;
+        ++result.order_evaluations;
+        Solution sol = solve_network(orders_of(seq));
+        if (sol.timed_out || !sol.ok) return false;
+        const auto value = objective(sol);
+        if (!better(value, current)) return false;
+        best = std::move(sol);
+        current = value;
+        ++result.order_improvements;
+        return true;
+      };
+      // The sequence itself first (it may already be better than the zone-by-zone orders).
+      evaluate(sequence);
+      for (bool improved = true; improved && result.order_evaluations < budget;) {
+        improved = false;
+        for (std::size_t from = 0; from < sequence.size() && !improved; ++from) {
+          for (std::size_t to = 0; to < sequence.size() && !improved; ++to) {
+            if (to == from) continue;
+            std::vector<std::size_t> moved = sequence;
+            const std::size_t r = moved[from];
+            moved.erase(moved.begin() + static_cast<std::ptrdiff_t>(from));
+            moved.insert(moved.begin() + static_cast<std::ptrdiff_t>(to), r);
+            if (evaluate(moved)) {
+              sequence = std::move(moved);
+              improved = true;
+            }
+          }
+        }
+      }
+      if (termination.should_stop()) {
+        result.rounds_cut = true;
+        break;
+      }
+    }
+  }
   const std::vector<char>& i_first = best.i_first;
   TimingNetwork::Timed timed = network.trajectories(best);
   result.trajectories = std::move(timed.trajectories);

@@ -171,19 +171,50 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
   const int attempts = options.improvement_attempts >= 0 ? options.improvement_attempts : 3 * static_cast<int>(n);
   phase.total = static_cast<std::size_t>(attempts);
   std::vector<std::pair<std::size_t, std::size_t>> tried;
+  // The reroutings are compared on schedules without the order search (one search per attempt
+  // would cost more than the attempt); the search runs once more on the paths finally kept,
+  // which replace the searched schedule only where they beat it.
+  ScheduleParams quick = options.schedule;
+  quick.order_search_evaluations = 0;
+  SolveResult current = result;  // paths, and their schedule without the search
+  std::vector<Repair> repairs;
+  bool unsearched = false;  // current.schedule was made without the order search
   auto finish = [&](bool cut) {
+    if (!repairs.empty() && !termination.should_stop()) {
+      ScheduleResult searched = schedule_paths(path_geometries(scenario, current.paths), limits, options.schedule, termination);
+      if (searched.status == ScheduleStatus::kSolved && !searched.rounds_cut) current.schedule = std::move(searched);
+    }
+    const double eps = 1e-9 * std::max(1.0, result.schedule.makespan);
+    auto total = [](const ScheduleResult& r) {
+      double t = 0;
+      for (double a : r.arrival) t += a;
+      return t;
+    };
+    if (!repairs.empty() &&
+        (current.schedule.makespan < result.schedule.makespan - eps ||
+         (current.schedule.makespan <= result.schedule.makespan + eps && total(current.schedule) < total(result.schedule) - eps))) {
+      result.paths = std::move(current.paths);
+      result.schedule = std::move(current.schedule);
+      result.repairs.insert(result.repairs.end(), repairs.begin(), repairs.end());
+    }
     phase.cut = cut;
     phase.seconds = since(t0);
     return phase;
   };
+  if (options.schedule.order_search_evaluations > 0) {
+    ScheduleResult base = schedule_paths(path_geometries(scenario, result.paths), limits, quick, termination);
+    if (base.status != ScheduleStatus::kSolved || base.rounds_cut) return finish(true);
+    current.schedule = std::move(base);
+    unsearched = true;
+  }
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (termination.should_stop()) return finish(true);
     if (options.progress) options.progress({"improving", phase.done, phase.total});
-    const std::vector<PathGeometry> geometry = path_geometries(scenario, result.paths);
+    const std::vector<PathGeometry> geometry = path_geometries(scenario, current.paths);
     // The longest stretch two robots share head-on, not tried yet.
     double best_len = 0;
     const ConflictZone* pick = nullptr;
-    for (const ConflictZone& z : result.schedule.zones) {
+    for (const ConflictZone& z : current.schedule.zones) {
       if (std::find(tried.begin(), tried.end(), std::pair{z.i, z.j}) != tried.end()) continue;
       const double along = std::min(z.bi - z.ai, z.bj - z.aj);
       const double need = 2 * (scenario.robots[z.i].radius + scenario.robots[z.j].radius) + 1e-9;
@@ -197,22 +228,22 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     if (!pick) break;
     const std::size_t a = pick->i, b = pick->j;
     tried.push_back({a, b});
-    const VisibilityResult via_a = reroute(scenario, result.paths, a, b, options.planner, termination, environments);
-    const VisibilityResult via_b = reroute(scenario, result.paths, b, a, options.planner, termination, environments);
+    const VisibilityResult via_a = reroute(scenario, current.paths, a, b, options.planner, termination, environments);
+    const VisibilityResult via_b = reroute(scenario, current.paths, b, a, options.planner, termination, environments);
     if (termination.should_stop()) return finish(true);
     ++phase.done;
     const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
     if (!ok_a && !ok_b) continue;
-    const double cost_a = ok_a ? via_a.length - result.paths[a].length : INFINITY;
-    const double cost_b = ok_b ? via_b.length - result.paths[b].length : INFINITY;
+    const double cost_a = ok_a ? via_a.length - current.paths[a].length : INFINITY;
+    const double cost_b = ok_b ? via_b.length - current.paths[b].length : INFINITY;
     const bool pick_a = cost_a <= cost_b;
     const std::size_t robot = pick_a ? a : b;
-    std::vector<RobotPath> paths = result.paths;
+    std::vector<RobotPath> paths = current.paths;
     paths[robot].path = pick_a ? via_a.path : via_b.path;
     paths[robot].length = path_length(paths[robot].path);
     paths[robot].method = "repaired";
     paths[robot].status = PlanStatus::kFeasible;
-    ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, options.schedule, termination);
+    ScheduleResult next = schedule_paths(path_geometries(scenario, paths), limits, unsearched ? quick : options.schedule, termination);
     if (next.status == ScheduleStatus::kTimeout || next.rounds_cut) return finish(true);
     // Keep it when the makespan drops, or stays and the robots' total time (travel and waiting)
     // drops (which often opens the way for the next change to shorten the makespan).
@@ -222,16 +253,16 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
       return w;
     };
     if (next.status != ScheduleStatus::kSolved) continue;
-    const double eps = 1e-9 * std::max(1.0, result.schedule.makespan);
-    const bool shorter = next.makespan < result.schedule.makespan - eps;
+    const double eps = 1e-9 * std::max(1.0, current.schedule.makespan);
+    const bool shorter = next.makespan < current.schedule.makespan - eps;
     // Waiting saved must outweigh the rerouted robot's extra travel time: total robot time drops.
-    const double extra_travel = (paths[robot].length - result.paths[robot].length) / scenario.robots[robot].max_speed;
-    const bool calmer = next.makespan <= result.schedule.makespan + eps &&
-                        waiting(result.schedule) - waiting(next) > extra_travel + eps;
+    const double extra_travel = (paths[robot].length - current.paths[robot].length) / scenario.robots[robot].max_speed;
+    const bool calmer = next.makespan <= current.schedule.makespan + eps &&
+                        waiting(current.schedule) - waiting(next) > extra_travel + eps;
     if (!shorter && !calmer) continue;
-    result.repairs.push_back({robot, pick_a ? b : a, result.paths[robot].length, paths[robot].length, true});
-    result.paths = std::move(paths);
-    result.schedule = std::move(next);
+    repairs.push_back({robot, pick_a ? b : a, current.paths[robot].length, paths[robot].length, true});
+    current.paths = std::move(paths);
+    current.schedule = std::move(next);
   }
   return finish(false);
 }

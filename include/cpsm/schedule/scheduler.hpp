@@ -30,6 +30,13 @@ struct ScheduleParams {
   /// Rounds of deciding the orders again on the times the schedule gives, keeping an improved
   /// makespan, >= 0.
   int improvement_rounds = 4;
+  /// After the orders are chosen: local search over the orders of each crowded point (three or
+  /// more robots whose zones meet within their sizes): the robots' passing sequence there is
+  /// re-ordered (one robot moved at a time) and every zone of the point ordered by it, keeping
+  /// a change only where the makespan drops, or the sum of arrival times at an equal makespan.
+  /// At most this many schedules are evaluated (each a solve of the timing network; fewer on
+  /// large networks, and never past the termination), >= 0; 0: none.
+  int order_search_evaluations = 2000;
 };
 
 enum class ScheduleStatus {
@@ -57,6 +64,8 @@ struct ScheduleResult {
   std::vector<ConflictZone> zones;
   std::vector<PassingDecision> decisions;
   bool rounds_cut = false;               ///< the termination stopped the improvement rounds
+  std::size_t order_evaluations = 0;     ///< schedules the order search evaluated
+  std::size_t order_improvements = 0;    ///< of those, kept
   std::string message;                   ///< why, when not solved
   std::vector<std::size_t> culprits;     ///< robots involved, when not solved
   Vec2 where;                            ///< where, when not solved
