@@ -35,7 +35,9 @@ void expect_consistent(const SolveResult& r, const std::string& what) {
   const std::size_t robots = r.plan->robots.size();
   for (std::size_t k = 0; k < robots; ++k) {
     EXPECT_NEAR(d.nodes[robots + k].et, r.plan->robots[k].trajectory.back().t, eps) << what;
-    if (r.plan->robots[k].start != r.plan->robots[k].goal) EXPECT_GT(d.nodes[robots + k].et, 0.0) << what;
+    if (r.plan->robots[k].start != r.plan->robots[k].goal) {
+      EXPECT_GT(d.nodes[robots + k].et, 0.0) << what;
+    }
   }
   // The plan file carries the same, and reads back byte for byte.
   const std::string json = plan_to_json(*r.plan);

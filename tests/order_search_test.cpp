@@ -51,7 +51,9 @@ TEST(OrderSearch, OddCircleSwapsReachOneConsistentSequence) {
       EXPECT_LE(searched.makespan, 1.01 * in_order.makespan) << what;
       EXPECT_LE(searched.makespan, zone_by_zone.makespan + 1e-9) << what;
       EXPECT_GT(searched.order_evaluations, 0u) << what;
-      if (radius == 2.5) EXPECT_LT(searched.makespan, zone_by_zone.makespan - 1.0) << what << ": the search found nothing";
+      if (radius == 2.5) {
+        EXPECT_LT(searched.makespan, zone_by_zone.makespan - 1.0) << what << ": the search found nothing";
+      }
     }
   }
 }

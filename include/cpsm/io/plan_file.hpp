@@ -39,7 +39,7 @@ struct PlanProject {
     Vec2 at;
     std::vector<std::string> robots;
     double et = 0.0, lt = 0.0;  ///< ET, LT (Definitions 3, 4)
-    std::string place;          ///< events: the meeting node ("A" for event "A/2"); else empty
+    std::string place{};        ///< events: the meeting node ("A" for event "A/2"); else empty
   };
   struct Activity {
     std::string robot, from, to;  ///< robot name, node names

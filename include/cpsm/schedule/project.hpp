@@ -19,7 +19,7 @@ struct ProjectNode {
   Vec2 where;
   std::vector<std::size_t> robots;  ///< who passes it (an event: its one robot)
   double et = 0, lt = 0;            ///< Definitions 4 and 5
-  std::string place;                ///< an event's meeting node ("A"); empty for nodes and S, G
+  std::string place{};              ///< an event's meeting node ("A"); empty for nodes and S, G
 };
 
 struct Activity {
