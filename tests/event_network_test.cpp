@@ -1,7 +1,8 @@
 // The paper's CPM on every team: where the node diagram cannot give one consistent set of times
 // (crossed orders, negative floats, a project time that is not the makespan), the tables are of
-// the solved schedule's own event network. Pinned on random teams of 12 (seeds), on the open
-// swap and a warehouse; the paper's own example keeps its node diagram (paper_example_test).
+// the solved schedule's own event network. Pinned on random teams of 12 (seeds), a mixed open
+// team, space-time plans of a room swap and a door swap, and a crossing where one robot waits;
+// the paper's own example keeps its node diagram.
 #include "scenes.hpp"
 
 #include <cpsm/io/plan_file.hpp>
@@ -66,9 +67,9 @@ TEST(EventNetwork, RandomTeamsOfTwelveHaveConsistentTables) {
   EXPECT_GT(events, 0) << "no team of the family needed the event network: the test tests nothing";
 }
 
-TEST(EventNetwork, SwapsWarehousesAndTheSpaceTimePlannersPlans) {
+TEST(EventNetwork, MixedTeamsAndTheSpaceTimePlannersPlans) {
   for (const auto& [what, scenario, method] :
-       {std::tuple{"circle swap 7", scenes::random_team(3, 7), CoordinationMethod::kAuto},
+       {std::tuple{"random team of 7", scenes::random_team(3, 7), CoordinationMethod::kAuto},
         std::tuple{"open mixed 16", scenes::open_mixed_scene(2, 16), CoordinationMethod::kAuto},
         std::tuple{"rooms swap", scenes::rooms_swap_scene(2), CoordinationMethod::kSpaceTime},
         std::tuple{"door swap", scenes::door_swap_scene(1.0, 0.45), CoordinationMethod::kSpaceTime}}) {

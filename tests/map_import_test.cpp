@@ -269,6 +269,12 @@ TEST(Maps, RosMapErrorsNameTheFileAndTheField) {
   EXPECT_EQ(error_of("image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nmode: fancy\n").first, "mode");
   EXPECT_EQ(error_of("image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\ncolour: red\n").first, "colour");
   EXPECT_EQ(error_of("image: none.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n").first, "image");
+  // Fields of the wrong kind are bad input, never an internal error.
+  EXPECT_EQ(error_of("image: [a, b]\nresolution: 0.1\norigin: [0, 0, 0]\n").first, "image");
+  EXPECT_EQ(error_of("image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nmode: {a: 1}\n").first, "mode");
+  EXPECT_EQ(error_of("? [1]\n: 2\nimage: ok.pgm\n").first, "(a key)");
+  EXPECT_EQ(error_of("image: ok.pgm\nresolution: [1]\norigin: [0, 0, 0]\n").first, "resolution");
+  EXPECT_EQ(error_of("image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0\n").first, "");  // YAML syntax
   EXPECT_EQ(error_of("image: ok.bmp\nresolution: 0.1\norigin: [0, 0, 0]\n").first, "image");
   std::ofstream(temp("short.pgm"), std::ios::binary) << "P5\n10 10\n255\n" << std::string(20, 'x');
   EXPECT_EQ(error_of("image: short.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n").first, "image");

@@ -155,7 +155,30 @@ std::string lower(std::string s) {
 
 }  // namespace
 
+namespace {
+
+OccupancyGrid read_ros_map(const std::string& yaml_path);
+
+/// A string field of the map's YAML, refused naming the field where it is not one.
+std::string yaml_string(const YAML::Node& node, const std::string& file, const std::string& field) {
+  if (!node.IsScalar()) throw ScenarioError(file, field, node.Mark().line + 1, "expected a string");
+  return node.Scalar();
+}
+
+}  // namespace
+
 OccupancyGrid load_ros_map(const std::string& yaml_path) {
+  // Whatever yaml-cpp refuses on its own is bad input too, named by the map file.
+  try {
+    return read_ros_map(yaml_path);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(yaml_path, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
+  }
+}
+
+namespace {
+
+OccupancyGrid read_ros_map(const std::string& yaml_path) {
   const std::string text = read_file(yaml_path, "", yaml_path);
   YAML::Node root;
   try {
@@ -166,9 +189,9 @@ OccupancyGrid load_ros_map(const std::string& yaml_path) {
   if (!root.IsMap()) throw ScenarioError(yaml_path, "", 0, "expected a ROS map_server map (image, resolution, origin)");
   for (const auto& item : root) {
     static const char* known[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"};
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_string(item.first, yaml_path, "(a key)");
     if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
-      throw ScenarioError(yaml_path, key, item.first.Mark().line + 1,
+      throw ScenarioError(yaml_path, limits::printable(key), item.first.Mark().line + 1,
                           "unknown field (expected image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
     }
   }
@@ -203,12 +226,12 @@ OccupancyGrid load_ros_map(const std::string& yaml_path) {
   if (!(free <= occupied)) throw ScenarioError(yaml_path, "free_thresh", 0, "must not exceed occupied_thresh");
   std::string mode = "trinary";
   if (const YAML::Node m = root["mode"]) {
-    mode = lower(m.as<std::string>());
+    mode = lower(yaml_string(m, yaml_path, "mode"));
     if (mode != "trinary" && mode != "scale" && mode != "raw") {
       throw ScenarioError(yaml_path, "mode", m.Mark().line + 1, "expected trinary, scale or raw");
     }
   }
-  const std::string image_name = root["image"].as<std::string>();
+  const std::string image_name = yaml_string(root["image"], yaml_path, "image");
   fs::path image_path = image_name;
   if (image_path.is_relative()) image_path = fs::path(yaml_path).parent_path() / image_path;
   const std::string image_file = image_path.string();
@@ -251,6 +274,8 @@ OccupancyGrid load_ros_map(const std::string& yaml_path) {
   return grid;
 }
 
+}  // namespace
+
 OccupancyGrid load_movingai_map(const std::string& path, double cell_size) {
   if (!(cell_size > 0 && cell_size <= limits::kMaxCoordinate)) {
     throw ScenarioError(path, "cell_size", 0, "must be > 0");
@@ -277,7 +302,7 @@ OccupancyGrid load_movingai_map(const std::string& path, double cell_size) {
     } else if (key == "map") {
       header_done = true;
     } else {
-      throw ScenarioError(path, key, number, "unknown header line (expected type, height, width, map)");
+      throw ScenarioError(path, limits::printable(key), number, "unknown header line (expected type, height, width, map)");
     }
   }
   if (!header_done) throw ScenarioError(path, "map", number, "missing the line 'map' before the grid");
@@ -307,7 +332,7 @@ OccupancyGrid load_movingai_map(const std::string& path, double cell_size) {
         default:
           throw ScenarioError(path, "map", number,
                               fmt::format("column {}: '{}' is no MovingAI terrain (. G S free, @ O T W blocked)", c + 1,
-                                          line[static_cast<std::size_t>(c)]));
+                                          limits::printable(line.substr(static_cast<std::size_t>(c), 1))));
       }
       grid.cells[static_cast<std::size_t>(r) * grid.width + c] = cell;
     }
