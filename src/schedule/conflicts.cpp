@@ -12,6 +12,8 @@
 #include <boost/geometry/index/rtree.hpp>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
+#include <tbb/parallel_for.h>
 #include <tuple>
 #include <numeric>
 
@@ -30,7 +32,7 @@ double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return point_segment_distance(
 /// The parameter interval of [p0, p1] whose points are closer than d to segment [a, b], if any,
 /// in closed form: the capsule around [a, b] is two discs and a rectangle, each cut by the line
 /// in one interval, and their union is one interval because the capsule is convex.
-bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, double& hi, double& best_t) {
+bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, double& hi, double* best_t) {
   const Vec2 v = p1 - p0;
   double l = INFINITY, h = -INFINITY;
   auto add = [&](double x, double y) {
@@ -78,27 +80,30 @@ bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, doubl
   if (!(l <= h)) return false;
   lo = l;
   hi = h;
+  if (!best_t) return true;
   // The closest point: the distance along the line is convex and piecewise smooth; its minimum
   // is at an end, a projection of a or b, or the crossing.
   auto dist = [&](double t) { return segment_distance(lerp(p0, p1, t), a, b); };
   const double vv = dot(v, v);
-  std::vector<double> candidates{0.0, 1.0};
+  double candidates[5] = {0.0, 1.0};
+  std::size_t count = 2;
   if (vv > 0) {
-    candidates.push_back(std::clamp(dot(a - p0, v) / vv, 0.0, 1.0));
-    candidates.push_back(std::clamp(dot(b - p0, v) / vv, 0.0, 1.0));
+    candidates[count++] = std::clamp(dot(a - p0, v) / vv, 0.0, 1.0);
+    candidates[count++] = std::clamp(dot(b - p0, v) / vv, 0.0, 1.0);
   }
   const double den = cross(v, ab);
   if (den != 0) {
     const double t = cross(a - p0, ab) / den;
-    if (t >= 0 && t <= 1) candidates.push_back(t);
+    if (t >= 0 && t <= 1) candidates[count++] = t;
   }
-  best_t = 0;
+  *best_t = 0;
   double best = INFINITY;
-  for (double t : candidates) {
+  for (std::size_t c = 0; c < count; ++c) {
+    const double t = candidates[c];
     const double dd = dist(t);
     if (dd < best) {
       best = dd;
-      best_t = t;
+      *best_t = t;
     }
   }
   return true;
@@ -114,8 +119,8 @@ struct Piece {  // a conflicting segment pair of robots i and j
 bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, const PathGeometry& b,
                  std::size_t sb, double d, double& lo, double& hi) {
   const Vec2 p0 = a.at(from), p1 = a.at(to);
-  double l, h, t;
-  if (!near_interval(b.path[sb], b.path[sb + 1], p0, p1, d, l, h, t)) return false;
+  double l, h;
+  if (!near_interval(b.path[sb], b.path[sb + 1], p0, p1, d, l, h, nullptr)) return false;
   (void)sa;
   const double len = b.arc[sb + 1] - b.arc[sb];
   lo = b.arc[sb] + l * len;
@@ -166,8 +171,8 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
     const Vec2 a0 = gi.path[si], a1 = gi.path.size() > 1 ? gi.path[si + 1] : a0;
     const Vec2 b0 = gj.path[sj], b1 = gj.path.size() > 1 ? gj.path[sj + 1] : b0;
     double li, hi, ti, lj, hj, tj;
-    if (!near_interval(a0, a1, b0, b1, d, li, hi, ti)) continue;
-    if (!near_interval(b0, b1, a0, a1, d, lj, hj, tj)) continue;
+    if (!near_interval(a0, a1, b0, b1, d, li, hi, &ti)) continue;
+    if (!near_interval(b0, b1, a0, a1, d, lj, hj, &tj)) continue;
     const double leni = gi.path.size() > 1 ? gi.arc[si + 1] - gi.arc[si] : 0;
     const double lenj = gj.path.size() > 1 ? gj.arc[sj + 1] - gj.arc[sj] : 0;
     Piece p{si, sj, gi.arc[si] + li * leni, gi.arc[si] + hi * leni, gj.arc[sj] + lj * lenj,
@@ -267,16 +272,16 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
     entries.push_back({BBox(BPoint(segs[k].box.min.x, segs[k].box.min.y), BPoint(segs[k].box.max.x, segs[k].box.max.y)), k});
   }
   const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
-  std::vector<Entry> near;
-  std::size_t first_seg = 0;
-  for (std::uint32_t ri = 0; ri < robots.size(); ++ri) {
-    if (termination.should_stop()) return zones;
-    if (progress && (ri % 64 == 0 || ri + 1 == robots.size())) progress({"scheduling", ri, robots.size()});
-    candidates.clear();
-    std::size_t last_seg = first_seg;
-    while (last_seg < segs.size() && segs[last_seg].robot == ri) ++last_seg;
-    for (std::size_t k = first_seg; k < last_seg; ++k) {
+  // Each robot's zones with the robots after it, found in parallel (both cores), kept per robot
+  // and joined in robot order: the same list whatever the thread count.
+  std::vector<std::vector<ConflictZone>> per_robot(robots.size());
+  std::vector<std::size_t> first_seg(robots.size() + 1, 0);
+  for (const Seg& seg : segs) ++first_seg[seg.robot + 1];
+  for (std::size_t r = 0; r < robots.size(); ++r) first_seg[r + 1] += first_seg[r];
+  auto settle_robot = [&](std::uint32_t ri) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
+    std::vector<Entry> near;
+    for (std::size_t k = first_seg[ri]; k < first_seg[ri + 1]; ++k) {
       const Box& b = segs[k].box;
       near.clear();
       tree.query(bgi::intersects(BBox(BPoint(b.min.x - pad, b.min.y - pad), BPoint(b.max.x + pad, b.max.y + pad))),
@@ -285,7 +290,6 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
         if (segs[e.second].robot > ri) candidates.emplace_back(static_cast<std::uint32_t>(k), e.second);
       }
     }
-    first_seg = last_seg;
     std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
       return std::tie(segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
              std::tie(segs[y.second].robot, segs[y.first].index, segs[y.second].index);
@@ -293,10 +297,28 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
     std::size_t c = 0;
     while (c < candidates.size()) {
       // Per pair too: one robot's pairs along a maze of shared corridors take seconds.
-      if (termination.should_stop()) return zones;
+      if (termination.should_stop()) return;
       const std::uint32_t rj = segs[candidates[c].second].robot;
-      settle_pair(robots, ri, rj, candidates, c, segs, params, zones);
+      settle_pair(robots, ri, rj, candidates, c, segs, params, per_robot[ri]);
     }
+  };
+  // Blocks of robots, so that progress is heard from this thread between them.
+  constexpr std::size_t kBlock = 64;
+  for (std::size_t lo = 0; lo < robots.size(); lo += kBlock) {
+    if (termination.should_stop()) return zones;
+    if (progress) progress({"scheduling", lo, robots.size()});
+    const std::size_t hi = std::min(robots.size(), lo + kBlock);
+    tbb::parallel_for(lo, hi, [&](std::size_t ri) {
+      if (!termination.should_stop()) settle_robot(static_cast<std::uint32_t>(ri));
+    });
+  }
+  if (progress) progress({"scheduling", robots.size(), robots.size()});
+  std::size_t count = 0;
+  for (const auto& z : per_robot) count += z.size();
+  zones.reserve(count);
+  for (auto& z : per_robot) {
+    std::move(z.begin(), z.end(), std::back_inserter(zones));
+    std::vector<ConflictZone>().swap(z);
   }
   return zones;
 }

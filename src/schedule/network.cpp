@@ -2,48 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <tbb/parallel_for.h>
 
 namespace cpsm {
 
 namespace {
-
-struct Edge {
-  std::size_t from, to;
-  double weight;
-};
-
-/// Longest paths over a DAG from the lower bounds in `t`; false on a cycle (then `stuck` lists
-/// the nodes that were never reached).
-bool longest_paths(std::size_t n, const std::vector<Edge>& edges, std::vector<double>& t,
-                   std::vector<std::size_t>& stuck) {
-  std::vector<std::size_t> indegree(n, 0), start(n + 1, 0);
-  for (const Edge& e : edges) {
-    ++indegree[e.to];
-    ++start[e.from + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  std::vector<std::size_t> order(edges.size()), cursor(start.begin(), start.end() - 1);
-  for (std::size_t k = 0; k < edges.size(); ++k) order[cursor[edges[k].from]++] = k;
-  std::vector<std::size_t> queue;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (indegree[i] == 0) queue.push_back(i);
-  }
-  std::size_t done = 0;
-  while (done < queue.size()) {
-    const std::size_t u = queue[done++];
-    for (std::size_t k = start[u]; k < start[u + 1]; ++k) {
-      const Edge& e = edges[order[k]];
-      t[e.to] = std::max(t[e.to], t[u] + e.weight);
-      if (--indegree[e.to] == 0) queue.push_back(e.to);
-    }
-  }
-  if (done == n) return true;
-  stuck.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (indegree[i] > 0) stuck.push_back(i);
-  }
-  return false;
-}
 
 Path sub_path(const PathGeometry& g, double from, double to) {
   Path out{g.at(from)};
@@ -68,57 +33,102 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
                              const std::vector<ConflictZone>& zones,
                              const std::vector<std::vector<Hold>>& holds)
     : robots_(robots), limits_(limits), zones_(zones), lines_(robots.size()) {
-  // Timelines: every position at which some constraint speaks of a robot.
-  for (std::size_t r = 0; r < robots.size(); ++r) lines_[r].s = {0.0, robots[r].length()};
+  // Each zone's order edges: per side its slices' pairs, then the crossing points' pair.
+  zone_begin_.reserve(2 * zones.size() + 1);
+  zone_begin_.push_back(0);
   for (const ConflictZone& c : zones) {
-    lines_[c.i].s.push_back(c.ci);
-    lines_[c.j].s.push_back(c.cj);
-    for (const ZoneSlice& sl : c.i_slices) {
-      lines_[c.i].s.push_back(sl.to);
-      lines_[c.j].s.push_back(sl.other_from);
-    }
-    for (const ZoneSlice& sl : c.j_slices) {
-      lines_[c.j].s.push_back(sl.to);
-      lines_[c.i].s.push_back(sl.other_from);
+    zone_begin_.push_back(zone_begin_.back() + c.i_slices.size() + 1);
+    zone_begin_.push_back(zone_begin_.back() + c.j_slices.size() + 1);
+  }
+  zone_edges_.assign(zone_begin_.back(), {0, 0});
+  const std::size_t n = robots.size();
+  std::vector<std::size_t> zone_row(n + 1, 0);
+  for (const ConflictZone& c : zones) {
+    ++zone_row[c.i + 1];
+    ++zone_row[c.j + 1];
+  }
+  for (std::size_t r = 0; r < n; ++r) zone_row[r + 1] += zone_row[r];
+  std::vector<std::uint32_t> zone_of(zone_row.back());
+  {
+    std::vector<std::size_t> cursor(zone_row.begin(), zone_row.end() - 1);
+    for (std::size_t z = 0; z < zones.size(); ++z) {
+      zone_of[cursor[zones[z].i]++] = static_cast<std::uint32_t>(z);
+      zone_of[cursor[zones[z].j]++] = static_cast<std::uint32_t>(z);
     }
   }
-  for (std::size_t r = 0; r < holds.size() && r < robots.size(); ++r) {
-    for (const Hold& h : holds[r]) lines_[r].s.push_back(std::clamp(h.s, 0.0, robots[r].length()));
-  }
+  // Timelines: every position at which some constraint speaks of a robot, each robot on its own
+  // (both cores). Each edge end is given its node as the positions are merged (no search), first
+  // as an index along its robot's timeline, then made global.
+  constexpr std::size_t kNoSlot = std::numeric_limits<std::size_t>::max();
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    std::vector<std::pair<double, std::size_t>> ends{{0.0, kNoSlot}, {robots[r].length(), kNoSlot}};
+    for (std::size_t e = zone_row[r]; e < zone_row[r + 1]; ++e) {
+      const ConflictZone& c = zones[zone_of[e]];
+      for (const bool i_first : {true, false}) {
+        const std::size_t begin = zone_begin_[2 * zone_of[e] + (i_first ? 0 : 1)];
+        const bool r_first = (r == c.i) == i_first;  // r is this side's first robot
+        const auto& slices = i_first ? c.i_slices : c.j_slices;
+        for (std::size_t k = 0; k < slices.size(); ++k) {
+          ends.push_back({r_first ? slices[k].to : slices[k].other_from, 2 * (begin + k) + (r_first ? 0 : 1)});
+        }
+        const bool r_is_i = r == c.i;
+        ends.push_back({r_is_i ? c.ci : c.cj, 2 * (begin + slices.size()) + (r_first ? 0 : 1)});
+      }
+    }
+    if (r < holds.size()) {
+      for (const Hold& h : holds[r]) ends.push_back({std::clamp(h.s, 0.0, robots[r].length()), kNoSlot});
+    }
+    std::sort(ends.begin(), ends.end());
+    Timeline& l = lines_[r];
+    for (const auto& [x, slot] : ends) {
+      if (l.s.empty() || !same_position(l.s.back(), x)) l.s.push_back(x);
+      if (slot == kNoSlot) continue;
+      auto& pair = zone_edges_[slot / 2];
+      (slot % 2 ? pair.second : pair.first) = static_cast<std::uint32_t>(l.s.size() - 1);
+    }
+    l.s.shrink_to_fit();
+  });
   for (Timeline& l : lines_) {
-    std::sort(l.s.begin(), l.s.end());
-    l.s.erase(std::unique(l.s.begin(), l.s.end(), same_position), l.s.end());
-    l.release.assign(l.s.size(), 0.0);
-    l.hold.assign(l.s.size(), 0);
     l.offset = total_;
     total_ += l.s.size();
   }
+  if (total_ >= std::numeric_limits<std::uint32_t>::max()) throw std::length_error("timing network too large");
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    for (const bool i_first : {true, false}) {
+      const std::size_t side = 2 * z + (i_first ? 0 : 1);
+      const std::size_t first = lines_[i_first ? zones[z].i : zones[z].j].offset;
+      const std::size_t second = lines_[i_first ? zones[z].j : zones[z].i].offset;
+      for (std::size_t e = zone_begin_[side]; e < zone_begin_[side + 1]; ++e) {
+        zone_edges_[e].first += static_cast<std::uint32_t>(first);
+        zone_edges_[e].second += static_cast<std::uint32_t>(second);
+      }
+    }
+  }
   for (std::size_t r = 0; r < holds.size() && r < robots.size(); ++r) {
     Timeline& l = lines_[r];
+    if (!holds[r].empty()) {
+      l.release.assign(l.s.size(), 0.0);
+      l.hold.assign(l.s.size(), 0);
+    }
     for (const Hold& h : holds[r]) {
       const std::size_t k = l.index(std::clamp(h.s, 0.0, robots[r].length())) - l.offset;
       l.release[k] = std::max(l.release[k], h.release);
       l.hold[k] = 1;
     }
   }
+  owner_.resize(total_);
+  for (std::size_t r = 0; r < lines_.size(); ++r) {
+    std::fill(owner_.begin() + static_cast<std::ptrdiff_t>(lines_[r].offset),
+              owner_.begin() + static_cast<std::ptrdiff_t>(lines_[r].offset + lines_[r].s.size()),
+              static_cast<std::uint32_t>(r));
+  }
 }
 
 std::size_t TimingNetwork::node(std::size_t r, double s) const { return lines_[r].index(s); }
 
-std::size_t TimingNetwork::owner(std::size_t node) const {
-  const auto it = std::upper_bound(lines_.begin(), lines_.end(), node,
-                                   [](std::size_t v, const Timeline& l) { return v < l.offset; });
-  return static_cast<std::size_t>(it - lines_.begin()) - 1;
-}
-
 double TimingNetwork::position(std::size_t node) const {
   const Timeline& l = lines_[owner(node)];
   return l.s[node - l.offset];
-}
-
-std::size_t TimingNetwork::next(std::size_t node) const {
-  const Timeline& l = lines_[owner(node)];
-  return node + 1 < l.offset + l.s.size() ? node + 1 : total_;
 }
 
 double TimingNetwork::time_at(const Solution& solution, std::size_t r, double s) const {
@@ -129,13 +139,8 @@ double TimingNetwork::time_at(const Solution& solution, std::size_t r, double s)
 
 std::vector<std::pair<std::size_t, std::size_t>> TimingNetwork::order_edges(std::size_t z,
                                                                             bool i_first) const {
-  const ConflictZone& c = zones_[z];
-  const std::size_t first = i_first ? c.i : c.j, second = i_first ? c.j : c.i;
   std::vector<std::pair<std::size_t, std::size_t>> e;
-  for (const ZoneSlice& sl : i_first ? c.i_slices : c.j_slices) {
-    e.push_back({lines_[first].index(sl.to), lines_[second].index(sl.other_from)});
-  }
-  e.push_back({lines_[first].index(i_first ? c.ci : c.cj), lines_[second].index(i_first ? c.cj : c.ci)});
+  for (const NodePair& p : zone_edges(z, i_first)) e.push_back({p.first, p.second});
   return e;
 }
 
@@ -144,59 +149,131 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   Solution sol;
   sol.i_first = i_first;
   const std::size_t n = robots_.size();
-  std::vector<Edge> fixed;
-  // ST is about when the second robot gets to the crossing point, not when it leaves it (it
-  // could otherwise wait on the point itself): the edge goes to the node before the crossing,
-  // less the time from there to it, and is remade as stops change that time.
-  std::vector<std::pair<std::size_t, std::size_t>> crossings;
-  for (std::size_t z = 0; z < zones_.size(); ++z) {
-    const auto pairs = order_edges(z, i_first[z]);
-    if (slices) {
-      for (std::size_t k = 0; k + 1 < pairs.size(); ++k) fixed.push_back({pairs[k].first, pairs[k].second, 0.0});
+  const bool crossing_edges = safe_time > 0 || !slices;
+  enum EdgeKind { kSlice, kCrossingAtStart, kBeforeCrossing };
+  // The order edges in compressed rows (by their tail); the chains (each node to the next of
+  // its robot) stay implicit. ST is about when the second robot gets to the crossing point, not
+  // when it leaves it (it could otherwise wait on the point itself): that edge goes to the node
+  // before the crossing, less the time from there to it, and is reweighted as stops change that
+  // time.
+  // Work arrays kept from one solve to the next (fresh ones of this size cost page faults).
+  Scratch& w = scratch_;
+  auto& row = w.row;
+  auto& indegree = w.indegree;
+  row.assign(total_ + 1, 0);
+  indegree.assign(total_, 0);
+  auto for_each_edge = [&](auto&& f) {
+    for (std::size_t z = 0; z < zones_.size(); ++z) {
+      const auto pairs = zone_edges(z, i_first[z] != 0);
+      if (slices) {
+        for (std::size_t k = 0; k + 1 < pairs.size(); ++k) f(pairs[k].first, pairs[k].second, kSlice);
+      }
+      if (crossing_edges) {
+        const std::uint32_t second = pairs.back().second;
+        const bool at_start = second == lines_[owner_[second]].offset;
+        f(pairs.back().first, at_start ? second : second - 1, at_start ? kCrossingAtStart : kBeforeCrossing);
+      }
     }
-    if (safe_time > 0 || !slices) crossings.push_back(pairs.back());
+  };
+  for_each_edge([&](std::uint32_t from, std::uint32_t, EdgeKind) { ++row[from + 1]; });
+  for (std::size_t v = 0; v < total_; ++v) row[v + 1] += row[v];
+  auto& head = w.head;
+  auto& weight = w.weight;
+  auto& reweighted = w.reweighted;  // (edge, crossing node)
+  head.resize(row.back());
+  weight.assign(crossing_edges ? row.back() : 0, 0.0);  // slice edges weigh nothing
+  reweighted.clear();
+  {
+    auto& cursor = w.cursor;
+    cursor.assign(row.begin(), row.end() - 1);
+    for_each_edge([&](std::uint32_t from, std::uint32_t to, EdgeKind kind) {
+      const std::uint32_t e = cursor[from]++;
+      head[e] = to;
+      if (crossing_edges) weight[e] = kind == kSlice ? 0.0 : safe_time;
+      if (kind == kBeforeCrossing) reweighted.push_back({e, to + 1});
+      ++indegree[to];
+    });
   }
   sol.stops.resize(n);
   for (std::size_t r = 0; r < n; ++r) {
-    sol.stops[r].assign(lines_[r].hold.begin(), lines_[r].hold.end());
+    if (lines_[r].hold.empty()) sol.stops[r].assign(lines_[r].s.size(), 0);
+    else sol.stops[r].assign(lines_[r].hold.begin(), lines_[r].hold.end());
     sol.stops[r].front() = sol.stops[r].back() = 1;
   }
-  std::vector<double> lower(total_, 0.0);
-  for (const Timeline& l : lines_) std::copy(l.release.begin(), l.release.end(), lower.begin() + l.offset);
+  // The time from each node's predecessor to it: rest to rest over the leg between stops.
+  auto& chain_dt = w.chain_dt;
+  chain_dt.assign(total_, 0.0);
+  auto time_legs = [&](std::size_t r) {
+    const Timeline& l = lines_[r];
+    const auto& stop = sol.stops[r];
+    std::size_t leg_start = 0, leg_end = 0;
+    for (std::size_t k = 1; k < l.s.size(); ++k) {
+      if (stop[k - 1]) leg_start = k - 1;
+      if (leg_end < k) {
+        leg_end = k;
+        while (!stop[leg_end]) ++leg_end;
+      }
+      const double from = l.s[leg_start], length = l.s[leg_end] - from;
+      const double dt = profile_time_at(l.s[k] - from, length, limits_[r]) -
+                        profile_time_at(l.s[k - 1] - from, length, limits_[r]);
+      chain_dt[l.offset + k] = std::max(0.0, dt);
+    }
+  };
+  for (std::size_t r = 0; r < n; ++r) time_legs(r);
+  auto& remaining = w.remaining;
+  auto& cursor = w.cursor;
+  auto& work = w.work;
+  remaining.resize(total_);
+  cursor.resize(n);
+  work.reserve(n);
   // Acceleration-limited robots must come to rest where they wait: add stops where waits
-  // appear and solve again (stops only lengthen legs, so this ends).
-  std::vector<double> chain_dt(total_, 0.0);
+  // appear and solve again (stops only lengthen legs, so this ends). At constant speed a stop
+  // changes no time, so one pass is enough.
   for (int round = 0; round < 64; ++round) {
     if (termination.should_stop()) {
       sol.timed_out = true;
       return sol;
     }
-    std::vector<Edge> edges = fixed;
+    for (const auto& [e, crossing] : reweighted) weight[e] = safe_time - chain_dt[crossing];
+    sol.t.resize(total_);
+    std::fill(sol.t.begin(), sol.t.end(), 0.0);
+    for (const Timeline& l : lines_) std::copy(l.release.begin(), l.release.end(), sol.t.begin() + static_cast<std::ptrdiff_t>(l.offset));
+    // Longest paths in topological order (Kahn's, a robot at a time: each robot's chain is
+    // followed until a point still waits for another robot's, so that its times are read and
+    // written in sequence). Points never reached lie on or behind a cycle.
+    std::copy(indegree.begin(), indegree.end(), remaining.begin());
+    std::size_t done = 0;
+    work.clear();
     for (std::size_t r = 0; r < n; ++r) {
-      const Timeline& l = lines_[r];
-      const auto& stop = sol.stops[r];
-      std::size_t leg_start = 0;
-      for (std::size_t k = 1; k < l.s.size(); ++k) {
-        if (stop[k - 1]) leg_start = k - 1;
-        std::size_t leg_end = k;
-        while (!stop[leg_end]) ++leg_end;
-        const double from = l.s[leg_start], length = l.s[leg_end] - from;
-        const double dt = profile_time_at(l.s[k] - from, length, limits_[r]) -
-                          profile_time_at(l.s[k - 1] - from, length, limits_[r]);
-        chain_dt[l.offset + k] = std::max(0.0, dt);
-        edges.push_back({l.offset + k - 1, l.offset + k, chain_dt[l.offset + k]});
+      cursor[r] = static_cast<std::uint32_t>(lines_[r].offset);
+      if (remaining[cursor[r]] == 0) work.push_back(static_cast<std::uint32_t>(r));
+    }
+    while (!work.empty()) {
+      const std::uint32_t r = work.back();
+      work.pop_back();
+      const std::size_t first = lines_[r].offset, end = first + lines_[r].s.size();
+      std::size_t v = cursor[r];
+      for (; v < end && remaining[v] == 0; ++v, ++done) {
+        if (v > first) sol.t[v] = std::max(sol.t[v], sol.t[v - 1] + chain_dt[v]);
+        const double tv = sol.t[v];
+        for (std::uint32_t e = row[v]; e < row[v + 1]; ++e) {
+          const std::uint32_t w = head[e];
+          sol.t[w] = std::max(sol.t[w], crossing_edges ? tv + weight[e] : tv);
+          if (--remaining[w] == 0 && w == cursor[owner_[w]]) work.push_back(owner_[w]);
+        }
       }
+      cursor[r] = static_cast<std::uint32_t>(v);
     }
-    for (const auto& [first, second] : crossings) {
-      const bool at_start = second == lines_[owner(second)].offset;
-      if (at_start) edges.push_back({first, second, safe_time});
-      else edges.push_back({first, second - 1, safe_time - chain_dt[second]});
+    if (done < total_) {
+      for (std::size_t r = 0; r < n; ++r) {
+        for (std::size_t v = cursor[r]; v < lines_[r].offset + lines_[r].s.size(); ++v) sol.stuck.push_back(v);
+      }
+      return sol;
     }
-    sol.t = lower;
-    if (!longest_paths(total_, edges, sol.t, sol.stuck)) return sol;
-    bool added = false;
+    bool again = false;
     for (std::size_t r = 0; r < n; ++r) {
       const Timeline& l = lines_[r];
+      bool added = false;
       for (std::size_t k = 1; k + 1 < l.s.size(); ++k) {
         if (sol.stops[r][k]) continue;
         const double arrive = sol.t[l.offset + k - 1] + chain_dt[l.offset + k];
@@ -205,8 +282,12 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
           added = true;
         }
       }
+      if (added && limits_[r].max_accel) {
+        time_legs(r);
+        again = true;
+      }
     }
-    if (!added) break;
+    if (!again) break;
   }
   sol.ok = true;
   for (std::size_t r = 0; r < n; ++r) {

@@ -1,6 +1,7 @@
 #include <cpsm/schedule/scheduler.hpp>
 
 #include "online_order.hpp"
+#include "priority_pass.hpp"
 
 #include <cpsm/schedule/network.hpp>
 
@@ -10,6 +11,8 @@
 #include <limits>
 #include <functional>
 #include <numeric>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace cpsm {
 
@@ -23,9 +26,17 @@ const char* to_string(ScheduleStatus status) {
   return "?";
 }
 
-namespace {
+const char* to_string(OrderMethod method) {
+  switch (method) {
+    case OrderMethod::kFloatRule: return "float rule";
+    case OrderMethod::kOnlineOrder: return "float rule without cycles";
+    case OrderMethod::kPrioritized: return "prioritized pass";
+    case OrderMethod::kGlobalPriority: return "global priority";
+  }
+  return "?";
+}
 
-using TimeFn = std::function<double(std::size_t, double)>;
+namespace {
 
 /// The scheduling network's robot chains, for the online order: each point's successor and
 /// predecessor along its robot's path (`total`: none).
@@ -40,19 +51,22 @@ struct NetworkChains {
 
 /// CPSM's passing order at a conflict zone (the paper's Step 4 of III.B with Cases 1-4: the
 /// robot that can absorb a wait in its total float lets the other pass), given when each robot
-/// would get where (`at`): how much each order would delay the second robot, and how much of
-/// that its float cannot absorb (the project's delay, Case 4's enlargement). The smaller project
-/// delay wins, then the smaller delay, then the paper's rule: the larger total float passes
-/// first. True: robot c.i passes first.
-bool cpsm_passes_i_first(const ConflictZone& c, const TimeFn& at, double st, double float_i, double float_j) {
-  auto delay = [&](const std::vector<ZoneSlice>& slices, std::size_t first, std::size_t second, double c_first,
-                   double c_second) {
-    double d = std::max(0.0, at(first, c_first) + st - at(second, c_second));  // ST after the first
-    for (const ZoneSlice& sl : slices) d = std::max(d, at(first, sl.to) - at(second, sl.other_from));
+/// would pass each point of the network (`t`, per node): how much each order would delay the
+/// second robot, and how much of that its float cannot absorb (the project's delay, Case 4's
+/// enlargement). The smaller project delay wins, then the smaller delay, then the paper's rule:
+/// the larger total float passes first. True: robot c.i passes first.
+bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const std::vector<double>& t, double st,
+                         double float_i, double float_j) {
+  // The order edges of a side say "the second does not reach the edge's head before the first
+  // has reached its tail"; the last is the crossing points' pair (ST after the first).
+  auto delay = [&](bool i_first) {
+    const auto pairs = network.zone_edges(z, i_first);
+    double d = std::max(0.0, t[pairs.back().first] + st - t[pairs.back().second]);
+    for (std::size_t k = 0; k + 1 < pairs.size(); ++k) d = std::max(d, t[pairs[k].first] - t[pairs[k].second]);
     return d;
   };
-  const double dj = delay(c.i_slices, c.i, c.j, c.ci, c.cj);  // i first: j waits
-  const double di = delay(c.j_slices, c.j, c.i, c.cj, c.ci);  // j first: i waits
+  const double dj = delay(true);   // i first: j waits
+  const double di = delay(false);  // j first: i waits
   const double pj = std::max(0.0, dj - float_j), pi = std::max(0.0, di - float_i);
   if (std::abs(pj - pi) > 1e-9) return pj < pi;
   if (std::abs(dj - di) > 1e-9) return dj < di;
@@ -61,10 +75,53 @@ bool cpsm_passes_i_first(const ConflictZone& c, const TimeFn& at, double st, dou
 
 /// The paper's own node model: first come, first served at a node, the larger float first on a
 /// tie.
-template <class FloatFn>
-bool first_come_first_served(const ConflictZone& c, const TimeFn& at, const FloatFn& robot_float) {
-  const double ti = at(c.i, c.ci), tj = at(c.j, c.cj);
-  return ti < tj || (ti == tj && robot_float(c.i) >= robot_float(c.j));
+bool first_come_first_served(const TimingNetwork& network, std::size_t z, const std::vector<double>& t,
+                             double float_i, double float_j) {
+  const auto crossing = network.zone_edges(z, true).back();  // (i's crossing node, j's)
+  const double ti = t[crossing.first], tj = t[crossing.second];
+  return ti < tj || (ti == tj && float_i >= float_j);
+}
+
+/// Groups of zones whose crossing points lie within `reach(a, b)` of each other (union-find over
+/// a uniform grid of cell `cell`, so linear in the zones for bounded density).
+template <class Reach>
+std::vector<std::vector<std::size_t>> nearby_groups(const std::vector<ConflictZone>& zones, double cell,
+                                                    const Reach& reach) {
+  std::vector<std::size_t> parent(zones.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  cell = std::max(cell, 1e-9);
+  auto key = [&](std::size_t z) {
+    return std::pair{static_cast<long long>(std::floor(zones[z].point.x / cell)),
+                     static_cast<long long>(std::floor(zones[z].point.y / cell))};
+  };
+  std::vector<std::size_t> by_cell(zones.size());
+  std::iota(by_cell.begin(), by_cell.end(), 0);
+  std::sort(by_cell.begin(), by_cell.end(), [&](std::size_t a, std::size_t b) { return std::pair{key(a), a} < std::pair{key(b), b}; });
+  auto cell_range = [&](std::pair<long long, long long> k) {
+    const auto lo = std::lower_bound(by_cell.begin(), by_cell.end(), k, [&](std::size_t z, const auto& v) { return key(z) < v; });
+    const auto hi = std::upper_bound(lo, by_cell.end(), k, [&](const auto& v, std::size_t z) { return v < key(z); });
+    return std::pair{lo, hi};
+  };
+  for (std::size_t a = 0; a < zones.size(); ++a) {
+    const auto [kx, ky] = key(a);
+    for (long long dx = -1; dx <= 1; ++dx) {
+      for (long long dy = -1; dy <= 1; ++dy) {
+        const auto [lo, hi] = cell_range({kx + dx, ky + dy});
+        for (auto it = lo; it != hi; ++it) {
+          const std::size_t b = *it;
+          if (b > a && distance(zones[a].point, zones[b].point) <= reach(a, b)) parent[find(a)] = find(b);
+        }
+      }
+    }
+  }
+  std::vector<std::vector<std::size_t>> groups(zones.size());
+  for (std::size_t z = 0; z < zones.size(); ++z) groups[find(z)].push_back(z);
+  std::erase_if(groups, [](const auto& g) { return g.empty(); });
+  return groups;
 }
 
 }  // namespace
@@ -89,6 +146,8 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     result.free_time.push_back(travel_time(robots[r].length(), limits[r]));
   }
   const double longest = n ? *std::max_element(result.free_time.begin(), result.free_time.end()) : 0.0;
+  // The paper's total float of each robot: how much it can be late without lengthening the
+  // project (the longest robot's time alone).
   auto free_at = [&](std::size_t r, double s) { return profile_time_at(s, robots[r].length(), limits[r]); };
   auto robot_float = [&](std::size_t r) { return longest - result.free_time[r]; };
 
@@ -113,16 +172,25 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
 
   const TimingNetwork network(robots, limits, zones);
   const std::size_t total = network.node_count();
+  if (termination.should_stop()) return timed_out("while building the timing network");
 
-  using TimeFn = std::function<double(std::size_t, double)>;
-  auto decide = [&](const TimeFn& at) {
+  // Each robot's time alone at full speed at every point of the network.
+  std::vector<double> free_t(total);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    for (std::size_t v = network.first_node(r); v < network.end_node(r); ++v) free_t[v] = free_at(r, network.position(v));
+  });
+  auto decide = [&](const std::vector<double>& t) {
+    // Each zone on its own (both cores; the same orders whatever the thread count).
     std::vector<char> i_first(zones.size(), 1);
-    for (std::size_t z = 0; z < zones.size(); ++z) {
-      const ConflictZone& c = zones[z];
-      if (forced[z]) i_first[z] = forced_i_first[z];
-      else if (params.model == ConflictModel::kNodes) i_first[z] = first_come_first_served(c, at, robot_float);
-      else i_first[z] = cpsm_passes_i_first(c, at, st, robot_float(c.i), robot_float(c.j));
-    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, zones.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t z = range.begin(); z != range.end(); ++z) {
+        const ConflictZone& c = zones[z];
+        const double fi = robot_float(c.i), fj = robot_float(c.j);
+        if (forced[z]) i_first[z] = forced_i_first[z];
+        else if (params.model == ConflictModel::kNodes) i_first[z] = first_come_first_served(network, z, t, fi, fj);
+        else i_first[z] = cpsm_passes_i_first(network, z, t, st, fi, fj);
+      }
+    });
     return i_first;
   };
 
@@ -130,73 +198,94 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   const bool slices = params.model == ConflictModel::kContinuous;
   auto solve_network = [&](const std::vector<char>& i_first) { return network.solve(i_first, slices, st, termination); };
 
-  const TimeFn free_fn = [&](std::size_t r, double s) { return free_at(r, s); };
-  Solution best = solve_network(decide(free_fn));
+  Solution best = solve_network(decide(free_t));
   if (best.timed_out) return timed_out("while timing the robots");
+  auto objective = [&](const Solution& sol) {
+    double soc = 0;
+    for (std::size_t r = 0; r < n; ++r) soc += sol.t[network.end_node(r) - 1];
+    return std::pair{sol.makespan, soc};
+  };
+  auto better = [](std::pair<double, double> a, std::pair<double, double> b) {
+    const double eps = 1e-9 * std::max(1.0, b.first);
+    return a.first < b.first - eps || (a.first <= b.first + eps && a.second < b.second - eps * 10);
+  };
   if (!best.ok) {
-    // The float rule made orders that wait on each other. Add the orders one zone at a time, in
-    // the order the robots get there, each the preferred way unless that would close a cycle
-    // with those already fixed (then the other way): a network without cycles by construction.
-    const std::vector<char> preferred = decide(free_fn);
-    // The network must stay acyclic as orders are added: an online topological order (see
-    // online_order.hpp), starting from the free times, which increase along each robot's chain.
-    std::vector<std::size_t> initial(total);
-    {
-      std::vector<double> key(total);
-      for (std::size_t v = 0; v < total; ++v) key[v] = free_at(network.owner(v), network.position(v));
-      std::iota(initial.begin(), initial.end(), 0);
-      std::stable_sort(initial.begin(), initial.end(), [&](std::size_t a, std::size_t b) {
-        return key[a] < key[b] || (key[a] == key[b] && a < b);
-      });
-    }
-    const NetworkChains chains{network, total};
-    detail::OnlineOrder<NetworkChains> order(chains, initial);
-    // Work budget (nodes searched and reordered): where waits reach across much of the network
-    // the reorders grow with it; past the budget the pass gives up for the global priority below.
-    const std::size_t work_budget = 5 * total + 200'000;
-    const bool crossing_edges = st > 0 || params.model == ConflictModel::kNodes;
-    auto edges_of = [&](std::size_t z, bool first_is_i) {
-      auto e = network.order_edges(z, first_is_i);
-      // The network's ST edge bounds the arrival at the crossing: it ends at the node before.
-      if (crossing_edges && chains.previous(e.back().second) < total) e.back().second = chains.previous(e.back().second);
-      if (!crossing_edges) e.pop_back();
-      return e;
-    };
-    std::vector<std::size_t> sequence(zones.size());
-    std::iota(sequence.begin(), sequence.end(), 0);
-    auto entry = [&](std::size_t z) { return std::min(free_at(zones[z].i, zones[z].ai), free_at(zones[z].j, zones[z].aj)); };
-    std::stable_sort(sequence.begin(), sequence.end(), [&](std::size_t a, std::size_t b) {
-      if (forced[a] != forced[b]) return forced[a] > forced[b];  // forced orders first
-      return entry(a) < entry(b);
-    });
-    std::vector<char> i_first(zones.size(), 1);
-    for (std::size_t z : sequence) {
-      if (order.work() > work_budget) break;
-      if ((z & 1023) == 0 && termination.should_stop()) return timed_out("while ordering the robots");
-      bool choice = forced[z] ? static_cast<bool>(forced_i_first[z]) : static_cast<bool>(preferred[z]);
-      i_first[z] = choice;
-      if (order.add_all(edges_of(z, choice))) continue;
-      if (forced[z]) continue;  // leave it to the solve below to report the deadlock
-      choice = !choice;
-      i_first[z] = choice;
-      order.add_all(edges_of(z, choice));  // when both close a cycle the solve below reports it
-    }
+    best = Solution{};  // its times are of no use now
+    // The float rule made orders that wait on each other. Two ways to orders without a cycle:
+    // (1) a prioritized pass (priority_pass.hpp): linear in the network, the critical robots
+    // first, the others using the gaps between them;
+    std::vector<double> floats(n);
+    for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
+    const auto by_priority = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, slices, st});
+    Solution prioritized;
+    if (by_priority) prioritized = solve_network(*by_priority);
+    if (prioritized.timed_out) return timed_out("while timing the robots");
+    // (2) on networks of moderate size, or when (1) failed: the float rule's own orders, zone
+    // by zone in the order the robots get there, each the preferred way unless that would close
+    // a cycle with those already fixed (then the other way). The better of the two is kept.
+    constexpr std::size_t kOnlineOrderNodes = 200'000;
     Solution fallback;
-    if (order.work() <= work_budget) fallback = solve_network(i_first);
-    if (fallback.timed_out) return timed_out("while timing the robots");
-    if (!fallback.ok) {
-      // Last resort: one global priority (the more critical robot first, then scenario order),
-      // which cannot cycle except through forced orders.
-      std::vector<std::size_t> rank(n), by(n);
-      std::iota(by.begin(), by.end(), 0);
-      std::stable_sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return robot_float(a) < robot_float(b); });
-      for (std::size_t k = 0; k < n; ++k) rank[by[k]] = k;
-      for (std::size_t z = 0; z < zones.size(); ++z) {
-        i_first[z] = forced[z] ? forced_i_first[z] : rank[zones[z].i] < rank[zones[z].j];
+    if (!prioritized.ok || total <= kOnlineOrderNodes) {
+      const std::vector<char> preferred = decide(free_t);
+      // The network must stay acyclic as orders are added: an online topological order (see
+      // online_order.hpp), starting from the free times, which increase along each robot's chain.
+      std::vector<std::size_t> initial(total);
+      std::iota(initial.begin(), initial.end(), 0);
+      std::stable_sort(initial.begin(), initial.end(), [&](std::size_t a, std::size_t b) { return free_t[a] < free_t[b]; });
+      const NetworkChains chains{network, total};
+      detail::OnlineOrder<NetworkChains> order(chains, initial);
+      // Work budget (nodes searched and reordered): where waits reach across much of the network
+      // the reorders grow with it; past the budget the pass gives up.
+      const std::size_t work_budget = 5 * total + 200'000;
+      const bool crossing_edges = st > 0 || params.model == ConflictModel::kNodes;
+      auto edges_of = [&](std::size_t z, bool first_is_i) {
+        auto e = network.order_edges(z, first_is_i);
+        // The network's ST edge bounds the arrival at the crossing: it ends at the node before.
+        if (crossing_edges && chains.previous(e.back().second) < total) e.back().second = chains.previous(e.back().second);
+        if (!crossing_edges) e.pop_back();
+        return e;
+      };
+      std::vector<std::size_t> sequence(zones.size());
+      std::iota(sequence.begin(), sequence.end(), 0);
+      auto entry = [&](std::size_t z) { return std::min(free_at(zones[z].i, zones[z].ai), free_at(zones[z].j, zones[z].aj)); };
+      std::stable_sort(sequence.begin(), sequence.end(), [&](std::size_t a, std::size_t b) {
+        if (forced[a] != forced[b]) return forced[a] > forced[b];  // forced orders first
+        return entry(a) < entry(b);
+      });
+      std::vector<char> i_first(zones.size(), 1);
+      for (std::size_t z : sequence) {
+        if (order.work() > work_budget) break;
+        if ((z & 1023) == 0 && termination.should_stop()) return timed_out("while ordering the robots");
+        bool choice = forced[z] ? static_cast<bool>(forced_i_first[z]) : static_cast<bool>(preferred[z]);
+        i_first[z] = choice;
+        if (order.add_all(edges_of(z, choice))) continue;
+        if (forced[z]) continue;  // leave it to the solve below to report the deadlock
+        choice = !choice;
+        i_first[z] = choice;
+        order.add_all(edges_of(z, choice));  // when both close a cycle the solve below reports it
       }
-      Solution priority = solve_network(i_first);
-      if (priority.timed_out) return timed_out("while timing the robots");
-      if (priority.ok) fallback = std::move(priority);
+      if (order.work() <= work_budget) fallback = solve_network(i_first);
+      if (fallback.timed_out) return timed_out("while timing the robots");
+      result.order_method = OrderMethod::kOnlineOrder;
+      if (!fallback.ok && !prioritized.ok) {
+        // Last resort: one global priority (the more critical robot first, then scenario
+        // order), which cannot cycle except through forced orders.
+        std::vector<std::size_t> rank(n), by(n);
+        std::iota(by.begin(), by.end(), 0);
+        std::stable_sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return robot_float(a) < robot_float(b); });
+        for (std::size_t k = 0; k < n; ++k) rank[by[k]] = k;
+        for (std::size_t z = 0; z < zones.size(); ++z) {
+          i_first[z] = forced[z] ? forced_i_first[z] : rank[zones[z].i] < rank[zones[z].j];
+        }
+        Solution priority = solve_network(i_first);
+        if (priority.timed_out) return timed_out("while timing the robots");
+        if (priority.ok) fallback = std::move(priority);
+        result.order_method = OrderMethod::kGlobalPriority;
+      }
+    }
+    if (prioritized.ok && (!fallback.ok || !better(objective(fallback), objective(prioritized)))) {
+      fallback = std::move(prioritized);
+      result.order_method = OrderMethod::kPrioritized;
     }
     if (!fallback.ok) {
       result.status = ScheduleStatus::kDeadlock;
@@ -216,9 +305,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       result.rounds_cut = true;
       break;
     }
-    const Solution& cur = best;
-    const TimeFn solved_fn = [&](std::size_t r, double s) { return network.time_at(cur, r, s); };
-    Solution next = solve_network(decide(solved_fn));
+    Solution next = solve_network(decide(best.t));
     if (next.timed_out) {
       result.rounds_cut = true;
       break;
@@ -231,45 +318,30 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   // wait twice. Here each crowded point's robots get one sequence, improved by moving one robot
   // at a time, every zone of the point ordered by it.
   if (params.order_search_evaluations > 0 && !zones.empty() && !termination.should_stop()) {
-    // Each evaluation solves the whole network: fewer of them on large networks.
+    // Each evaluation solves the whole network: at most kSearchWork node visits in all, so that
+    // the search costs a bounded multiple of the first schedule (none on large networks).
+    constexpr std::size_t kSearchWork = 4'000'000;
+    const std::size_t size = total + zones.size() * 8;
     const std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(params.order_search_evaluations),
-                                                     std::max<std::size_t>(20, 40'000'000 / std::max<std::size_t>(total, 1)));
-    auto objective = [&](const Solution& sol) {
-      double soc = 0;
-      for (std::size_t r = 0; r < n; ++r) soc += network.time_at(sol, r, robots[r].length());
-      return std::pair{sol.makespan, soc};
-    };
-    auto better = [](std::pair<double, double> a, std::pair<double, double> b) {
-      const double eps = 1e-9 * std::max(1.0, b.first);
-      return a.first < b.first - eps || (a.first <= b.first + eps && a.second < b.second - eps * 10);
-    };
+                                                     kSearchWork / std::max<std::size_t>(size, 1));
     // Crowded points: zones whose crossing points lie within the robots' sizes of each other.
-    std::vector<std::size_t> parent(zones.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    std::function<std::size_t(std::size_t)> find = [&](std::size_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    if (zones.size() <= 4000) {
-      for (std::size_t a = 0; a < zones.size(); ++a) {
-        for (std::size_t b = a + 1; b < zones.size(); ++b) {
-          const double size = std::max(robots[zones[a].i].radius + robots[zones[a].j].radius,
-                                       robots[zones[b].i].radius + robots[zones[b].j].radius);
-          if (distance(zones[a].point, zones[b].point) <= std::max(size, 1e-9)) parent[find(a)] = find(b);
-        }
-      }
-    }
-    std::vector<std::vector<std::size_t>> points(zones.size());
-    for (std::size_t z = 0; z < zones.size(); ++z) points[find(z)].push_back(z);
+    double max_size = 0;
+    for (const ConflictZone& c : zones) max_size = std::max(max_size, robots[c.i].radius + robots[c.j].radius);
     std::vector<std::vector<std::size_t>> crowded;
-    for (auto& p : points) {
-      std::vector<std::size_t> who;
-      for (std::size_t z : p) {
-        who.push_back(zones[z].i);
-        who.push_back(zones[z].j);
+    if (budget > 0) {
+      auto reach = [&](std::size_t a, std::size_t b) {
+        return std::max({robots[zones[a].i].radius + robots[zones[a].j].radius,
+                         robots[zones[b].i].radius + robots[zones[b].j].radius, 1e-9});
+      };
+      for (auto& p : nearby_groups(zones, max_size, reach)) {
+        std::vector<std::size_t> who;
+        for (std::size_t z : p) {
+          who.push_back(zones[z].i);
+          who.push_back(zones[z].j);
+        }
+        std::sort(who.begin(), who.end());
+        if (std::unique(who.begin(), who.end()) - who.begin() >= 3) crowded.push_back(std::move(p));
       }
-      std::sort(who.begin(), who.end());
-      if (std::unique(who.begin(), who.end()) - who.begin() >= 3) crowded.push_back(std::move(p));
     }
     std::stable_sort(crowded.begin(), crowded.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
     auto current = objective(best);
@@ -278,8 +350,9 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       // Its robots in the order the schedule passes them there.
       std::vector<std::pair<double, std::size_t>> passing;
       for (std::size_t z : point) {
-        passing.push_back({network.time_at(best, zones[z].i, zones[z].ci), zones[z].i});
-        passing.push_back({network.time_at(best, zones[z].j, zones[z].cj), zones[z].j});
+        const auto crossing = network.zone_edges(z, true).back();
+        passing.push_back({best.t[crossing.first], zones[z].i});
+        passing.push_back({best.t[crossing.second], zones[z].j});
       }
       std::sort(passing.begin(), passing.end());
       std::vector<std::size_t> sequence;
@@ -340,17 +413,19 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
 
   // The decisions with the times each robot passes the zone's crossing point.
   auto time_at = [&](std::size_t r, double s) { return time_reaching(result.trajectories[r], s); };
-  for (std::size_t z = 0; z < zones.size(); ++z) {
-    const ConflictZone& c = zones[z];
-    PassingDecision d;
-    d.zone = z;
-    d.first = i_first[z] ? c.i : c.j;
-    d.second = i_first[z] ? c.j : c.i;
-    d.forced = forced[z];
-    d.first_time = time_at(d.first, i_first[z] ? c.ci : c.cj);
-    d.second_time = time_at(d.second, i_first[z] ? c.cj : c.ci);
-    result.decisions.push_back(d);
-  }
+  result.decisions.resize(zones.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, zones.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t z = range.begin(); z != range.end(); ++z) {
+      const ConflictZone& c = zones[z];
+      PassingDecision& d = result.decisions[z];
+      d.zone = z;
+      d.first = i_first[z] ? c.i : c.j;
+      d.second = i_first[z] ? c.j : c.i;
+      d.forced = forced[z];
+      d.first_time = time_at(d.first, i_first[z] ? c.ci : c.cj);
+      d.second_time = time_at(d.second, i_first[z] ? c.cj : c.ci);
+    }
+  });
   return result;
 }
 

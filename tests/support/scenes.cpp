@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <fmt/format.h>
+#include <numeric>
 #include <random>
 
 namespace cpsm::scenes {
@@ -219,6 +220,35 @@ Scenario aisle_scene(std::uint64_t seed, int aisles, int robots) {
                          rightward ? right[(k + 7) % right.size()] : left[(k + 7) % left.size()], 1.0);
     s.robots.push_back(r);
   }
+  return s;
+}
+
+Scenario crossing_fleet(std::uint64_t seed, int robots, double size, double radius) {
+  std::mt19937_64 rng(seed);
+  auto u = [&](double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
+  Scenario s;
+  s.workspace.bounds = {{0, 0}, {size, size}};
+  const int across = (robots + 1) / 2, down = robots - across;
+  auto spot = [&](int k, int count) { return size * (0.1 + 0.8 * (k + 0.5) / std::max(count, 1)); };
+  auto permutation = [&](int count) {
+    std::vector<int> p(static_cast<std::size_t>(count));
+    std::iota(p.begin(), p.end(), 0);
+    for (int k = count - 1; k > 0; --k) std::swap(p[static_cast<std::size_t>(k)], p[rng() % static_cast<std::uint64_t>(k + 1)]);
+    return p;
+  };
+  const std::vector<int> to_right = permutation(across), to_bottom = permutation(down);
+  const double edge = size * 0.005 + radius;
+  for (int k = 0; k < robots; ++k) {
+    const bool right = k < across;
+    const int q = right ? k : k - across;
+    const Vec2 start = right ? Vec2{edge, spot(q, across)} : Vec2{spot(q, down), size - edge};
+    const Vec2 goal = right ? Vec2{size - edge, spot(to_right[static_cast<std::size_t>(q)], across)}
+                            : Vec2{spot(to_bottom[static_cast<std::size_t>(q)], down), edge};
+    Robot r = make_robot(fmt::format("r{}", k + 1), start, goal, radius, u(0.5, 1.5));
+    if (k % 4 == 3) r.max_accel = u(0.2, 1.0);
+    s.robots.push_back(r);
+  }
+  validate(s);
   return s;
 }
 

@@ -45,6 +45,13 @@ Robot make_robot(std::string name, Vec2 start, Vec2 goal, double radius = 2.5, d
 /// an acceleration limit 0.2-1) with random starts and goals among 6 rectangles over 300x200.
 Scenario random_team(std::uint64_t seed, int robots);
 
+/// Two crossing streams on an open `size` x `size` map: half the robots from the left edge to
+/// the right, half from the top to the bottom, starts spaced evenly along the middle of each edge
+/// and goals a seeded permutation of them on the opposite edge; radius `radius`, speeds 0.5-1.5
+/// (every fourth with an acceleration limit). Thousands of shallow and steep crossings, the
+/// fleet scheduling case (bench/scale uses the same layout with obstacles).
+Scenario crossing_fleet(std::uint64_t seed, int robots, double size, double radius = 0.5);
+
 /// A store of `aisles` long aisles between shelves (200 long, 4 wide), robots of radius 1 each
 /// from one end of an aisle to the other end of another, half of them each way: many long
 /// head-on stretches for the repair and the improvement pass.

@@ -14,6 +14,9 @@
 #include <cpsm/schedule/conflicts.hpp>
 
 #include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
 #include <vector>
 
 namespace cpsm {
@@ -42,7 +45,8 @@ class TimingNetwork {
     bool timed_out = false;              ///< the termination fired (not ok, no cycle implied)
   };
 
-  /// The earliest times for these orders. `slices`: the continuous-time constraints of each
+  /// The earliest times for these orders. Not to be called from two threads at once on one
+  /// network (it keeps its work arrays between calls). `slices`: the continuous-time constraints of each
   /// zone; `safe_time` > 0 adds "the second passes the crossing point at least ST after the
   /// first" (with slices off, that is the paper's node model).
   Solution solve(const std::vector<char>& i_first, bool slices, double safe_time,
@@ -59,22 +63,33 @@ class TimingNetwork {
   std::size_t node_count() const { return total_; }
   /// The node of robot r at arc position s (s must be one of its timeline points).
   std::size_t node(std::size_t r, double s) const;
-  std::size_t owner(std::size_t node) const;
+  std::size_t owner(std::size_t node) const { return owner_[node]; }
   /// The arc position of a node along its robot's path.
   double position(std::size_t node) const;
   /// The next node of the same robot, or node_count() at its end.
-  std::size_t next(std::size_t node) const;
+  std::size_t next(std::size_t node) const {
+    return node + 1 < total_ && owner_[node + 1] == owner_[node] ? node + 1 : total_;
+  }
   /// When robot r passes arc position s in `solution` (the next timeline point at or after s).
   double time_at(const Solution& solution, std::size_t r, double s) const;
   /// The order constraints of zone z for one side, as (from node, to node) pairs, the crossing
   /// points' pair last.
   std::vector<std::pair<std::size_t, std::size_t>> order_edges(std::size_t z, bool i_first) const;
+  /// The same pairs without a copy (valid as long as the network).
+  using NodePair = std::pair<std::uint32_t, std::uint32_t>;
+  std::span<const NodePair> zone_edges(std::size_t z, bool i_first) const {
+    const std::size_t side = 2 * z + (i_first ? 0 : 1);
+    return {zone_edges_.data() + zone_begin_[side], zone_edges_.data() + zone_begin_[side + 1]};
+  }
+  /// The first node of robot r, and one past its last.
+  std::size_t first_node(std::size_t r) const { return lines_[r].offset; }
+  std::size_t end_node(std::size_t r) const { return lines_[r].offset + lines_[r].s.size(); }
 
  private:
   struct Timeline {
     std::vector<double> s;        // sorted positions
-    std::vector<double> release;  // per position: may not leave before
-    std::vector<char> hold;       // per position: held there (a stop)
+    std::vector<double> release;  // per position: may not leave before (empty: no holds)
+    std::vector<char> hold;       // per position: held there (a stop) (empty: no holds)
     std::size_t offset = 0;       // network index of s[0]
     std::size_t index(double x) const;
   };
@@ -83,6 +98,15 @@ class TimingNetwork {
   const std::vector<ConflictZone>& zones_;
   std::vector<Timeline> lines_;
   std::size_t total_ = 0;
+  std::vector<std::uint32_t> owner_;      // per node: its robot
+  std::vector<NodePair> zone_edges_;      // per zone and side: its order edges, crossing last
+  std::vector<std::size_t> zone_begin_;   // 2 * zones + 1 offsets into zone_edges_
+  struct Scratch {                        // solve()'s work arrays, kept between calls
+    std::vector<std::uint32_t> row, indegree, head, remaining, cursor, work;
+    std::vector<double> weight, chain_dt;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> reweighted;
+  };
+  mutable Scratch scratch_;
 };
 
 }  // namespace cpsm

@@ -47,6 +47,15 @@ enum class ScheduleStatus {
 };
 const char* to_string(ScheduleStatus status);
 
+/// How the passing orders were first found (before the improvement rounds and the search).
+enum class OrderMethod {
+  kFloatRule,       ///< CPSM's float rule at every zone (no cycle)
+  kOnlineOrder,     ///< the float rule zone by zone, flipped where it would close a cycle
+  kPrioritized,     ///< the prioritized pass: critical robots first, the others in their gaps
+  kGlobalPriority,  ///< one global priority (last resort)
+};
+const char* to_string(OrderMethod method);
+
 struct PassingDecision {
   std::size_t zone = 0;
   std::size_t first = 0, second = 0;  ///< robots
@@ -63,6 +72,7 @@ struct ScheduleResult {
   double makespan = 0.0;
   std::vector<ConflictZone> zones;
   std::vector<PassingDecision> decisions;
+  OrderMethod order_method = OrderMethod::kFloatRule;
   bool rounds_cut = false;               ///< the termination stopped the improvement rounds
   std::size_t order_evaluations = 0;     ///< schedules the order search evaluated
   std::size_t order_improvements = 0;    ///< of those, kept

@@ -1,0 +1,172 @@
+#include "priority_pass.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <queue>
+
+namespace cpsm::detail {
+
+namespace {
+
+double tolerance(double x) { return 1e-9 * std::max(1.0, std::abs(x)); }
+
+}  // namespace
+
+std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in) {
+  const TimingNetwork& net = in.network;
+  const std::size_t n = in.robot_float.size(), total = net.node_count();
+  const bool crossing_edges = in.safe_time > 0 || !in.slices;
+  const double st = in.safe_time;
+  std::vector<char> i_first(in.zones.size(), 1);
+
+  // Who is timed first: the forced orders' "first" before their "second", and otherwise the
+  // least float first (then scenario order).
+  std::vector<std::vector<std::uint32_t>> before(n);
+  std::vector<std::size_t> waiting_on(n, 0);
+  for (std::size_t z = 0; z < in.zones.size(); ++z) {
+    if (!in.forced[z]) continue;
+    const std::size_t first = in.forced_i_first[z] ? in.zones[z].i : in.zones[z].j;
+    const std::size_t second = in.forced_i_first[z] ? in.zones[z].j : in.zones[z].i;
+    before[first].push_back(static_cast<std::uint32_t>(second));
+    ++waiting_on[second];
+  }
+  auto later = [&](std::size_t a, std::size_t b) {
+    return in.robot_float[a] > in.robot_float[b] || (in.robot_float[a] == in.robot_float[b] && a > b);
+  };
+  std::priority_queue<std::size_t, std::vector<std::size_t>, decltype(later)> ready(later);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (waiting_on[r] == 0) ready.push(r);
+  }
+  std::vector<std::size_t> priority;
+  while (!ready.empty()) {
+    const std::size_t r = ready.top();
+    ready.pop();
+    priority.push_back(r);
+    for (std::uint32_t s : before[r]) {
+      if (--waiting_on[s] == 0) ready.push(s);
+    }
+  }
+  if (priority.size() < n) return std::nullopt;  // forced orders in a cycle
+
+  // Each robot's zones.
+  std::vector<std::size_t> zone_row(n + 1, 0);
+  for (const ConflictZone& c : in.zones) {
+    ++zone_row[c.i + 1];
+    ++zone_row[c.j + 1];
+  }
+  for (std::size_t r = 0; r < n; ++r) zone_row[r + 1] += zone_row[r];
+  std::vector<std::uint32_t> zone_of(zone_row.back());
+  {
+    std::vector<std::size_t> cursor(zone_row.begin(), zone_row.end() - 1);
+    for (std::size_t z = 0; z < in.zones.size(); ++z) {
+      zone_of[cursor[in.zones[z].i]++] = static_cast<std::uint32_t>(z);
+      zone_of[cursor[in.zones[z].j]++] = static_cast<std::uint32_t>(z);
+    }
+  }
+
+  // Times of all robots timed so far; bounds of the robot being timed (indexed from its first
+  // node).
+  std::vector<double> t(total, 0.0), lower, deadline;
+  std::vector<std::uint32_t> deadline_zone;
+  std::vector<char> timed(n, 0), second_only(in.zones.size(), 0);
+  auto start_of = [&](std::size_t v) { return v == net.first_node(net.owner(v)); };
+  auto dt = [&](std::size_t v) { return in.free_t[v] - in.free_t[v - 1]; };
+  // The constraints of one side of zone z on the robot being timed (`self`), each applied to
+  // f(node of self, bound, is_deadline).
+  auto side_constraints = [&](std::size_t z, bool self_first, std::size_t self, auto&& f) {
+    const bool side_i = (in.zones[z].i == self) == self_first;  // the side "i first"?
+    const auto pairs = net.zone_edges(z, side_i);
+    const std::size_t slice_pairs = in.slices ? pairs.size() - 1 : 0;
+    for (std::size_t k = 0; k < slice_pairs; ++k) {
+      if (self_first) f(pairs[k].first, t[pairs[k].second], true);   // reach the tail before the other's head
+      else f(pairs[k].second, t[pairs[k].first], false);             // reach the head after the other's tail
+    }
+    if (!crossing_edges) return;
+    const std::uint32_t fc = pairs.back().first, sc = pairs.back().second;
+    if (self_first) {
+      f(fc, start_of(sc) ? t[sc] - st : t[sc - 1] + dt(sc) - st, true);
+    } else if (start_of(sc)) {
+      f(sc, t[fc] + st, false);
+    } else {
+      f(sc - 1, t[fc] + st - dt(sc), false);
+    }
+  };
+
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> agenda;  // (decision node, zone)
+  for (const std::size_t k : priority) {
+    const std::size_t v0 = net.first_node(k), v1 = net.end_node(k);
+    // The zones with robots already timed, by the node where the robot must choose.
+    agenda.clear();
+    for (std::size_t e = zone_row[k]; e < zone_row[k + 1]; ++e) {
+      const std::size_t z = zone_of[e];
+      const std::size_t other = in.zones[z].i == k ? in.zones[z].j : in.zones[z].i;
+      if (!timed[other]) continue;
+      std::size_t d = v1;
+      for (const bool self_first : {true, false}) {
+        side_constraints(z, self_first, k, [&](std::size_t v, double, bool) { d = std::min(d, v); });
+      }
+      agenda.push_back({static_cast<std::uint32_t>(d), static_cast<std::uint32_t>(z)});
+    }
+    std::sort(agenda.begin(), agenda.end());
+    bool settled = false;
+    for (int attempt = 0; !settled; ++attempt) {
+      if (attempt == 32) {
+        // Too many firsts broken: every free choice left becomes "second" (always possible).
+        for (const auto& [d, z] : agenda) {
+          if (!in.forced[z]) second_only[z] = 1;
+        }
+      }
+      if (attempt > 33) return std::nullopt;
+      lower.assign(v1 - v0, 0.0);
+      deadline.assign(v1 - v0, std::numeric_limits<double>::infinity());
+      deadline_zone.assign(v1 - v0, 0);
+      std::size_t next = 0;
+      settled = true;
+      for (std::size_t v = v0; v < v1; ++v) {
+        double base = v == v0 ? 0.0 : t[v - 1] + dt(v);
+        base = std::max(base, lower[v - v0]);
+        for (; next < agenda.size() && agenda[next].first == v; ++next) {
+          const std::size_t z = agenda[next].second;
+          const bool self_is_i = in.zones[z].i == k;
+          bool first;
+          if (in.forced[z]) {
+            first = static_cast<bool>(in.forced_i_first[z]) == self_is_i;
+          } else if (second_only[z]) {
+            first = false;
+          } else {
+            // First, if the robot at full speed from here clears the zone before the other comes.
+            first = true;
+            side_constraints(z, true, k, [&](std::size_t u, double bound, bool) {
+              if (base + in.free_t[u] - in.free_t[v] > bound - tolerance(bound)) first = false;
+            });
+          }
+          i_first[z] = first == self_is_i;
+          side_constraints(z, first, k, [&](std::size_t u, double bound, bool is_deadline) {
+            if (!is_deadline) {
+              lower[u - v0] = std::max(lower[u - v0], bound);
+            } else if (bound < deadline[u - v0]) {
+              deadline[u - v0] = bound;
+              deadline_zone[u - v0] = static_cast<std::uint32_t>(z);
+            }
+          });
+          base = std::max(base, lower[v - v0]);
+        }
+        t[v] = base;
+        if (t[v] > deadline[v - v0] + tolerance(deadline[v - v0])) {
+          const std::size_t z = deadline_zone[v - v0];
+          if (in.forced[z]) return std::nullopt;
+          second_only[z] = 1;  // this first did not hold: time the robot again with it second
+          settled = false;
+          break;
+        }
+      }
+    }
+    timed[k] = 1;
+  }
+  return i_first;
+}
+
+}  // namespace cpsm::detail

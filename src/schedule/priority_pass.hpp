@@ -1,0 +1,34 @@
+#pragma once
+// A quick prioritized pass over the passing orders, for networks where CPSM's zone-by-zone
+// orders wait on each other in a cycle (internal to the scheduler). The robots are timed one at a
+// time, the most critical first (the paper's least total float; robots that must pass first
+// where another starts or ends in their way, before that other). Each robot moves at full speed
+// along its path against the robots already timed, whose times stay fixed; at every zone with one
+// of them it passes first where it can clear the zone before the other gets there (the gaps
+// between critical robots are used), and otherwise waits for the other. A "first" that a later
+// wait breaks is turned into "second" and the robot is timed again. Every order so chosen is met
+// by the times of the pass, so the orders form no cycle, and the pass is linear in the network
+// for all but the robots it retimes (O(nodes + order edges) in all, bounded restarts per robot).
+// This is the fixed-path form of prioritized planning (Erdmann & Lozano-Perez 1987).
+#include <cpsm/schedule/network.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace cpsm::detail {
+
+struct PriorityPassInput {
+  const TimingNetwork& network;
+  const std::vector<ConflictZone>& zones;
+  const std::vector<double>& free_t;    ///< per node: the robot's time there alone at full speed
+  const std::vector<double>& robot_float;  ///< per robot: the paper's total float
+  const std::vector<char>& forced;      ///< per zone: only one order is possible
+  const std::vector<char>& forced_i_first;
+  bool slices = true;                   ///< the continuous-time constraints
+  double safe_time = 0.0;               ///< ST between the crossing points' passes, >= 0
+};
+
+/// The orders (per zone: robot i first), or none when forced orders contradict each other.
+std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in);
+
+}  // namespace cpsm::detail

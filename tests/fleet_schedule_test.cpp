@@ -1,0 +1,163 @@
+// Scheduling fleets (issue 13): crossing streams of a few hundred robots, where CPSM's
+// zone-by-zone float orders can wait on each other in a cycle. The prioritized pass
+// (src/schedule/priority_pass.hpp) gives orders without a cycle that its own times meet, the
+// schedule passes the continuous-time verifier, and it is never worse than one global priority
+// (the previous last resort). The timing network's solve is pinned against a plain
+// Bellman-Ford-style relaxation of the same constraints.
+#include "scenes.hpp"
+
+#include "schedule/priority_pass.hpp"
+
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/schedule/network.hpp>
+#include <cpsm/schedule/scheduler.hpp>
+#include <cpsm/solve.hpp>
+#include <cpsm/verify/verify.hpp>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace cpsm {
+namespace {
+
+struct Fleet {
+  Scenario scenario;
+  std::vector<RobotPath> paths;
+  std::vector<PathGeometry> robots;
+  std::vector<MotionLimits> limits;
+};
+
+Fleet fleet(std::uint64_t seed, int robots, double size, double radius) {
+  Fleet f{scenes::crossing_fleet(seed, robots, size, radius), {}, {}, {}};
+  f.paths = plan_paths(f.scenario, PlannerOptions{});
+  f.robots = path_geometries(f.scenario, f.paths);
+  f.limits = motion_limits(f.scenario);
+  return f;
+}
+
+/// One global priority by float (the scheduler's last resort), for comparison.
+double global_priority_makespan(const Fleet& f, const std::vector<ConflictZone>& zones) {
+  const TimingNetwork network(f.robots, f.limits, zones);
+  std::vector<double> alone;
+  for (std::size_t r = 0; r < f.robots.size(); ++r) alone.push_back(travel_time(f.robots[r].length(), f.limits[r]));
+  std::vector<std::size_t> by(f.robots.size()), rank(f.robots.size());
+  std::iota(by.begin(), by.end(), 0);
+  std::stable_sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return alone[a] > alone[b]; });
+  for (std::size_t k = 0; k < by.size(); ++k) rank[by[k]] = k;
+  std::vector<char> i_first(zones.size());
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    if (!zones[z].i_first_possible || !zones[z].j_first_possible) i_first[z] = zones[z].i_first_possible;
+    else i_first[z] = rank[zones[z].i] < rank[zones[z].j];
+  }
+  const TimingNetwork::Solution sol = network.solve(i_first, true, 0.0);
+  return sol.ok ? sol.makespan : 1e300;
+}
+
+TEST(FleetSchedule, PrioritizedPassWhereTheFloatOrdersCycle) {
+  int prioritized = 0;
+  for (const auto& [robots, size] : {std::pair{200, 300.0}, std::pair{240, 300.0}}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const Fleet f = fleet(seed, robots, size, 0.5);
+      const ScheduleResult r = schedule_paths(f.robots, f.limits, {});
+      const std::string what = fmt::format("{} robots on {}², seed {}", robots, size, seed);
+      ASSERT_EQ(r.status, ScheduleStatus::kSolved) << what << ": " << r.message;
+      if (r.order_method != OrderMethod::kPrioritized) continue;
+      ++prioritized;
+      EXPECT_LE(r.makespan, global_priority_makespan(f, r.zones) + 1e-9) << what;
+      // The schedule as a plan, checked by the verifier.
+      const VerifyReport report = verify_plan(timed_plan(f.scenario, f.paths, r.trajectories, "cpsm", ""));
+      EXPECT_TRUE(report.ok()) << what << ": " << report.violations.size() << " violations";
+    }
+  }
+  EXPECT_GE(prioritized, 1) << "no instance of the family needed the prioritized pass";
+}
+
+TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    for (const double radius : {0.0, 0.5, 1.5}) {
+      const Fleet f = fleet(seed, 30 + static_cast<int>(seed) * 4, 150.0, radius);
+      const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+      const TimingNetwork network(f.robots, f.limits, zones);
+      std::vector<double> free_t(network.node_count()), floats;
+      double longest = 0;
+      for (std::size_t r = 0; r < f.robots.size(); ++r) longest = std::max(longest, travel_time(f.robots[r].length(), f.limits[r]));
+      for (std::size_t r = 0; r < f.robots.size(); ++r) {
+        floats.push_back(longest - travel_time(f.robots[r].length(), f.limits[r]));
+        for (std::size_t v = network.first_node(r); v < network.end_node(r); ++v) {
+          free_t[v] = profile_time_at(network.position(v), f.robots[r].length(), f.limits[r]);
+        }
+      }
+      std::vector<char> forced(zones.size()), forced_i_first(zones.size(), 1);
+      for (std::size_t z = 0; z < zones.size(); ++z) {
+        forced[z] = !zones[z].i_first_possible || !zones[z].j_first_possible;
+        forced_i_first[z] = zones[z].i_first_possible;
+      }
+      for (const double st : {0.0, 1.5}) {
+        const auto orders = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, true, st});
+        const std::string what = fmt::format("seed {}, radius {}, ST {}", seed, radius, st);
+        ASSERT_TRUE(orders.has_value()) << what;
+        for (std::size_t z = 0; z < zones.size(); ++z) {
+          if (forced[z]) {
+            EXPECT_EQ((*orders)[z], forced_i_first[z]) << what;
+          }
+        }
+        const TimingNetwork::Solution sol = network.solve(*orders, true, st);
+        EXPECT_TRUE(sol.ok) << what;
+      }
+    }
+  }
+}
+
+TEST(FleetSchedule, NetworkSolveEqualsPlainRelaxation) {
+  // Random orders that happen to be acyclic are compared with repeated relaxation of every
+  // constraint (chains at constant speed, slice edges, ST edges) until nothing changes.
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Fleet f = fleet(seed, 30, 80.0, 0.5);
+    for (MotionLimits& l : f.limits) l.max_accel.reset();
+    const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+    const TimingNetwork network(f.robots, f.limits, zones);
+    std::vector<char> i_first(zones.size());
+    for (std::size_t z = 0; z < zones.size(); ++z) i_first[z] = zones[z].i < zones[z].j;  // one priority: acyclic
+    for (const double st : {0.0, 2.0}) {
+      const TimingNetwork::Solution sol = network.solve(i_first, true, st);
+      ASSERT_TRUE(sol.ok);
+      std::vector<double> t(network.node_count(), 0.0);
+      auto dt = [&](std::size_t v) {
+        const std::size_t r = network.owner(v);
+        return (network.position(v) - network.position(v - 1)) / f.limits[r].max_speed;
+      };
+      for (bool changed = true; changed;) {
+        changed = false;
+        auto raise = [&](std::size_t v, double bound) {
+          if (bound > t[v] + 1e-9) {
+            t[v] = bound;
+            changed = true;
+          }
+        };
+        for (std::size_t v = 0; v + 1 < network.node_count(); ++v) {
+          if (network.next(v) == v + 1) raise(v + 1, t[v] + dt(v + 1));
+        }
+        for (std::size_t z = 0; z < zones.size(); ++z) {
+          const auto pairs = network.zone_edges(z, i_first[z] != 0);
+          for (std::size_t k = 0; k + 1 < pairs.size(); ++k) raise(pairs[k].second, t[pairs[k].first]);
+          if (st > 0) {
+            const auto [first, second] = pairs.back();
+            const bool at_start = second == network.first_node(network.owner(second));
+            if (at_start) raise(second, t[first] + st);
+            else raise(second - 1, t[first] + st - dt(second));
+          }
+        }
+      }
+      for (std::size_t v = 0; v < t.size(); ++v) {
+        ASSERT_NEAR(sol.t[v], t[v], 1e-6) << "seed " << seed << ", node " << v;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
