@@ -79,7 +79,10 @@ TEST(FleetSchedule, PrioritizedPassWhereTheFloatOrdersCycle) {
 TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     for (const double radius : {0.0, 0.5, 1.5}) {
-      const Fleet f = fleet(seed, 30 + static_cast<int>(seed) * 4, 150.0, radius);
+      Fleet f = fleet(seed, 30 + static_cast<int>(seed) * 4, 150.0, radius);
+      if (seed % 2 == 0) {
+        for (MotionLimits& l : f.limits) l.max_accel.reset();  // every robot at constant speed
+      }
       const std::vector<ConflictZone> zones = find_conflicts(f.robots);
       const TimingNetwork network(f.robots, f.limits, zones);
       std::vector<double> free_t(network.node_count()), floats;
@@ -102,11 +105,20 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
         ASSERT_TRUE(orders.has_value()) << what;
         for (std::size_t z = 0; z < zones.size(); ++z) {
           if (forced[z]) {
-            EXPECT_EQ((*orders)[z], forced_i_first[z]) << what;
+            EXPECT_EQ(orders->i_first[z], forced_i_first[z]) << what;
           }
         }
-        const TimingNetwork::Solution sol = network.solve(*orders, true, st);
-        EXPECT_TRUE(sol.ok) << what;
+        const TimingNetwork::Solution sol = network.solve(orders->i_first, true, st);
+        ASSERT_TRUE(sol.ok) << what;
+        // At constant speed the pass's own times are the network's earliest times.
+        bool constant_speed = true;
+        for (const MotionLimits& l : f.limits) constant_speed &= !l.max_accel;
+        const TimingNetwork::Solution adopted = network.adopt(orders->i_first, orders->t, true, st);
+        EXPECT_EQ(adopted.ok, constant_speed) << what;
+        if (adopted.ok) {
+          for (std::size_t v = 0; v < sol.t.size(); ++v) ASSERT_NEAR(adopted.t[v], sol.t[v], 1e-9 * std::max(1.0, sol.t[v])) << what;
+          EXPECT_EQ(adopted.stops, sol.stops) << what;
+        }
       }
     }
   }

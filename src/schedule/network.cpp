@@ -296,6 +296,57 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   return sol;
 }
 
+TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, std::vector<double> t, bool slices,
+                                             double safe_time) const {
+  Solution sol;
+  const std::size_t n = robots_.size();
+  if (t.size() != total_ || i_first.size() != zones_.size()) return sol;
+  for (std::size_t r = 0; r < n; ++r) {
+    if (limits_[r].max_accel || !lines_[r].hold.empty()) return sol;
+  }
+  auto dt = [&](std::size_t v) {  // constant speed: the same on any leg
+    const Timeline& l = lines_[owner_[v]];
+    const std::size_t k = v - l.offset;
+    return std::max(0.0, profile_time_at(l.s[k], robots_[owner_[v]].length(), limits_[owner_[v]]) -
+                             profile_time_at(l.s[k - 1], robots_[owner_[v]].length(), limits_[owner_[v]]));
+  };
+  auto slack = [](double x) { return 1e-9 * std::max(1.0, std::abs(x)); };
+  const bool crossing_edges = safe_time > 0 || !slices;
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    const auto pairs = zone_edges(z, i_first[z] != 0);
+    if (slices) {
+      for (std::size_t k = 0; k + 1 < pairs.size(); ++k) {
+        if (t[pairs[k].second] < t[pairs[k].first]) return sol;  // exactly
+      }
+    }
+    if (crossing_edges) {
+      const auto [first, second] = pairs.back();
+      const bool at_start = second == lines_[owner_[second]].offset;
+      const double need = at_start ? t[first] + safe_time : t[first] + safe_time - dt(second);
+      const double have = at_start ? t[second] : t[second - 1];
+      if (have < need - slack(need)) return sol;
+    }
+  }
+  sol.stops.resize(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    const Timeline& l = lines_[r];
+    auto& stop = sol.stops[r];
+    stop.assign(l.s.size(), 0);
+    stop.front() = stop.back() = 1;
+    if (t[l.offset] < 0) return Solution{};
+    for (std::size_t k = 1; k < l.s.size(); ++k) {
+      const double arrive = t[l.offset + k - 1] + dt(l.offset + k);
+      if (t[l.offset + k] < arrive - slack(arrive)) return Solution{};  // faster than the robot can go
+      if (k + 1 < l.s.size() && t[l.offset + k] > arrive + slack(arrive)) stop[k] = 1;
+    }
+    sol.makespan = std::max(sol.makespan, t[l.offset + l.s.size() - 1]);
+  }
+  sol.i_first = i_first;
+  sol.t = std::move(t);
+  sol.ok = true;
+  return sol;
+}
+
 TimingNetwork::Timed TimingNetwork::trajectories(const Solution& solution) const {
   const std::size_t n = robots_.size();
   Timed out;

@@ -15,7 +15,7 @@ double tolerance(double x) { return 1e-9 * std::max(1.0, std::abs(x)); }
 
 }  // namespace
 
-std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in) {
+std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
   const TimingNetwork& net = in.network;
   const std::size_t n = in.robot_float.size(), total = net.node_count();
   const bool crossing_edges = in.safe_time > 0 || !in.slices;
@@ -155,7 +155,7 @@ std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in) {
           base = std::max(base, lower[v - v0]);
         }
         t[v] = base;
-        if (t[v] > deadline[v - v0] + tolerance(deadline[v - v0])) {
+        if (t[v] > deadline[v - v0]) {  // exactly: the pass's times must meet every order
           const std::size_t z = deadline_zone[v - v0];
           if (in.forced[z]) return std::nullopt;
           second_only[z] = 1;  // this first did not hold: time the robot again with it second
@@ -166,7 +166,7 @@ std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in) {
     }
     timed[k] = 1;
   }
-  return i_first;
+  return PriorityPassResult{std::move(i_first), std::move(t)};
 }
 
 }  // namespace cpsm::detail

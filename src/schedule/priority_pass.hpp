@@ -28,7 +28,14 @@ struct PriorityPassInput {
   double safe_time = 0.0;               ///< ST between the crossing points' passes, >= 0
 };
 
-/// The orders (per zone: robot i first), or none when forced orders contradict each other.
-std::optional<std::vector<char>> priority_pass(const PriorityPassInput& in);
+struct PriorityPassResult {
+  std::vector<char> i_first;  ///< per zone: robot i passes first
+  /// Per node: the pass's times, which meet every order exactly. For robots at constant speed
+  /// they are the network's earliest times for these orders (TimingNetwork::adopt).
+  std::vector<double> t;
+};
+
+/// The orders, or none when forced orders contradict each other.
+std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in);
 
 }  // namespace cpsm::detail

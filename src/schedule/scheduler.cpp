@@ -6,6 +6,7 @@
 #include <cpsm/schedule/network.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -94,25 +95,21 @@ std::vector<std::vector<std::size_t>> nearby_groups(const std::vector<ConflictZo
     return x;
   };
   cell = std::max(cell, 1e-9);
-  auto key = [&](std::size_t z) {
-    return std::pair{static_cast<long long>(std::floor(zones[z].point.x / cell)),
-                     static_cast<long long>(std::floor(zones[z].point.y / cell))};
-  };
-  std::vector<std::size_t> by_cell(zones.size());
-  std::iota(by_cell.begin(), by_cell.end(), 0);
-  std::sort(by_cell.begin(), by_cell.end(), [&](std::size_t a, std::size_t b) { return std::pair{key(a), a} < std::pair{key(b), b}; });
-  auto cell_range = [&](std::pair<long long, long long> k) {
-    const auto lo = std::lower_bound(by_cell.begin(), by_cell.end(), k, [&](std::size_t z, const auto& v) { return key(z) < v; });
-    const auto hi = std::upper_bound(lo, by_cell.end(), k, [&](const auto& v, std::size_t z) { return v < key(z); });
-    return std::pair{lo, hi};
-  };
-  for (std::size_t a = 0; a < zones.size(); ++a) {
-    const auto [kx, ky] = key(a);
+  using Key = std::pair<long long, long long>;
+  std::vector<std::pair<Key, std::size_t>> cells(zones.size());
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    cells[z] = {{static_cast<long long>(std::floor(zones[z].point.x / cell)),
+                 static_cast<long long>(std::floor(zones[z].point.y / cell))}, z};
+  }
+  std::sort(cells.begin(), cells.end());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const auto [kx, ky] = cells[k].first;
+    const std::size_t a = cells[k].second;
     for (long long dx = -1; dx <= 1; ++dx) {
       for (long long dy = -1; dy <= 1; ++dy) {
-        const auto [lo, hi] = cell_range({kx + dx, ky + dy});
-        for (auto it = lo; it != hi; ++it) {
-          const std::size_t b = *it;
+        auto it = std::lower_bound(cells.begin(), cells.end(), std::pair{Key{kx + dx, ky + dy}, std::size_t{0}});
+        for (; it != cells.end() && it->first == Key{kx + dx, ky + dy}; ++it) {
+          const std::size_t b = it->second;
           if (b > a && distance(zones[a].point, zones[b].point) <= reach(a, b)) parent[find(a)] = find(b);
         }
       }
@@ -131,6 +128,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
                               const ProgressFn& progress) {
   ScheduleResult result;
   const std::size_t n = robots.size();
+  auto lap = [clock = std::chrono::steady_clock::now()](double& into) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    into += std::chrono::duration<double>(now - clock).count();
+    clock = now;
+  };
   auto timed_out = [&](const char* during) {
     result.status = ScheduleStatus::kTimeout;
     result.message = fmt::format("the time limit ran out {}", during);
@@ -139,6 +141,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   };
   result.zones = find_conflicts(robots, params.conflicts, termination, progress);
   if (termination.should_stop()) return timed_out("while finding where the paths conflict");
+  lap(result.seconds.conflicts);
   const auto& zones = result.zones;
   const double st = params.safe_time.value_or(0.0);
 
@@ -173,6 +176,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   const TimingNetwork network(robots, limits, zones);
   const std::size_t total = network.node_count();
   if (termination.should_stop()) return timed_out("while building the timing network");
+  lap(result.seconds.network);
 
   // Each robot's time alone at full speed at every point of the network.
   std::vector<double> free_t(total);
@@ -216,9 +220,13 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     // first, the others using the gaps between them;
     std::vector<double> floats(n);
     for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
-    const auto by_priority = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, slices, st});
+    auto by_priority = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, slices, st});
     Solution prioritized;
-    if (by_priority) prioritized = solve_network(*by_priority);
+    if (by_priority) {
+      // At constant speed the pass's times are the network's own; otherwise solve for them.
+      prioritized = network.adopt(by_priority->i_first, std::move(by_priority->t), slices, st);
+      if (!prioritized.ok) prioritized = solve_network(by_priority->i_first);
+    }
     if (prioritized.timed_out) return timed_out("while timing the robots");
     // (2) on networks of moderate size, or when (1) failed: the float rule's own orders, zone
     // by zone in the order the robots get there, each the preferred way unless that would close
@@ -299,6 +307,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     }
     best = std::move(fallback);
   }
+  lap(result.seconds.orders);
   // Improve: decide again with the times the current schedule actually gives, keep the best.
   for (int round = 0; round < params.improvement_rounds; ++round) {
     if (termination.should_stop()) {
@@ -313,6 +322,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     if (!next.ok || next.makespan >= best.makespan - 1e-9) break;
     best = std::move(next);
   }
+  lap(result.seconds.rounds);
   // Re-sequencing crowded points. CPSM chooses each zone's order on its own (by float); where
   // many robots meet at one point those choices need not form one sequence, and some robots
   // wait twice. Here each crowded point's robots get one sequence, improved by moving one robot
@@ -322,8 +332,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     // the search costs a bounded multiple of the first schedule (none on large networks).
     constexpr std::size_t kSearchWork = 4'000'000;
     const std::size_t size = total + zones.size() * 8;
-    const std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(params.order_search_evaluations),
-                                                     kSearchWork / std::max<std::size_t>(size, 1));
+    // A handful of evaluations could not move one robot through a point's sequence: none then.
+    constexpr std::size_t kFewestEvaluations = 8;
+    std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(params.order_search_evaluations),
+                                               kSearchWork / std::max<std::size_t>(size, 1));
+    if (budget < std::min<std::size_t>(kFewestEvaluations, static_cast<std::size_t>(params.order_search_evaluations))) budget = 0;
     // Crowded points: zones whose crossing points lie within the robots' sizes of each other.
     double max_size = 0;
     for (const ConflictZone& c : zones) max_size = std::max(max_size, robots[c.i].radius + robots[c.j].radius);
@@ -404,6 +417,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       }
     }
   }
+  lap(result.seconds.search);
   const std::vector<char>& i_first = best.i_first;
   TimingNetwork::Timed timed = network.trajectories(best);
   result.trajectories = std::move(timed.trajectories);
@@ -426,6 +440,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       d.second_time = time_at(d.second, i_first[z] ? c.cj : c.ci);
     }
   });
+  lap(result.seconds.trajectories);
   return result;
 }
 

@@ -52,6 +52,12 @@ class TimingNetwork {
   Solution solve(const std::vector<char>& i_first, bool slices, double safe_time,
                  const Termination& termination = {}) const;
 
+  /// The solution for these orders when `t` already holds their earliest times (as the
+  /// prioritized pass gives them at constant speed): checked against every constraint, with
+  /// stops where robots wait. Not ok when a robot has an acceleration limit or a constraint is
+  /// not met (then call solve).
+  Solution adopt(const std::vector<char>& i_first, std::vector<double> t, bool slices, double safe_time) const;
+
   /// Per robot: knots of the plan format, rest-to-rest legs between stops.
   struct Timed {
     std::vector<Trajectory> trajectories;

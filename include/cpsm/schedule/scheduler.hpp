@@ -5,7 +5,10 @@
 // longest-path pass in topological order. A cycle in the network is a deadlock and is reported,
 // never looped on. The orders follow the paper's CPSM (Section III.B): a robot whose float can
 // absorb a conflict yields; among equals the one with the larger total float passes first; the
-// critical robot keeps its full speed wherever the others' floats allow it.
+// critical robot keeps its full speed wherever the others' floats allow it. Where those orders
+// cycle (fleets of hundreds of crossing robots), a prioritized pass gives orders without a
+// cycle: the critical robots first at full speed, each other robot passing first wherever it
+// clears a zone before the more critical one comes (src/schedule/priority_pass.hpp).
 // Paper: "Path Planning for Multi-robot Systems Using PSO and Critical Path Schedule Method"
 // (docs/PAPER.md).
 #include <cpsm/plan/progress.hpp>
@@ -34,8 +37,10 @@ struct ScheduleParams {
   /// more robots whose zones meet within their sizes): the robots' passing sequence there is
   /// re-ordered (one robot moved at a time) and every zone of the point ordered by it, keeping
   /// a change only where the makespan drops, or the sum of arrival times at an equal makespan.
-  /// At most this many schedules are evaluated (each a solve of the timing network; fewer on
-  /// large networks, and never past the termination), >= 0; 0: none.
+  /// At most this many schedules are evaluated (each a solve of the timing network), >= 0; 0:
+  /// none. Fewer on large networks: at most 4 M node visits in all, so that the search never
+  /// costs more than a few hundred milliseconds (none past about 400 k nodes), and never past
+  /// the termination.
   int order_search_evaluations = 2000;
 };
 
@@ -73,6 +78,10 @@ struct ScheduleResult {
   std::vector<ConflictZone> zones;
   std::vector<PassingDecision> decisions;
   OrderMethod order_method = OrderMethod::kFloatRule;
+  /// Wall-clock seconds of each step (for benchmarks; not part of any output file).
+  struct Seconds {
+    double conflicts = 0, network = 0, orders = 0, rounds = 0, search = 0, trajectories = 0;
+  } seconds;
   bool rounds_cut = false;               ///< the termination stopped the improvement rounds
   std::size_t order_evaluations = 0;     ///< schedules the order search evaluated
   std::size_t order_improvements = 0;    ///< of those, kept
