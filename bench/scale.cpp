@@ -3,8 +3,9 @@
 // scheduling: the CPSM scheduler on the planned paths. One CSV line on stdout:
 //   kind,n,robots,obstacles,edges,zones,planning_seconds,scheduling_seconds,status,peak_rss_mb,
 //   makespan,lower_bound,order_method,conflicts_s,network_s,orders_s,rounds_s,search_s,trajectories_s
-//   build/bench/scale robots N [S]  (N robots, 100 hexagons over 1000x1000, or the whole scene
-//                                    scaled to S x S: the same robots per metre of edge)
+//   build/bench/scale robots N [S]  (N robots, 100 hexagons over 1000x1000; with S, the whole
+//                                    scene scaled to S x S, the same robots per metre of edge:
+//                                    kind "fleet")
 //   build/bench/scale obstacles K   (K decagons over 1000x1000, 10 robots)
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/schedule/scheduler.hpp>
@@ -95,8 +96,9 @@ int main(int argc, char** argv) {
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::cout << fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{},{:.1f},{:.3f},{:.3f},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
-                           kind, n, s.robots.size(), s.workspace.obstacles.size(), edges, zones,
+  // The scaled scene is its own series ("fleet": the map grows with the robots).
+  std::cout << fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{},{:.1f},{:.3f},{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+                           argc == 4 ? "fleet" : kind, n, s.robots.size(), s.workspace.obstacles.size(), edges, zones,
                            std::chrono::duration<double>(t1 - t0).count(), scheduling, status,
                            usage.ru_maxrss / 1024.0, makespan, lower_bound, method, steps.conflicts, steps.network,
                            steps.orders, steps.rounds, steps.search, steps.trajectories);

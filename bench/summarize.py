@@ -175,14 +175,31 @@ def scale(results):
     data = rows(results / "scale.csv")
     out = []
     for kind, label in (("robots", "robots (100 hexagons, 1000×1000)"),
-                        ("obstacles", "obstacles (decagons over 1000×1000, 10 robots)")):
+                        ("obstacles", "obstacles (decagons over 1000×1000, 10 robots)"),
+                        ("fleet", "fleet (the robots scene scaled to n × n: the same robots per metre of edge)")):
         sel = [r for r in data if r["kind"] == kind]
+        if not sel:
+            continue
+
+        def ratio(r):
+            lb = float(r.get("lower_bound") or 0)
+            return f"{float(r['makespan']) / lb:.3f}" if lb > 0 else "—"
+
         body = [[r["n"], r["robots"], r["obstacles"], r["edges"], r["zones"], secs(float(r["planning_seconds"])),
-                 secs(float(r["scheduling_seconds"])), r["status"], f"{float(r['peak_rss_mb']):.0f} MB"] for r in sel]
+                 secs(float(r["scheduling_seconds"])), r["status"], f"{float(r['peak_rss_mb']):.0f} MB", ratio(r),
+                 r.get("order_method", "—")] for r in sel]
         out.append(f"**{label}**\n")
         out.append(table(["n", "robots", "obstacles", "edges", "conflict zones", "planning", "scheduling", "status",
-                          "peak memory"], body))
+                          "peak memory", "makespan ÷ lower bound", "orders by"], body))
+        steps = [("conflicts_s", "conflicts"), ("network_s", "network"), ("orders_s", "orders"),
+                 ("rounds_s", "rounds"), ("search_s", "order search"), ("trajectories_s", "trajectories")]
+        if kind != "obstacles" and all(k in sel[0] for k, _ in steps):
+            out.append("\nScheduling by step:\n")
+            out.append(table(["n"] + [name for _, name in steps],
+                             [[r["n"]] + [secs(float(r[k])) for k, _ in steps] for r in sel]))
         n = [float(r["n"]) for r in sel]
+        if len(n) < 3:
+            continue
         fp = fit(n, [float(r["planning_seconds"]) for r in sel])
         fs = fit(n, [float(r["scheduling_seconds"]) for r in sel])
         fz = fit(n, [float(r["zones"]) for r in sel])

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <tbb/global_control.h>
 #include <numeric>
 
 namespace cpsm {
@@ -74,6 +75,35 @@ TEST(FleetSchedule, PrioritizedPassWhereTheFloatOrdersCycle) {
     }
   }
   EXPECT_GE(prioritized, 1) << "no instance of the family needed the prioritized pass";
+}
+
+TEST(FleetSchedule, SameScheduleWithOneAndTwoThreads) {
+  // Conflict detection, the network's timelines, the orders and the decisions run on both
+  // cores; the schedule must not depend on it.
+  const Fleet f = fleet(2, 200, 300.0, 0.5);
+  auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    return schedule_paths(f.robots, f.limits, {});
+  };
+  const ScheduleResult one = run(1), two = run(2);
+  ASSERT_EQ(one.status, ScheduleStatus::kSolved);
+  ASSERT_EQ(one.zones.size(), two.zones.size());
+  for (std::size_t z = 0; z < one.zones.size(); ++z) {
+    ASSERT_EQ(one.zones[z].i, two.zones[z].i);
+    ASSERT_EQ(one.zones[z].j, two.zones[z].j);
+    ASSERT_EQ(one.zones[z].ci, two.zones[z].ci);
+    ASSERT_EQ(one.decisions[z].first, two.decisions[z].first);
+    ASSERT_EQ(one.decisions[z].second_time, two.decisions[z].second_time);
+  }
+  ASSERT_EQ(one.trajectories.size(), two.trajectories.size());
+  for (std::size_t r = 0; r < one.trajectories.size(); ++r) {
+    ASSERT_EQ(one.trajectories[r].size(), two.trajectories[r].size()) << r;
+    for (std::size_t k = 0; k < one.trajectories[r].size(); ++k) {
+      ASSERT_EQ(one.trajectories[r][k].t, two.trajectories[r][k].t);
+      ASSERT_EQ(one.trajectories[r][k].p, two.trajectories[r][k].p);
+    }
+  }
+  EXPECT_EQ(one.order_method, two.order_method);
 }
 
 TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {

@@ -118,11 +118,18 @@ struct Piece {  // a conflicting segment pair of robots i and j
 /// Arc range on robot b's segment sb of points within d of the arc range [from, to] of robot a.
 bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, const PathGeometry& b,
                  std::size_t sb, double d, double& lo, double& hi) {
-  const Vec2 p0 = a.at(from), p1 = a.at(to);
+  // [from, to] lies on segment sa: interpolate on it (no search along the path). A robot
+  // standing still has one point and no segment.
+  auto on_segment = [&](double s) {
+    if (a.path.size() < 2 || s <= a.arc[sa]) return a.path[sa];
+    if (s >= a.arc[sa + 1]) return a.path[sa + 1];
+    return lerp(a.path[sa], a.path[sa + 1], (s - a.arc[sa]) / (a.arc[sa + 1] - a.arc[sa]));
+  };
+  const Vec2 p0 = on_segment(from), p1 = on_segment(to);
+  const bool moving = b.path.size() > 1;
   double l, h;
-  if (!near_interval(b.path[sb], b.path[sb + 1], p0, p1, d, l, h, nullptr)) return false;
-  (void)sa;
-  const double len = b.arc[sb + 1] - b.arc[sb];
+  if (!near_interval(b.path[sb], moving ? b.path[sb + 1] : b.path[sb], p0, p1, d, l, h, nullptr)) return false;
+  const double len = moving ? b.arc[sb + 1] - b.arc[sb] : 0.0;
   lo = b.arc[sb] + l * len;
   hi = b.arc[sb] + h * len;
   return true;
@@ -165,7 +172,11 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
   const PathGeometry& gi = robots[ri];
   const PathGeometry& gj = robots[rj];
   const double d = gi.radius + gj.radius + params.margin;
-  std::vector<Piece> pieces;
+  // Work lists kept per thread (a pair's pieces, their components): no allocation per pair.
+  thread_local std::vector<Piece> pieces;
+  thread_local std::vector<std::size_t> parent, roots;
+  thread_local std::vector<const Piece*> members;
+  pieces.clear();
   for (; c < candidates.size() && segs[candidates[c].second].robot == rj; ++c) {
     const std::uint32_t si = segs[candidates[c].first].index, sj = segs[candidates[c].second].index;
     const Vec2 a0 = gi.path[si], a1 = gi.path.size() > 1 ? gi.path[si + 1] : a0;
@@ -182,7 +193,7 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
   }
   if (pieces.empty()) return;
   // Connected components of overlapping rectangles.
-  std::vector<std::size_t> parent(pieces.size());
+  parent.resize(pieces.size());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](std::size_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -196,12 +207,12 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
         parent[find(u)] = find(v);
       }
     }
-  std::vector<std::size_t> roots;
+  roots.clear();
   for (std::size_t u = 0; u < pieces.size(); ++u) {
     if (std::find(roots.begin(), roots.end(), find(u)) == roots.end()) roots.push_back(find(u));
   }
   for (std::size_t root : roots) {
-    std::vector<const Piece*> members;
+    members.clear();
     ConflictZone z;
     z.i = ri;
     z.j = rj;
