@@ -60,8 +60,17 @@ double global_priority_makespan(const Fleet& f, const std::vector<ConflictZone>&
 
 TEST(FleetSchedule, PrioritizedPassWhereTheFloatOrdersCycle) {
   int prioritized = 0;
-  for (const auto& [robots, size] : {std::pair{200, 300.0}, std::pair{240, 300.0}}) {
-    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  // (robots, map size, seeds): 300 robots with seed 1 once collided by 7e-6 (the network timed
+  // acceleration ramps by the continuous profile, the plan by its constant-speed pieces).
+  struct Case {
+    int robots;
+    double size;
+    std::uint64_t seeds;
+  };
+  for (const Case& c : {Case{200, 300.0, 4}, Case{240, 300.0, 4}, Case{300, 300.0, 2}}) {
+    const int robots = c.robots;
+    const double size = c.size;
+    for (std::uint64_t seed = 1; seed <= c.seeds; ++seed) {
       const Fleet f = fleet(seed, robots, size, 0.5);
       const ScheduleResult r = schedule_paths(f.robots, f.limits, {});
       const std::string what = fmt::format("{} robots on {}², seed {}", robots, size, seed);
@@ -75,6 +84,61 @@ TEST(FleetSchedule, PrioritizedPassWhereTheFloatOrdersCycle) {
     }
   }
   EXPECT_GE(prioritized, 1) << "no instance of the family needed the prioritized pass";
+}
+
+/// When the trajectory is first at arc position s, and when it leaves it.
+std::pair<double, double> arrive_and_leave(const Trajectory& tr, double s) {
+  double at = 0, arrive = tr.back().t, leave = tr.back().t;
+  bool arrived = false;
+  for (std::size_t k = 0; k + 1 < tr.size(); ++k) {
+    const double len = distance(tr[k].p, tr[k + 1].p);
+    if (!arrived && at + len >= s - 1e-9) {
+      arrive = len > 0 ? tr[k].t + (tr[k + 1].t - tr[k].t) * std::clamp((s - at) / len, 0.0, 1.0) : tr[k].t;
+      arrived = true;
+    }
+    if (at + len > s + 1e-9) {
+      leave = len > 0 ? tr[k].t + (tr[k + 1].t - tr[k].t) * std::clamp((s - at) / len, 0.0, 1.0) : tr[k].t;
+      return {arrive, leave};
+    }
+    at += len;
+  }
+  return {arrive, leave};
+}
+
+TEST(FleetSchedule, TrajectoriesPassEveryPointAtTheNetworksTime) {
+  // What the timing network promises (a robot leaves each point of its path at the point's
+  // time, and is there no later) is what the plan's knots do, for robots at constant speed and
+  // with acceleration limits (rest-to-rest legs cut into constant-speed pieces), so every order
+  // holds in the plan itself and not only in the network.
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Fleet f = seed % 2 ? fleet(seed, 60, 150.0, 0.5) : Fleet{scenes::random_team(seed, 12), {}, {}, {}};
+    Fleet g = f;
+    if (g.paths.empty()) {
+      g.paths = plan_paths(g.scenario, PlannerOptions{});
+      g.robots = path_geometries(g.scenario, g.paths);
+      g.limits = motion_limits(g.scenario);
+    }
+    const ScheduleResult r = schedule_paths(g.robots, g.limits, {});
+    ASSERT_EQ(r.status, ScheduleStatus::kSolved);
+    const TimingNetwork network(g.robots, g.limits, r.zones);
+    std::vector<char> i_first(r.zones.size());
+    for (std::size_t z = 0; z < r.zones.size(); ++z) i_first[z] = r.decisions[z].first == r.zones[z].i;
+    const TimingNetwork::Solution sol = network.solve(i_first, true, 0.0);
+    ASSERT_TRUE(sol.ok);
+    std::size_t accelerating = 0;
+    for (std::size_t k = 0; k < g.robots.size(); ++k) {
+      accelerating += g.limits[k].max_accel.has_value();
+      for (std::size_t v = network.first_node(k); v < network.end_node(k); ++v) {
+        const auto [arrive, leave] = arrive_and_leave(r.trajectories[k], network.position(v));
+        const double tol = 1e-7 * std::max(1.0, sol.t[v]);
+        EXPECT_LE(arrive, sol.t[v] + tol) << "seed " << seed << ", robot " << k << ", point " << v;
+        if (v + 1 < network.end_node(k)) {
+          EXPECT_NEAR(leave, sol.t[v], tol) << "seed " << seed << ", robot " << k << ", point " << v;
+        }
+      }
+    }
+    EXPECT_GT(accelerating, 0u);
+  }
 }
 
 TEST(FleetSchedule, SameScheduleWithOneAndTwoThreads) {

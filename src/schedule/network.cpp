@@ -203,20 +203,45 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   // The time from each node's predecessor to it: rest to rest over the leg between stops.
   auto& chain_dt = w.chain_dt;
   chain_dt.assign(total_, 0.0);
+  // The times are those of the plan's own knots (time_path), so that what the network promises
+  // is what the robots do: at constant speed the knots are exact; with an acceleration limit each
+  // ramp is cut into pieces of constant speed, which run ahead of the continuous profile while
+  // speeding up and behind it while slowing down, so the points' times are read off the leg's
+  // knots (linear between them), not off the profile.
   auto time_legs = [&](std::size_t r) {
     const Timeline& l = lines_[r];
     const auto& stop = sol.stops[r];
-    std::size_t leg_start = 0, leg_end = 0;
-    for (std::size_t k = 1; k < l.s.size(); ++k) {
-      if (stop[k - 1]) leg_start = k - 1;
-      if (leg_end < k) {
-        leg_end = k;
-        while (!stop[leg_end]) ++leg_end;
+    if (!limits_[r].max_accel) {
+      for (std::size_t k = 1; k < l.s.size(); ++k) {
+        const double dt = profile_time_at(l.s[k], robots_[r].length(), limits_[r]) -
+                          profile_time_at(l.s[k - 1], robots_[r].length(), limits_[r]);
+        chain_dt[l.offset + k] = std::max(0.0, dt);
       }
-      const double from = l.s[leg_start], length = l.s[leg_end] - from;
-      const double dt = profile_time_at(l.s[k] - from, length, limits_[r]) -
-                        profile_time_at(l.s[k - 1] - from, length, limits_[r]);
-      chain_dt[l.offset + k] = std::max(0.0, dt);
+      return;
+    }
+    for (std::size_t a = 0; a + 1 < l.s.size();) {
+      std::size_t b = a + 1;
+      while (!stop[b]) ++b;
+      const Trajectory leg = time_path(sub_path(robots_[r], l.s[a], l.s[b]), limits_[r], 0.0);
+      // Walk the knots by distance travelled; each point's time is interpolated in its piece.
+      std::size_t i = 0;
+      double at = 0.0, previous = 0.0;  // distance at knot i; time of the point before
+      for (std::size_t k = a + 1; k <= b; ++k) {
+        const double target = l.s[k] - l.s[a];
+        double time = leg.back().t;
+        while (i + 1 < leg.size()) {
+          const double len = distance(leg[i].p, leg[i + 1].p);
+          if (at + len >= target && k < b) {
+            time = len > 0 ? leg[i].t + (leg[i + 1].t - leg[i].t) * std::clamp((target - at) / len, 0.0, 1.0) : leg[i].t;
+            break;
+          }
+          at += len;
+          ++i;
+        }
+        chain_dt[l.offset + k] = std::max(0.0, time - previous);
+        previous = time;
+      }
+      a = b;
     }
   };
   for (std::size_t r = 0; r < n; ++r) time_legs(r);
