@@ -10,6 +10,8 @@
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/index/rtree.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -808,8 +810,9 @@ struct Check {
       const double dy = std::max({0.0, boxes[i].min.y - boxes[j].max.y, boxes[j].min.y - boxes[i].max.y});
       return std::hypot(dx, dy) - plan.robots[i].radius - plan.robots[j].radius;
     };
-    auto exact = [&](std::size_t i, std::size_t j) {
-      const auto [d, t] = closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
+    // The closest approach of a pair, then its record: pairs are computed on both cores and
+    // recorded in robot order, so the report does not depend on the thread count.
+    auto record = [&](std::size_t i, std::size_t j, double d, double t) {
       const double gap = d - plan.robots[i].radius - plan.robots[j].radius;
       // Ties go to the first pair in robot order, so the report does not depend on search order.
       const auto& best = report.closest_pair;
@@ -824,9 +827,25 @@ struct Check {
                          plan.robots[i].name, plan.robots[j].name, -gap, t, where.x, where.y)});
       }
     };
+    auto exact = [&](std::size_t i, std::size_t j) {
+      const auto [d, t] = closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
+      record(i, j, d, t);
+    };
+    auto exact_all = [&](const std::vector<std::pair<std::size_t, std::size_t>>& pairs) {
+      std::vector<std::pair<double, double>> approach(pairs.size());
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t k = range.begin(); k != range.end(); ++k) {
+          approach[k] = closest_approach(plan.robots[pairs[k].first].trajectory, plan.robots[pairs[k].second].trajectory);
+        }
+      });
+      for (std::size_t k = 0; k < pairs.size(); ++k) record(pairs[k].first, pairs[k].second, approach[k].first, approach[k].second);
+    };
     if (options.all_pairs) {
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;  // a row at a time: memory linear in n
       for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t j = i + 1; j < n; ++j) exact(i, j);
+        pairs.clear();
+        for (std::size_t j = i + 1; j < n; ++j) pairs.push_back({i, j});
+        exact_all(pairs);
       }
     } else {
       // Broad phase on an R-tree of the swept boxes (memory linear in the robots): every pair
@@ -843,6 +862,7 @@ struct Check {
       const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
       std::vector<Entry> near;
       std::vector<std::size_t> partners;
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
       for (std::size_t i = 0; i < n; ++i) {
         const double pad = plan.robots[i].radius + max_radius;
         const BBox grown(BPoint(boxes[i].min.x - pad, boxes[i].min.y - pad), BPoint(boxes[i].max.x + pad, boxes[i].max.y + pad));
@@ -853,8 +873,9 @@ struct Check {
           if (e.second > i && box_gap(i, e.second) <= 0) partners.push_back(e.second);
         }
         std::sort(partners.begin(), partners.end());
-        for (std::size_t j : partners) exact(i, j);
+        for (std::size_t j : partners) pairs.push_back({i, j});
       }
+      exact_all(pairs);
       // ... and the closest pair among the rest comes from each robot's nearest boxes, taken in
       // order of distance until none can beat the smallest gap found.
       for (std::size_t i = 0; i < n; ++i) {
