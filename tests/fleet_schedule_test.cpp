@@ -170,6 +170,37 @@ TEST(FleetSchedule, SameScheduleWithOneAndTwoThreads) {
   EXPECT_EQ(one.order_method, two.order_method);
 }
 
+TEST(FleetSchedule, VerifierReportSameWithOneAndTwoThreads) {
+  // The verifier's pairs run on both cores: a scheduled fleet (no violation) and the same fleet
+  // all leaving at once (hundreds of collisions) give the same report with 1 and 2 threads.
+  const Fleet f = fleet(3, 120, 200.0, 0.5);
+  const ScheduleResult r = schedule_paths(f.robots, f.limits, {});
+  ASSERT_EQ(r.status, ScheduleStatus::kSolved);
+  std::vector<Trajectory> at_once;
+  for (std::size_t k = 0; k < f.robots.size(); ++k) at_once.push_back(time_path(f.robots[k].path, f.limits[k]));
+  for (const std::vector<Trajectory>* trajectories : {&r.trajectories, static_cast<const std::vector<Trajectory>*>(&at_once)}) {
+    const PlanFile plan = timed_plan(f.scenario, f.paths, *trajectories, "cpsm", "");
+    auto run = [&](int threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      VerifyOptions options;
+      options.max_violations = 100000;
+      return verify_plan(plan, options);
+    };
+    const VerifyReport one = run(1), two = run(2);
+    ASSERT_TRUE(one.closest_pair && two.closest_pair);
+    EXPECT_EQ(one.closest_pair->a, two.closest_pair->a);
+    EXPECT_EQ(one.closest_pair->b, two.closest_pair->b);
+    EXPECT_EQ(one.closest_pair->gap, two.closest_pair->gap);
+    ASSERT_EQ(one.violations.size(), two.violations.size());
+    for (std::size_t k = 0; k < one.violations.size(); ++k) EXPECT_EQ(one.violations[k].message, two.violations[k].message);
+    if (trajectories == &r.trajectories) {
+      EXPECT_TRUE(one.ok());
+    } else {
+      EXPECT_GT(one.violations.size(), 10u);
+    }
+  }
+}
+
 TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     for (const double radius : {0.0, 0.5, 1.5}) {
