@@ -116,3 +116,85 @@ TEST(Verify, TimeGoingBackIsMalformed) {
 
 }  // namespace
 }  // namespace cpsm
+
+// The pair test walks both knot lists once (src/verify/closest_approach.hpp). Pinned against the
+// plain form it replaced (all knot times sorted, each position found by binary search) on
+// random motions: repeated times, robots standing still, single knots, one ending before the
+// other starts; the two agree to the last bit.
+#include "verify/closest_approach.hpp"
+
+#include <random>
+
+namespace cpsm {
+namespace {
+
+std::pair<double, double> closest_approach_by_search(const Trajectory& ta, const Trajectory& tb) {
+  auto at = [](const Trajectory& k, double t) {
+    if (t <= k.front().t) return k.front().p;
+    if (t >= k.back().t) return k.back().p;
+    auto it = std::upper_bound(k.begin(), k.end(), t, [](double v, const Knot& n) { return v < n.t; });
+    const Knot& b = *it;
+    const Knot& a = *(it - 1);
+    if (b.t == a.t) return b.p;
+    const double u = (t - a.t) / (b.t - a.t);
+    return Vec2{a.p.x + (b.p.x - a.p.x) * u, a.p.y + (b.p.y - a.p.y) * u};
+  };
+  std::vector<double> times;
+  for (const Knot& k : ta) times.push_back(k.t);
+  for (const Knot& k : tb) times.push_back(k.t);
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  double best = std::numeric_limits<double>::infinity(), when = times.front();
+  auto consider = [&](double d, double t) {
+    if (d < best) {
+      best = d;
+      when = t;
+    }
+  };
+  consider(std::hypot(at(ta, times.front()).x - at(tb, times.front()).x, at(ta, times.front()).y - at(tb, times.front()).y),
+           times.front());
+  for (std::size_t i = 0; i + 1 < times.size(); ++i) {
+    const double t0 = times[i], t1 = times[i + 1], dt = t1 - t0;
+    const Vec2 pa0 = at(ta, t0), pb0 = at(tb, t0), pa1 = at(ta, t1), pb1 = at(tb, t1);
+    const Vec2 rel0{pa0.x - pb0.x, pa0.y - pb0.y}, rel1{pa1.x - pb1.x, pa1.y - pb1.y};
+    const Vec2 dv{rel1.x - rel0.x, rel1.y - rel0.y};
+    const double dv2 = dv.x * dv.x + dv.y * dv.y;
+    const double u = std::clamp(dv2 > 0 ? -(rel0.x * dv.x + rel0.y * dv.y) / dv2 : 0.0, 0.0, 1.0);
+    consider(std::hypot(rel0.x + dv.x * u, rel0.y + dv.y * u), t0 + u * dt);
+  }
+  return {best, when};
+}
+
+TEST(Verify, PairWalkEqualsSearchToTheLastBit) {
+  std::mt19937_64 rng(17);
+  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto motion = [&](int knots, double start) {
+    Trajectory tr;
+    double t = start;
+    Vec2 p{u(0, 50), u(0, 50)};
+    for (int k = 0; k < knots; ++k) {
+      tr.push_back({t, p});
+      const double roll = u(0, 1);
+      if (roll < 0.15) {
+        // the same time again (a knot repeated)
+      } else if (roll < 0.35) {
+        t += u(0, 3);  // standing still
+      } else {
+        t += u(0.01, 2);
+        p = p + Vec2{u(-3, 3), u(-3, 3)};
+      }
+    }
+    return tr;
+  };
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int ka = 1 + static_cast<int>(rng() % 30), kb = 1 + static_cast<int>(rng() % 30);
+    const Trajectory a = motion(ka, u(0, 10)), b = motion(kb, trial % 5 == 0 ? u(40, 80) : u(0, 10));
+    const auto walked = detail::closest_approach(a, b);
+    const auto searched = closest_approach_by_search(a, b);
+    ASSERT_EQ(walked.first, searched.first) << "trial " << trial;
+    ASSERT_EQ(walked.second, searched.second) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace cpsm

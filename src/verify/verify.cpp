@@ -2,6 +2,8 @@
 
 #include <cpsm/io/plan_file.hpp>
 
+#include "closest_approach.hpp"
+
 // Boost.Geometry's union trips GCC 12's -Wmaybe-uninitialized inside its own headers.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -102,30 +104,48 @@ struct Motion {
   }
 };
 
-/// Exact smallest centre distance of two piecewise-linear motions, and when.
-std::pair<double, double> closest_approach(const Trajectory& ta, const Trajectory& tb) {
-  std::vector<double> times;
-  times.reserve(ta.size() + tb.size());
-  for (const Knot& k : ta) times.push_back(k.t);
-  for (const Knot& k : tb) times.push_back(k.t);
-  std::sort(times.begin(), times.end());
-  times.erase(std::unique(times.begin(), times.end()), times.end());
-  const Motion ma{&ta}, mb{&tb};
-  double best = kInf, when = times.front();
+}  // namespace
+
+/// Exact smallest centre distance of two piecewise-linear motions, and when. One walk over both
+/// knot lists (each sorted by time, as the plan checks require): the times of either's knots in
+/// order, and at each the piece of each motion that contains it (the first knot after it, as a
+/// binary search would find), so that every value is the one Motion::at gives.
+std::pair<double, double> detail::closest_approach(const Trajectory& ta, const Trajectory& tb) {
+  std::size_t ia = 0, ib = 0;  // pieces: knots [i, i + 1] contain the current time
+  auto position = [](const Trajectory& k, std::size_t& i, double t) {
+    if (t <= k.front().t) return k.front().p;
+    if (t >= k.back().t) return k.back().p;
+    while (i + 1 < k.size() && !(t < k[i + 1].t)) ++i;  // k[i + 1]: the first knot after t
+    const Knot& b = k[i + 1];
+    const Knot& a = k[i];
+    if (b.t == a.t) return b.p;
+    const double u = (t - a.t) / (b.t - a.t);
+    return Vec2{a.p.x + (b.p.x - a.p.x) * u, a.p.y + (b.p.y - a.p.y) * u};
+  };
+  std::size_t na = 0, nb = 0;  // the next knot time of each to merge
+  auto next_time = [&](double& t) {
+    const bool more_a = na < ta.size(), more_b = nb < tb.size();
+    if (!more_a && !more_b) return false;
+    t = !more_b || (more_a && ta[na].t <= tb[nb].t) ? ta[na].t : tb[nb].t;
+    while (na < ta.size() && ta[na].t == t) ++na;
+    while (nb < tb.size() && tb[nb].t == t) ++nb;
+    return true;
+  };
+  double t0 = 0;
+  next_time(t0);
+  double best = kInf, when = t0;
   auto consider = [&](double d, double t) {
     if (d < best) {
       best = d;
       when = t;
     }
   };
-  {
-    const Vec2 p = ma.at(times.front()), q = mb.at(times.front());
-    consider(std::hypot(p.x - q.x, p.y - q.y), times.front());
-  }
-  for (std::size_t i = 0; i + 1 < times.size(); ++i) {
-    const double t0 = times[i], t1 = times[i + 1], dt = t1 - t0;
+  Vec2 pa0 = position(ta, ia, t0), pb0 = position(tb, ib, t0);
+  consider(std::hypot(pa0.x - pb0.x, pa0.y - pb0.y), t0);
+  for (double t1 = 0; next_time(t1); t0 = t1) {
+    const double dt = t1 - t0;
     // Inside (t0, t1) both move linearly, so the relative position is linear too.
-    const Vec2 pa0 = ma.at(t0), pb0 = mb.at(t0), pa1 = ma.at(t1), pb1 = mb.at(t1);
+    const Vec2 pa1 = position(ta, ia, t1), pb1 = position(tb, ib, t1);
     const Vec2 rel0{pa0.x - pb0.x, pa0.y - pb0.y};
     const Vec2 rel1{pa1.x - pb1.x, pa1.y - pb1.y};
     const Vec2 dv{rel1.x - rel0.x, rel1.y - rel0.y};
@@ -133,9 +153,13 @@ std::pair<double, double> closest_approach(const Trajectory& ta, const Trajector
     double u = dv2 > 0 ? -(rel0.x * dv.x + rel0.y * dv.y) / dv2 : 0.0;
     u = std::clamp(u, 0.0, 1.0);
     consider(std::hypot(rel0.x + dv.x * u, rel0.y + dv.y * u), t0 + u * dt);
+    pa0 = pa1;
+    pb0 = pb1;
   }
   return {best, when};
 }
+
+namespace {
 
 /// A ring edge, for distances to a polygon's boundary.
 struct Edge {
@@ -828,14 +852,14 @@ struct Check {
       }
     };
     auto exact = [&](std::size_t i, std::size_t j) {
-      const auto [d, t] = closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
+      const auto [d, t] = detail::closest_approach(plan.robots[i].trajectory, plan.robots[j].trajectory);
       record(i, j, d, t);
     };
     auto exact_all = [&](const std::vector<std::pair<std::size_t, std::size_t>>& pairs) {
       std::vector<std::pair<double, double>> approach(pairs.size());
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const tbb::blocked_range<std::size_t>& range) {
         for (std::size_t k = range.begin(); k != range.end(); ++k) {
-          approach[k] = closest_approach(plan.robots[pairs[k].first].trajectory, plan.robots[pairs[k].second].trajectory);
+          approach[k] = detail::closest_approach(plan.robots[pairs[k].first].trajectory, plan.robots[pairs[k].second].trajectory);
         }
       });
       for (std::size_t k = 0; k < pairs.size(); ++k) record(pairs[k].first, pairs[k].second, approach[k].first, approach[k].second);
