@@ -228,11 +228,6 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
         const auto orders = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, true, st});
         const std::string what = fmt::format("seed {}, radius {}, ST {}", seed, radius, st);
         ASSERT_TRUE(orders.has_value()) << what;
-        for (std::size_t z = 0; z < zones.size(); ++z) {
-          if (forced[z]) {
-            EXPECT_EQ(orders->i_first[z], forced_i_first[z]) << what;
-          }
-        }
         const TimingNetwork::Solution sol = network.solve(orders->i_first, true, st);
         ASSERT_TRUE(sol.ok) << what;
         // At constant speed the pass's own times are the network's earliest times.

@@ -42,18 +42,18 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   }
   zone_edges_.assign(zone_begin_.back(), {0, 0});
   const std::size_t n = robots.size();
-  std::vector<std::size_t> zone_row(n + 1, 0);
+  zone_row_.assign(n + 1, 0);
   for (const ConflictZone& c : zones) {
-    ++zone_row[c.i + 1];
-    ++zone_row[c.j + 1];
+    ++zone_row_[c.i + 1];
+    ++zone_row_[c.j + 1];
   }
-  for (std::size_t r = 0; r < n; ++r) zone_row[r + 1] += zone_row[r];
-  std::vector<std::uint32_t> zone_of(zone_row.back());
+  for (std::size_t r = 0; r < n; ++r) zone_row_[r + 1] += zone_row_[r];
+  zone_of_.resize(zone_row_.back());
   {
-    std::vector<std::size_t> cursor(zone_row.begin(), zone_row.end() - 1);
+    std::vector<std::size_t> cursor(zone_row_.begin(), zone_row_.end() - 1);
     for (std::size_t z = 0; z < zones.size(); ++z) {
-      zone_of[cursor[zones[z].i]++] = static_cast<std::uint32_t>(z);
-      zone_of[cursor[zones[z].j]++] = static_cast<std::uint32_t>(z);
+      zone_of_[cursor[zones[z].i]++] = static_cast<std::uint32_t>(z);
+      zone_of_[cursor[zones[z].j]++] = static_cast<std::uint32_t>(z);
     }
   }
   // Timelines: every position at which some constraint speaks of a robot, each robot on its own
@@ -62,10 +62,10 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   constexpr std::size_t kNoSlot = std::numeric_limits<std::size_t>::max();
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     std::vector<std::pair<double, std::size_t>> ends{{0.0, kNoSlot}, {robots[r].length(), kNoSlot}};
-    for (std::size_t e = zone_row[r]; e < zone_row[r + 1]; ++e) {
-      const ConflictZone& c = zones[zone_of[e]];
+    for (const std::uint32_t z : zones_of(r)) {
+      const ConflictZone& c = zones[z];
       for (const bool i_first : {true, false}) {
-        const std::size_t begin = zone_begin_[2 * zone_of[e] + (i_first ? 0 : 1)];
+        const std::size_t begin = zone_begin_[2 * z + (i_first ? 0 : 1)];
         const bool r_first = (r == c.i) == i_first;  // r is this side's first robot
         const auto& slices = i_first ? c.i_slices : c.j_slices;
         for (std::size_t k = 0; k < slices.size(); ++k) {
@@ -212,11 +212,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
     const Timeline& l = lines_[r];
     const auto& stop = sol.stops[r];
     if (!limits_[r].max_accel) {
-      for (std::size_t k = 1; k < l.s.size(); ++k) {
-        const double dt = profile_time_at(l.s[k], robots_[r].length(), limits_[r]) -
-                          profile_time_at(l.s[k - 1], robots_[r].length(), limits_[r]);
-        chain_dt[l.offset + k] = std::max(0.0, dt);
-      }
+      for (std::size_t k = 1; k < l.s.size(); ++k) chain_dt[l.offset + k] = constant_speed_step(l.offset + k);
       return;
     }
     for (std::size_t a = 0; a + 1 < l.s.size();) {
@@ -321,6 +317,14 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   return sol;
 }
 
+double TimingNetwork::constant_speed_step(std::size_t v) const {
+  const std::size_t r = owner_[v];
+  const Timeline& l = lines_[r];
+  const std::size_t k = v - l.offset;
+  return std::max(0.0, profile_time_at(l.s[k], robots_[r].length(), limits_[r]) -
+                           profile_time_at(l.s[k - 1], robots_[r].length(), limits_[r]));
+}
+
 TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, std::vector<double> t, bool slices,
                                              double safe_time) const {
   Solution sol;
@@ -329,12 +333,7 @@ TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, s
   for (std::size_t r = 0; r < n; ++r) {
     if (limits_[r].max_accel || !lines_[r].hold.empty()) return sol;
   }
-  auto dt = [&](std::size_t v) {  // constant speed: the same on any leg
-    const Timeline& l = lines_[owner_[v]];
-    const std::size_t k = v - l.offset;
-    return std::max(0.0, profile_time_at(l.s[k], robots_[owner_[v]].length(), limits_[owner_[v]]) -
-                             profile_time_at(l.s[k - 1], robots_[owner_[v]].length(), limits_[owner_[v]]));
-  };
+  auto dt = [&](std::size_t v) { return constant_speed_step(v); };
   auto slack = [](double x) { return 1e-9 * std::max(1.0, std::abs(x)); };
   const bool crossing_edges = safe_time > 0 || !slices;
   for (std::size_t z = 0; z < zones_.size(); ++z) {

@@ -51,22 +51,6 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
   }
   if (priority.size() < n) return std::nullopt;  // forced orders in a cycle
 
-  // Each robot's zones.
-  std::vector<std::size_t> zone_row(n + 1, 0);
-  for (const ConflictZone& c : in.zones) {
-    ++zone_row[c.i + 1];
-    ++zone_row[c.j + 1];
-  }
-  for (std::size_t r = 0; r < n; ++r) zone_row[r + 1] += zone_row[r];
-  std::vector<std::uint32_t> zone_of(zone_row.back());
-  {
-    std::vector<std::size_t> cursor(zone_row.begin(), zone_row.end() - 1);
-    for (std::size_t z = 0; z < in.zones.size(); ++z) {
-      zone_of[cursor[in.zones[z].i]++] = static_cast<std::uint32_t>(z);
-      zone_of[cursor[in.zones[z].j]++] = static_cast<std::uint32_t>(z);
-    }
-  }
-
   // Times of all robots timed so far; bounds of the robot being timed (indexed from its first
   // node).
   std::vector<double> t(total, 0.0), lower, deadline;
@@ -100,8 +84,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
     const std::size_t v0 = net.first_node(k), v1 = net.end_node(k);
     // The zones with robots already timed, by the node where the robot must choose.
     agenda.clear();
-    for (std::size_t e = zone_row[k]; e < zone_row[k + 1]; ++e) {
-      const std::size_t z = zone_of[e];
+    for (const std::size_t z : net.zones_of(k)) {
       const std::size_t other = in.zones[z].i == k ? in.zones[z].j : in.zones[z].i;
       if (!timed[other]) continue;
       std::size_t d = v1;

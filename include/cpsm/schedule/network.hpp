@@ -87,6 +87,10 @@ class TimingNetwork {
     const std::size_t side = 2 * z + (i_first ? 0 : 1);
     return {zone_edges_.data() + zone_begin_[side], zone_edges_.data() + zone_begin_[side + 1]};
   }
+  /// The zones of robot r, in zone order.
+  std::span<const std::uint32_t> zones_of(std::size_t r) const {
+    return {zone_of_.data() + zone_row_[r], zone_of_.data() + zone_row_[r + 1]};
+  }
   /// The first node of robot r, and one past its last.
   std::size_t first_node(std::size_t r) const { return lines_[r].offset; }
   std::size_t end_node(std::size_t r) const { return lines_[r].offset + lines_[r].s.size(); }
@@ -107,6 +111,10 @@ class TimingNetwork {
   std::vector<std::uint32_t> owner_;      // per node: its robot
   std::vector<NodePair> zone_edges_;      // per zone and side: its order edges, crossing last
   std::vector<std::size_t> zone_begin_;   // 2 * zones + 1 offsets into zone_edges_
+  std::vector<std::size_t> zone_row_;     // per robot: its zones in zone_of_ (robots + 1 offsets)
+  std::vector<std::uint32_t> zone_of_;
+  /// The time robot owner(v) takes from node v - 1 to v at constant speed (any leg).
+  double constant_speed_step(std::size_t v) const;
   struct Scratch {                        // solve()'s work arrays, kept between calls
     std::vector<std::uint32_t> row, indegree, head, remaining, cursor, work;
     std::vector<double> weight, chain_dt;
