@@ -4,6 +4,7 @@
 // lower bound is each robot alone on its exact shortest path (visibility planner) at full
 // speed: LB makespan = the longest, LB sum = their sum. CSV on stdout.
 //   build/bench/coordination_compare [time_limit_seconds]
+#include <algorithm>
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/solve.hpp>
 #include <cpsm/verify/verify.hpp>
@@ -100,7 +101,10 @@ void run(const std::string& family, const Scenario& s, double limit) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // coordination_compare [LIMIT [NAME...]]: only the instances of the families named (all without).
   const double limit = argc > 1 ? std::atof(argv[1]) : kDefaultTimeLimit;
+  const std::vector<std::string> only(argv + std::min(argc, 2), argv + argc);
+  auto wanted = [&](const std::string& name) { return only.empty() || std::find(only.begin(), only.end(), name) != only.end(); };
   std::cout << "family,robots,method,status,used,verified,makespan_over_lb,sum_over_lb,seconds,space_time_planning_seconds,lns_kept\n";
   using scenes::MapFamily;
   struct Case {
@@ -113,14 +117,19 @@ int main(int argc, char** argv) {
                         Case{MapFamily::kMaze, 20, 0, "maze"}, Case{MapFamily::kMaze, 100, 0, "maze"},
                         Case{MapFamily::kMaze, 100, 0.1, "maze-loops-10%"}, Case{MapFamily::kRandom, 30, 0, "random"},
                         Case{MapFamily::kRandom, 100, 0, "random"}, Case{MapFamily::kWarehouse, 50, 0, "warehouse"}}) {
+    if (!wanted(c.name)) continue;
     scenes::MapfParams p;
     p.robots = c.robots;
     p.maze_loops = c.loops;
     run(c.name, scenes::mapf_scene(c.family, p), limit);
   }
-  run("door-stream", door_stream(8), limit);
-  for (int n : {5, 9, 16}) run("circle-swap", circle_swap(n), limit);
-  for (std::uint64_t seed : {1, 2}) run("random-team", scenes::random_team(seed, 20), limit);
-  run("open-mixed", scenes::open_mixed_scene(1, 40), limit);
+  if (wanted("door-stream")) run("door-stream", door_stream(8), limit);
+  if (wanted("circle-swap")) {
+    for (int n : {5, 9, 16}) run("circle-swap", circle_swap(n), limit);
+  }
+  if (wanted("random-team")) {
+    for (std::uint64_t seed : {1, 2}) run("random-team", scenes::random_team(seed, 20), limit);
+  }
+  if (wanted("open-mixed")) run("open-mixed", scenes::open_mixed_scene(1, 40), limit);
   return 0;
 }

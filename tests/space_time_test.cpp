@@ -170,6 +170,46 @@ TEST(SpaceTime, AislesWithParkedRobotsSlow) {
   }
 }
 
+TEST(SpaceTime, CollisionsRepairedWherePrioritizedPlanningFails) {
+  // Parked aisles: robots parked at goals inside aisles block those planned after them, so
+  // prioritized planning fails on most seeds. With the repair (the default) the failed robot is
+  // placed where it meets the fewest others and the collisions are repaired (MAPF-LNS2), with no
+  // restart; every plan verified. Without it, restarts solve the same seeds.
+  int repaired = 0;
+  for (const int robots : {12, 15}) {
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      const Scenario s = scenes::parked_aisles_scene(seed, robots);
+      const std::string what = fmt::format("{} robots, seed {}", robots, seed);
+      const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+      EXPECT_SOLVED_AND_VERIFIED(o, what);
+      ASSERT_TRUE(o.result.space_time) << what;
+      const SpaceTimeResult& st = *o.result.space_time;
+      EXPECT_EQ(st.restarts, 0u) << what;
+      if (st.placed_colliding > 0) {
+        ++repaired;
+        EXPECT_GT(st.colliding_pairs, 0u) << what;
+        EXPECT_GE(st.repair_iterations, 1u) << what;
+        EXPECT_GE(st.repair_kept, 1u) << what;
+      }
+    }
+  }
+  EXPECT_GE(repaired, 3) << "the family no longer makes prioritized planning fail";
+}
+
+TEST(SpaceTime, RepairGivesTheSameBytesWithOneAndTwoThreads) {
+  const Scenario s = scenes::parked_aisles_scene(6, 15);
+  std::string one, two;
+  for (const int threads : {1, 2}) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+    ASSERT_EQ(o.result.status, SolveStatus::kSolved);
+    ASSERT_TRUE(o.result.space_time);
+    EXPECT_GT(o.result.space_time->placed_colliding, 0u);
+    (threads == 1 ? one : two) = plan_to_json(o.plan);
+  }
+  EXPECT_EQ(one, two);
+}
+
 TEST(SpaceTime, FortyMixedRobotsOnAnOpenMap) {
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     const Outcome o = solve_checked(scenes::open_mixed_scene(seed, 40));

@@ -79,10 +79,15 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"roadmap_nodes", st.roadmap_nodes},
                              {"roadmap_edges", st.roadmap_edges},
                              {"restarts", st.restarts},
+                             {"placed_colliding", st.placed_colliding},
+                             {"colliding_pairs", st.colliding_pairs},
+                             {"repair_iterations", st.repair_iterations},
+                             {"repair_kept", st.repair_kept},
                              {"lns_iterations", st.lns_iterations},
                              {"lns_improvements", st.lns_improvements},
                              {"roadmap_seconds", st.roadmap_seconds},
                              {"planning_seconds", st.planning_seconds},
+                             {"repair_seconds", st.repair_seconds},
                              {"improving_seconds", st.improving_seconds}};
   }
   if (!solved.plan) return summary;

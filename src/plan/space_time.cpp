@@ -120,9 +120,15 @@ class Reservations {
     if (stamp_.size() < segments_.size()) stamp_.resize(segments_.size(), 0);
     for (int cy = y0; cy <= y1; ++cy) {
       for (int cx = x0; cx <= x1; ++cx) {
-        for (std::uint32_t id : cells_[static_cast<std::size_t>(cy) * nx_ + cx]) {
+        // A cell's entries are sorted by their end time: those over before `from` (most of
+        // them, late in a search) are skipped at once.
+        const std::vector<Entry>& cell = cells_[static_cast<std::size_t>(cy) * nx_ + cx];
+        const auto first = std::lower_bound(cell.begin(), cell.end(), from, [](const Entry& e, double t) { return e.t1 < t; });
+        for (auto entry = first; entry != cell.end(); ++entry) {
+          if (entry->t0 > to) continue;
+          const std::uint32_t id = entry->id;
+          if (!alive_[id] || stamp_[id] == epoch_) continue;
           const Segment& s = segments_[id];
-          if (s.t1 < from || s.t0 > to || !alive_[id] || stamp_[id] == epoch_) continue;
           stamp_[id] = epoch_;
           if (ignore[s.robot]) continue;
           const Box b = box_of(s);
@@ -159,7 +165,13 @@ class Reservations {
           const double half = 0.5 * std::hypot(cell_x_, cell_y_);
           if (point_segment_distance(c, s.p0, p1) > s.radius + half) continue;
         }
-        cells_[static_cast<std::size_t>(cy) * nx_ + cx].push_back(id);
+        std::vector<Entry>& cell = cells_[static_cast<std::size_t>(cy) * nx_ + cx];
+        const Entry entry{s.t0, s.t1, id};
+        if (sorted_) {
+          cell.insert(std::upper_bound(cell.begin(), cell.end(), entry, [](const Entry& x, const Entry& y) { return x.t1 < y.t1; }), entry);
+        } else {
+          cell.push_back(entry);
+        }
       }
     }
   }
@@ -168,6 +180,7 @@ class Reservations {
     old.swap(segments_);
     alive_.clear();
     for (auto& c : cells_) c.clear();
+    sorted_ = false;  // each cell sorted once below
     for (auto& list : of_robot_) {
       std::vector<std::uint32_t> ids;
       for (std::uint32_t id : list) {
@@ -179,6 +192,8 @@ class Reservations {
       }
       list = std::move(ids);
     }
+    for (auto& c : cells_) std::stable_sort(c.begin(), c.end(), [](const Entry& x, const Entry& y) { return x.t1 < y.t1; });
+    sorted_ = true;
     dead_ = 0;
     stamp_.assign(segments_.size(), 0);
     epoch_ = 0;
@@ -187,7 +202,12 @@ class Reservations {
   double cell_x_ = 1, cell_y_ = 1;
   Vec2 origin_;
   int nx_ = 1, ny_ = 1;
-  std::vector<std::vector<std::uint32_t>> cells_;
+  struct Entry {
+    double t0, t1;
+    std::uint32_t id;
+  };
+  std::vector<std::vector<Entry>> cells_;  // each sorted by t1 (while sorted_)
+  bool sorted_ = true;
   std::vector<Segment> segments_;
   std::vector<char> alive_;
   std::vector<std::vector<std::uint32_t>> of_robot_;
@@ -350,6 +370,89 @@ class Planner {
     return std::nullopt;
   }
 
+  /// A trajectory of robot i that meets few other robots (those not marked in `ignore`) and
+  /// arrives early: safe-interval search with soft constraints (after SIPPS, Li et al., AAAI
+  /// 2022), in continuous time. A vertex's time line is cut into its safe intervals and the
+  /// stretches between them, each stretch costing the robots that are there then; an edge
+  /// costs the robots its departure time meets on the way. States are expanded by arrival +
+  /// distance to go + (robots met) x (the robot's trip alone), with dominance on (robots met,
+  /// arrival) per vertex interval, so the first goal state reached for ever minimises that sum.
+  /// Nothing when more than `max_expansions` states were expanded (or `cut`, the termination).
+  std::optional<Trajectory> plan_soft(std::uint32_t i, const std::vector<char>& ignore, const Termination& termination,
+                                      bool& cut, std::size_t max_expansions) {
+    RobotInfo& info = robots_[i];
+    const RobotGraph& g = info.graph;
+    ignore_ = ignore;
+    ignore_[i] = 1;
+    soft_.clear();
+    soft_states_.clear();
+    while (!soft_open_.empty()) soft_open_.pop();
+    const double vmax = info.limits.max_speed;
+    // A robot met costs as much as the robot's whole trip alone: a long wait is worth less than
+    // a collision, and the search stays an A* search instead of one exhausted per count.
+    penalty_ = std::max(info.lower_bound, 1e-9);
+    const SoftNode& start = soft_intervals(i, g.start);
+    push_soft({g.start, 0, 0.0, 0.0, kNoParent, 0.0}, start.cost[0], g.to_goal[g.start] / vmax);
+    std::size_t expansions = 0;
+    while (!soft_open_.empty()) {
+      if ((++expansions & 255) == 0 && termination.should_stop()) {
+        cut = true;
+        return std::nullopt;
+      }
+      if (expansions > max_expansions) return std::nullopt;
+      const int met = std::get<1>(soft_open_.top());
+      const std::uint32_t id = std::get<3>(soft_open_.top());
+      soft_open_.pop();
+      const State s = soft_states_[id].state;
+      SoftNode& nd = soft_[s.node];
+      if (dominated(nd.done[s.interval], met, s.arrival)) continue;
+      nd.done[s.interval].push_back({met, s.arrival});
+      const Interval here = nd.iv[s.interval];
+      if (s.node == g.goal && here.second == kInf) {
+        std::vector<State> chain;
+        for (std::uint32_t k = id; k != kNoParent; k = soft_states_[k].state.parent) {
+          if (soft_states_[k].state.parent_length >= 0) chain.push_back(soft_states_[k].state);
+        }
+        std::reverse(chain.begin(), chain.end());
+        return trajectory(i, chain);
+      }
+      // Waiting on into the next stretch of this vertex's time line.
+      if (s.interval + 1 < nd.iv.size()) {
+        const std::uint32_t next = s.interval + 1;
+        const double t = nd.iv[next].first;
+        push_soft({s.node, next, t, t, id, -1.0}, met + nd.cost[next], t + g.to_goal[s.node] / vmax);
+      }
+      g.for_each_edge(s.node, [&](const RoadmapEdge& e) {
+        if (!std::isfinite(g.to_goal[e.to])) return;
+        expand_soft(i, id, s, met, here, e);
+      });
+    }
+    return std::nullopt;
+  }
+
+  /// The robots (not robot i) whose motion comes within `reach` of robot i's trajectory, for
+  /// reach = the two radii plus half the search's margin: the pairs that collide.
+  std::vector<std::uint32_t> colliding_with(std::uint32_t i, const Trajectory& t) {
+    std::vector<std::uint32_t> out;
+    std::fill(ignore_.begin(), ignore_.end(), 0);
+    ignore_[i] = 1;
+    const double radius = robots_[i].radius;
+    for (const Segment& a : segments_of(t, radius, i)) {
+      const Vec2 p1 = std::isfinite(a.t1) ? a.p0 + a.v * (a.t1 - a.t0) : a.p0;
+      const double r = radius + pad_;
+      const Box box{{std::min(a.p0.x, p1.x) - r, std::min(a.p0.y, p1.y) - r}, {std::max(a.p0.x, p1.x) + r, std::max(a.p0.y, p1.y) + r}};
+      reservations_.query(box, ignore_, [&](const Segment& b) {
+        if (ignore_[b.robot]) return;
+        if (segments_meet(a, b, radius + b.radius + 0.5 * pad_)) {
+          out.push_back(b.robot);
+          ignore_[b.robot] = 1;  // counted once
+        }
+      }, a.t0, a.t1);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
  private:
   static constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
   struct State {
@@ -451,6 +554,147 @@ class Planner {
     }
   }
 
+  /// A vertex's time line for the soft search: its safe intervals and the stretches between
+  /// them, each with the number of robots there in it (0 for a safe one); contiguous from 0.
+  struct SoftNode {
+    std::vector<Interval> iv;
+    std::vector<int> cost;
+    std::vector<std::vector<std::pair<int, double>>> seen, done;  // (robots met, arrival), per interval
+  };
+  struct SoftState {
+    State state;  // parent_length < 0: a wait at the same vertex
+  };
+
+  const SoftNode& soft_intervals(std::uint32_t robot, std::uint32_t v) {
+    auto [it, fresh] = soft_.try_emplace(v);
+    SoftNode& nd = it->second;
+    if (!fresh) return nd;
+    const RobotInfo& info = robots_[robot];
+    const Vec2 p = info.graph.point(v);
+    std::vector<std::pair<Interval, std::uint32_t>> unsafe;
+    const double r = info.radius + pad_;
+    reservations_.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, ignore_, [&](const Segment& s) {
+      if (auto iv = unsafe_at(p, s, info.radius + s.radius + pad_)) {
+        if (iv->second >= 0) unsafe.push_back({*iv, s.robot});
+      }
+    });
+    std::sort(unsafe.begin(), unsafe.end());
+    double from = 0;
+    std::vector<std::uint32_t> who;
+    for (std::size_t k = 0; k < unsafe.size();) {
+      // One stretch: the unsafe intervals that overlap or touch, merged.
+      Interval stretch{std::max(0.0, unsafe[k].first.first), unsafe[k].first.second};
+      who.clear();
+      while (k < unsafe.size() && unsafe[k].first.first <= stretch.second) {
+        stretch.second = std::max(stretch.second, unsafe[k].first.second);
+        who.push_back(unsafe[k].second);
+        ++k;
+      }
+      std::sort(who.begin(), who.end());
+      const int count = static_cast<int>(std::unique(who.begin(), who.end()) - who.begin());
+      if (stretch.first > from) {
+        nd.iv.push_back({from, stretch.first});
+        nd.cost.push_back(0);
+      }
+      nd.iv.push_back(stretch);
+      nd.cost.push_back(count);
+      from = stretch.second;
+    }
+    if (from < kInf) {
+      nd.iv.push_back({from, kInf});
+      nd.cost.push_back(0);
+    }
+    nd.seen.assign(nd.iv.size(), {});
+    nd.done.assign(nd.iv.size(), {});
+    return nd;
+  }
+
+  static bool dominated(const std::vector<std::pair<int, double>>& labels, int met, double arrival) {
+    for (const auto& [m, a] : labels) {
+      if (m <= met && a <= arrival) return true;
+    }
+    return false;
+  }
+
+  void expand_soft(std::uint32_t robot, std::uint32_t id, const State& s, int met, Interval here, const RoadmapEdge& e) {
+    const RobotInfo& info = robots_[robot];
+    const RobotGraph& g = info.graph;
+    const Vec2 a = g.point(s.node), b = g.point(e.to);
+    const std::vector<Piece> move = pieces(a, b, e.length, info.limits);
+    if (move.empty()) return;
+    const double duration = move.back().tb;
+    const SoftNode& target = soft_intervals(robot, e.to);
+    const double leave_by = here.second;
+    // The departures that meet another robot on the way, and whose (sorted by departure).
+    std::vector<std::pair<Interval, std::uint32_t>> bad;
+    const double r = info.radius + pad_;
+    const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
+    reservations_.query(box, ignore_, [&](const Segment& seg) {
+      const double reach = info.radius + seg.radius + pad_;
+      for (const Piece& p : move) {
+        if (auto iv = unsafe_departures(p, seg, reach)) bad.push_back({*iv, seg.robot});
+      }
+    }, s.arrival, leave_by + duration);
+    std::sort(bad.begin(), bad.end());
+    std::vector<Interval> merged;
+    for (const auto& [iv, who] : bad) merged.push_back(iv);
+    merge(merged);
+    std::vector<std::uint32_t> who;
+    auto met_at = [&](double t) {
+      who.clear();
+      for (const auto& [iv, w] : bad) {
+        if (iv.first > t) break;
+        if (t <= iv.second) who.push_back(w);
+      }
+      std::sort(who.begin(), who.end());
+      return static_cast<int>(std::unique(who.begin(), who.end()) - who.begin());
+    };
+    const double vmax = info.limits.max_speed;
+    for (std::size_t j = 0; j < target.iv.size(); ++j) {
+      const Interval iv = target.iv[j];
+      const double lo = std::max(s.arrival, iv.first - duration), hi = std::min(leave_by, iv.second - duration);
+      if (lo > hi) continue;
+      const auto k = static_cast<std::uint32_t>(j);
+      // The earliest departure, whatever it meets; and the earliest that meets no one.
+      const int on_the_way = met_at(lo);
+      const double h = g.to_goal[e.to] / vmax;
+      push_soft({e.to, k, lo + duration, lo, id, e.length}, met + on_the_way + target.cost[j], lo + duration + h);
+      if (on_the_way == 0) continue;
+      double t = lo;
+      for (const Interval& x : merged) {
+        if (x.second < t) continue;
+        if (x.first > t) break;
+        t = x.second;
+      }
+      if (t <= hi) push_soft({e.to, k, t + duration, t, id, e.length}, met + target.cost[j], t + duration + h);
+    }
+  }
+
+  void push_soft(const State& s, int met, double f) {
+    SoftNode& nd = soft_[s.node];
+    auto& labels = nd.seen[s.interval];
+    if (dominated(labels, met, s.arrival)) return;
+    labels.erase(std::remove_if(labels.begin(), labels.end(),
+                                [&](const std::pair<int, double>& l) { return l.first >= met && l.second >= s.arrival; }),
+                 labels.end());
+    labels.push_back({met, s.arrival});
+    const auto id = static_cast<std::uint32_t>(soft_states_.size());
+    soft_states_.push_back({s});
+    soft_open_.push({f + penalty_ * met, met, -s.arrival, id});
+  }
+
+  static bool segments_meet(const Segment& a, const Segment& b, double reach) {
+    const double t0 = std::max(a.t0, b.t0), t1 = std::min(a.t1, b.t1);
+    if (t0 > t1) return false;
+    const Vec2 pa = a.p0 + a.v * (t0 - a.t0), pb = b.p0 + b.v * (t0 - b.t0);
+    const Vec2 d0 = pa - pb, w = a.v - b.v;
+    const double ww = dot(w, w);
+    double tau = 0;
+    if (ww > 0) tau = std::clamp(-dot(d0, w) / ww, 0.0, t1 - t0);
+    const Vec2 d = d0 + w * tau;
+    return dot(d, d) < reach * reach;
+  }
+
   void push(const State& s, double f) {
     const auto id = static_cast<std::uint32_t>(states_.size());
     states_.push_back(s);
@@ -463,15 +707,19 @@ class Planner {
   }
 
   Trajectory trajectory(std::uint32_t robot, std::uint32_t id) const {
-    const RobotInfo& info = robots_[robot];
-    std::vector<std::uint32_t> chain;
-    for (std::uint32_t k = id; k != kNoParent; k = states_[k].parent) chain.push_back(k);
+    std::vector<State> chain;
+    for (std::uint32_t k = id; k != kNoParent; k = states_[k].parent) chain.push_back(states_[k]);
     std::reverse(chain.begin(), chain.end());
+    return trajectory(robot, chain);
+  }
+  /// The trajectory along a chain of states from the start (each a move from the one before).
+  Trajectory trajectory(std::uint32_t robot, const std::vector<State>& chain) const {
+    const RobotInfo& info = robots_[robot];
     Trajectory out;
-    out.push_back({0.0, info.graph.point(states_[chain.front()].node)});
+    out.push_back({0.0, info.graph.point(chain.front().node)});
     for (std::size_t c = 1; c < chain.size(); ++c) {
-      const State& s = states_[chain[c]];
-      const State& from = states_[chain[c - 1]];
+      const State& s = chain[c];
+      const State& from = chain[c - 1];
       const Vec2 a = info.graph.point(from.node), b = info.graph.point(s.node);
       if (s.depart > out.back().t) out.push_back({s.depart, a});
       const std::vector<Piece> move = pieces(a, b, s.parent_length, info.limits);
@@ -497,9 +745,146 @@ class Planner {
   std::unordered_map<std::uint32_t, NodeData> nodes_;
   std::vector<State> states_;
   std::priority_queue<OpenItem, std::vector<OpenItem>, std::greater<>> open_;
+  std::unordered_map<std::uint32_t, SoftNode> soft_;
+  std::vector<SoftState> soft_states_;
+  double penalty_ = 0;
+  using SoftItem = std::tuple<double, int, double, std::uint32_t>;
+  std::priority_queue<SoftItem, std::vector<SoftItem>, std::greater<>> soft_open_;
 };
 
 double arrival_of(const Trajectory& t) { return t.empty() ? 0.0 : t.back().t; }
+
+/// MAPF-LNS2's repair (Li et al., AAAI 2022), in continuous time: while robots collide, a group
+/// around a colliding one (its component of the collision graph when that is small enough,
+/// filled up with robots whose motion runs near theirs; otherwise a random walk in the graph) is
+/// replanned, one at a time in a random order, each where it meets the fewest others; the new
+/// trajectories are kept unless the pairs that collide grow. Returns a robot that still collides
+/// when the termination fires, nothing once no pair collides.
+std::optional<std::uint32_t> repair(Planner& planner, Reservations& reservations, std::vector<Trajectory>& current,
+                                    const std::vector<RobotInfo>& robots, const SpaceTimeParams& params, double spacing,
+                                    const Termination& termination, const ProgressFn& progress, SpaceTimeResult& result) {
+  const auto n = static_cast<std::uint32_t>(current.size());
+  std::vector<std::vector<std::uint32_t>> partners(n);
+  std::size_t pairs = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t j : planner.colliding_with(i, current[i])) {
+      if (j <= i) continue;
+      partners[i].push_back(j);
+      partners[j].push_back(i);
+      ++pairs;
+    }
+  }
+  for (auto& p : partners) {
+    std::sort(p.begin(), p.end());
+    p.erase(std::unique(p.begin(), p.end()), p.end());
+  }
+  result.colliding_pairs = pairs;
+  std::mt19937_64 rng(mix_seed(params.seed, 0x2e9a1));
+  const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(std::max(params.neighbourhood, 2)), n);
+  const std::vector<char> none(n, 0), everyone(n, 1);
+  std::vector<char> in(n, 0);
+  while (pairs > 0) {
+    std::vector<std::uint32_t> colliding;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (!partners[i].empty()) colliding.push_back(i);
+    }
+    if (termination.should_stop()) return colliding.front();
+    if (progress) progress({"repairing", result.colliding_pairs - std::min(pairs, result.colliding_pairs), result.colliding_pairs});
+    ++result.repair_iterations;
+    // The group.
+    std::vector<std::uint32_t> group;
+    auto take = [&](std::uint32_t r) {
+      if (!in[r] && group.size() < k) {
+        in[r] = 1;
+        group.push_back(r);
+      }
+    };
+    const std::uint32_t seed = colliding[rng() % colliding.size()];
+    std::vector<std::uint32_t> component{seed};
+    std::vector<char> reached(n, 0);
+    reached[seed] = 1;
+    for (std::size_t q = 0; q < component.size() && component.size() <= k; ++q) {
+      for (std::uint32_t x : partners[component[q]]) {
+        if (!reached[x]) {
+          reached[x] = 1;
+          component.push_back(x);
+        }
+      }
+    }
+    if (component.size() <= k) {
+      for (std::uint32_t r : component) take(r);
+      // Filled up with robots whose motion runs near a group member's.
+      for (std::size_t tries = 0; group.size() < k && tries < 8 * k; ++tries) {
+        const std::uint32_t g = group[rng() % group.size()];
+        const Trajectory& t = current[g];
+        const Vec2 p = t[rng() % t.size()].p;
+        const double reach = 2 * robots[g].radius + spacing;
+        std::vector<std::uint32_t> around;
+        reservations.query(Box{{p.x - reach, p.y - reach}, {p.x + reach, p.y + reach}}, in, [&](const Segment& s) {
+          around.push_back(s.robot);
+        });
+        std::sort(around.begin(), around.end());
+        around.erase(std::unique(around.begin(), around.end()), around.end());
+        if (!around.empty()) take(around[rng() % around.size()]);
+      }
+    } else {
+      std::uint32_t at = seed;
+      take(at);
+      for (std::size_t step = 0; group.size() < k && step < 16 * k; ++step) {
+        at = partners[at][rng() % partners[at].size()];
+        take(at);
+      }
+    }
+    for (std::uint32_t r : group) in[r] = 0;
+    std::shuffle(group.begin(), group.end(), rng);
+    // The pairs it collides in now.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> old_pairs, new_pairs;
+    for (std::uint32_t g : group) {
+      for (std::uint32_t x : partners[g]) old_pairs.push_back({std::min(g, x), std::max(g, x)});
+    }
+    std::sort(old_pairs.begin(), old_pairs.end());
+    old_pairs.erase(std::unique(old_pairs.begin(), old_pairs.end()), old_pairs.end());
+    std::vector<Trajectory> after;
+    for (std::uint32_t r : group) reservations.clear(r);
+    bool cut = false, complete = true;
+    for (std::uint32_t r : group) {
+      // Where the search runs out of states, the robot keeps its trajectory.
+      std::optional<Trajectory> t = planner.plan_soft(r, none, termination, cut, params.max_expansions / 4);
+      if (!t && !cut) t = current[r];
+      if (!t) {
+        complete = false;
+        break;
+      }
+      reservations.set(r, segments_of(*t, robots[r].radius, r));
+      for (std::uint32_t x : planner.colliding_with(r, *t)) new_pairs.push_back({std::min(r, x), std::max(r, x)});
+      after.push_back(std::move(*t));
+      if (new_pairs.size() > old_pairs.size()) {
+        complete = false;
+        break;
+      }
+    }
+    if (complete) {
+      ++result.repair_kept;
+      for (std::uint32_t g : group) {
+        for (std::uint32_t x : partners[g]) {
+          auto& back = partners[x];
+          back.erase(std::remove(back.begin(), back.end(), g), back.end());
+        }
+        partners[g].clear();
+      }
+      for (const auto& [a, b] : new_pairs) {
+        partners[a].push_back(b);
+        partners[b].push_back(a);
+      }
+      pairs = pairs - old_pairs.size() + new_pairs.size();
+      for (std::size_t g = 0; g < group.size(); ++g) current[group[g]] = std::move(after[g]);
+    } else {
+      for (std::uint32_t r : group) reservations.set(r, segments_of(current[r], robots[r].radius, r));
+    }
+    if (cut) return group.front();
+  }
+  return std::nullopt;
+}
 
 /// Builds the roadmaps (one per robot size, in parallel; each in parallel inside) and every
 /// robot's graph with its distances to the goal, into `m`; a reason when the time ran out.
@@ -636,7 +1021,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
   }
   Planner planner(starts, goals, robots, reservations, params, pad);
   std::vector<Trajectory> current(n);
-  std::vector<char> none(n, 0);
+  std::vector<char> none(n, 0), everyone(n, 1);
 
   // Prioritized planning, unless an initial solution is given.
   t0 = std::chrono::steady_clock::now();
@@ -810,12 +1195,41 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
             }
           }
         }
+        if (!ok && !cut && params.repair_collisions) {
+          // Placed where it meets the fewest robots (the waiting ones ignored, as above), or
+          // alone on the map when that search runs out of states; repaired below.
+          reservations.clear(i);
+          waiting[i] = 0;
+          std::optional<Trajectory> t = planner.plan_soft(i, waiting, required, cut, params.max_expansions);
+          if (!t && !cut) t = planner.plan(i, everyone, required, cut);
+          if (t) {
+            current[i] = std::move(*t);
+            reservations.set(i, segments_of(current[i], robots[i].radius, i));
+            ++result.placed_colliding;
+            ok = true;
+          } else {
+            waiting[i] = 1;
+            reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+          }
+        }
         if (cut) return timed_out(i, fmt::format("the time limit ran out while prioritized planning placed robot {} of {}", k + 1, n));
         if (!ok) {
           failed = i;
           break;
         }
         planned_now[i] = 1;
+      }
+      if (!failed && result.placed_colliding > 0) {
+        result.planning_seconds = since(t0);
+        const auto t_repair = std::chrono::steady_clock::now();
+        const std::optional<std::uint32_t> left = repair(planner, reservations, current, robots, params, spacing, required, progress, result);
+        result.repair_seconds = since(t_repair);
+        if (left) {
+          return timed_out(*left, fmt::format("no plan found within the time limit: prioritized planning placed {} robot(s) "
+                                              "where they collide, and after {} repair(s) robots still collide ({} among them); "
+                                              "this does not prove that no plan exists",
+                                              result.placed_colliding, result.repair_iterations, scenario.robots[*left].name));
+        }
       }
       if (!failed) {
         solved = true;
@@ -837,7 +1251,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         std::rotate(order.begin(), at, at + 1);
       }
     }
-    result.planning_seconds = since(t0);
+    if (result.placed_colliding == 0) result.planning_seconds = since(t0);
     if (!solved) {
       result.status = SpaceTimeStatus::kNotFound;
       result.message = fmt::format(

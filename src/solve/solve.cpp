@@ -515,7 +515,12 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     } else if (from_fresh) {
       improved->planned.assign(n, true);
       improved->restarts = fresh.restarts;
+      improved->placed_colliding = fresh.placed_colliding;
+      improved->colliding_pairs = fresh.colliding_pairs;
+      improved->repair_iterations = fresh.repair_iterations;
+      improved->repair_kept = fresh.repair_kept;
       improved->planning_seconds = fresh.planning_seconds;
+      improved->repair_seconds = fresh.repair_seconds;
     }
   }
   std::optional<SpaceTimeResult> best;

@@ -20,7 +20,13 @@
 //   before it, one whose start lies on another's route too), cycles broken where fewest such
 //   rules are unmet; when a robot finds no plan, the planned robots in its way (parked on its
 //   route, or running over its start) step back, it is placed, and they are placed again after
-//   it (priority inversion); failing that, prioritized planning starts again with it first.
+//   it (priority inversion); failing that, it is placed where it collides with the fewest
+//   robots (safe-interval search with soft constraints after SIPPS, Li et al., AAAI 2022: each
+//   robot met costs as much as the robot's trip alone), and once every robot is
+//   placed the collisions are repaired as in MAPF-LNS2 (Li et al., AAAI 2022): a group of
+//   colliding robots (a component of the collision graph, or a random walk in it) is replanned
+//   the same way, one at a time in a random order, and kept unless the colliding pairs grow.
+//   Without the repair, prioritized planning starts again with the failed robot first.
 // - Anytime improvement by large-neighbourhood search (MAPF-LNS, Li et al., IJCAI 2021): groups
 //   of robots (the most delayed one and those in its way, those around one place, random ones)
 //   are replanned against all others, and the result kept when it lowers the sum of arrival
@@ -45,7 +51,14 @@ namespace cpsm {
 struct SpaceTimeParams {
   RoadmapParams roadmap;
   /// Times prioritized planning starts again (the robot that failed first) before giving up, >= 0.
+  /// Used only without `repair_collisions`.
   int restarts = 8;
+  /// Where prioritized planning finds no plan for a robot, place it where it collides with the
+  /// fewest robots and then repair the collisions (MAPF-LNS2, Li et al., AAAI 2022) instead of
+  /// starting again: groups of colliding robots are replanned, each where it collides least,
+  /// and kept when the number of colliding pairs does not grow, until none is left or the time
+  /// runs out.
+  bool repair_collisions = true;
   /// Most neighbourhoods the improvement replans, >= 0 (0: no improvement).
   int lns_iterations = 200;
   /// The improvement ends after this many neighbourhoods in a row brought nothing, >= 1.
@@ -78,12 +91,16 @@ struct SpaceTimeResult {
   std::vector<bool> planned;
   double makespan = 0.0, sum_of_arrivals = 0.0;
   std::size_t restarts = 0;          ///< prioritized planning started again this often
+  std::size_t placed_colliding = 0;  ///< robots prioritized planning placed with collisions (repair)
+  std::size_t colliding_pairs = 0;   ///< pairs of robots that collided before the repair
+  std::size_t repair_iterations = 0; ///< groups the repair replanned
+  std::size_t repair_kept = 0;       ///< of those, kept
   std::size_t lns_iterations = 0;    ///< neighbourhoods replanned
   std::size_t lns_improvements = 0;  ///< of those, kept
   bool improvement_cut = false;      ///< the improvement's termination fired
   std::size_t failed_robot = 0;      ///< kNotFound / kTimeout: a robot without a plan
   std::string message;
-  double roadmap_seconds = 0, planning_seconds = 0, improving_seconds = 0;  ///< wall time, not deterministic
+  double roadmap_seconds = 0, planning_seconds = 0, repair_seconds = 0, improving_seconds = 0;  ///< wall time, not deterministic
   std::size_t roadmap_nodes = 0, roadmap_edges = 0;  ///< summed over the robot sizes
 };
 
