@@ -154,6 +154,26 @@ TEST(SpaceTime, CorridorSwapsSideBySideAndOneWaitingOutside) {
   }
 }
 
+TEST(SpaceTime, CorridorMovesWithAccelerationLimitsAndMixedSpeeds) {
+  // A corridor one robot wide is searched as one move (its vertices have two neighbours each),
+  // rest to rest for an acceleration-limited robot: swaps through such corridors and wider ones,
+  // robots of different speeds and accelerations, every plan through the verifier.
+  for (const double width : {5.2, 8.0}) {
+    for (const double length : {10.0, 60.0}) {
+      for (const double accel : {0.2, 2.0}) {
+        Scenario s = scenes::corridor_swap_scene(width, 2.5, length);
+        s.robots[0].max_speed = 1.0;
+        s.robots[0].max_accel = accel;
+        s.robots[1].max_speed = 2.5;
+        s.robots[1].max_accel = 4 * accel;
+        validate(s);
+        const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+        EXPECT_SOLVED_AND_VERIFIED(o, fmt::format("corridor {} x {}, accel {}", width, length, accel));
+      }
+    }
+  }
+}
+
 TEST(SpaceTime, RoomsSwapThroughOneDoor) {
   for (const int per_room : {1, 2, 4}) {
     const Outcome o = solve_checked(scenes::rooms_swap_scene(per_room));

@@ -460,7 +460,8 @@ class Planner {
     double arrival = 0;
     double depart = 0;  ///< from the parent's node
     std::uint32_t parent = kNoParent;
-    double parent_length = 0;  ///< the edge's length
+    double parent_length = 0;  ///< the move's length
+    std::uint32_t via = kNoParent;  ///< the first vertex after the parent's (the move's corridor)
   };
   struct NodeData {
     std::vector<Interval> safe;
@@ -496,26 +497,96 @@ class Planner {
     return nd.safe;
   }
 
-  std::vector<Piece> pieces(Vec2 a, Vec2 b, double length, const MotionLimits& limits) const {
-    if (!limits.max_accel) return {{0.0, length / limits.max_speed, a, (b - a) / (length / limits.max_speed)}};
-    const Trajectory t = time_path({a, b}, limits, 0.0, params_.ramp_slices);
-    std::vector<Piece> out;
-    for (std::size_t k = 0; k + 1 < t.size(); ++k) {
-      const double dt = t[k + 1].t - t[k].t;
-      if (!(dt > 0)) continue;
-      out.push_back({t[k].t, t[k + 1].t, t[k].p, (t[k + 1].p - t[k].p) / dt});
+  /// A move from `from` over the edge to `first`, on through every vertex with exactly two
+  /// neighbours (a corridor one robot wide, where no one can pass and waiting at its ends serves
+  /// as well) that is not the robot's start or goal, up to 64 of them: the vertices passed, and
+  /// the move's pieces relative to its departure. A corridor is one state of the search instead
+  /// of one per cell.
+  struct Move {
+    std::vector<std::uint32_t> vertices;  // first ... last
+    std::vector<Piece> pieces;
+    double length = 0, duration = 0;
+  };
+  Move corridor_move(std::uint32_t robot, std::uint32_t from, std::uint32_t first, double first_length) const {
+    const RobotInfo& info = robots_[robot];
+    const RobotGraph& g = info.graph;
+    Move m;
+    m.vertices.push_back(first);
+    m.length = first_length;
+    std::vector<double> lengths{first_length};
+    std::uint32_t prev = from, at = first;
+    while (m.vertices.size() < 64 && at != g.start && at != g.goal) {
+      std::uint32_t next[3];
+      double next_length[3];
+      int count = 0;
+      g.for_each_edge(at, [&](const RoadmapEdge& e) {
+        for (int k = 0; k < std::min(count, 3); ++k) {
+          if (next[k] == e.to) return;
+        }
+        if (count < 3) {
+          next[count] = e.to;
+          next_length[count] = e.length;
+        }
+        ++count;
+      });
+      if (count != 2) break;
+      const int k = next[0] == prev ? 1 : 0;
+      if (next[1 - k] != prev || next[k] == from || !std::isfinite(g.to_goal[next[k]]) || !(next_length[k] > 0)) break;
+      prev = at;
+      at = next[k];
+      m.vertices.push_back(at);
+      lengths.push_back(next_length[k]);
+      m.length += next_length[k];
     }
-    return out;
+    if (!info.limits.max_accel) {
+      double t = 0;
+      Vec2 a = g.point(from);
+      for (std::size_t k = 0; k < m.vertices.size(); ++k) {
+        const Vec2 b = g.point(m.vertices[k]);
+        const double dt = lengths[k] / info.limits.max_speed;
+        m.pieces.push_back({t, t + dt, a, (b - a) / dt});
+        t += dt;
+        a = b;
+      }
+    } else {
+      Path points{g.point(from)};
+      for (std::uint32_t v : m.vertices) points.push_back(g.point(v));
+      const Trajectory t = time_path(points, info.limits, 0.0, params_.ramp_slices);
+      for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+        const double dt = t[k + 1].t - t[k].t;
+        if (!(dt > 0)) continue;
+        m.pieces.push_back({t[k].t, t[k + 1].t, t[k].p, (t[k + 1].p - t[k].p) / dt});
+      }
+    }
+    m.duration = m.pieces.empty() ? 0.0 : m.pieces.back().tb;
+    return m;
   }
+
+  /// The departure times (within [from, to]) at which the move meets another robot, with whose;
+  /// each piece is looked up by its own box.
+  template <class F>
+  void meetings(std::uint32_t robot, const Move& m, double from, double to, F&& f) const {
+    const RobotInfo& info = robots_[robot];
+    const double r = info.radius + pad_;
+    for (const Piece& p : m.pieces) {
+      const Vec2 a = p.pa, b = p.pa + p.v * (p.tb - p.ta);
+      const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
+      reservations_.query(box, ignore_, [&](const Segment& seg) {
+        if (auto iv = unsafe_departures(p, seg, info.radius + seg.radius + pad_)) f(*iv, seg.robot);
+      }, from + p.ta, to + p.tb);
+    }
+  }
+
+
 
   void expand(std::uint32_t robot, std::uint32_t id, const State& s, Interval here, const RoadmapEdge& e) {
     const RobotInfo& info = robots_[robot];
     const RobotGraph& g = info.graph;
-    const Vec2 a = g.point(s.node), b = g.point(e.to);
-    const std::vector<Piece> move = pieces(a, b, e.length, info.limits);
-    if (move.empty()) return;
-    const double duration = move.back().tb;
-    const std::vector<Interval>& target = intervals(robot, e.to);
+    const Move m = corridor_move(robot, s.node, e.to, e.length);
+    if (m.pieces.empty()) return;
+    const std::uint32_t end = m.vertices.back();
+    const double duration = m.duration;
+    const std::vector<Interval>& target = intervals(robot, end);
     const double leave_by = here.second;
     // Is any target interval reachable at all?
     bool any = false;
@@ -525,17 +596,9 @@ class Planner {
     if (!any) return;
     // The departures that would collide on the way.
     std::vector<Interval> bad;
-    const double r = info.radius + pad_;
-    const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
-    const double first_time = s.arrival, last_time = leave_by + duration;
-    reservations_.query(box, ignore_, [&](const Segment& seg) {
-      const double reach = info.radius + seg.radius + pad_;
-      for (const Piece& p : move) {
-        if (auto iv = unsafe_departures(p, seg, reach)) bad.push_back(*iv);
-      }
-    }, first_time, last_time);
+    meetings(robot, m, s.arrival, leave_by, [&](Interval iv, std::uint32_t) { bad.push_back(iv); });
     merge(bad);
-    NodeData& nd = nodes_[e.to];
+    NodeData& nd = nodes_[end];
     for (std::size_t j = 0; j < target.size(); ++j) {
       const Interval iv = nd.safe[j];
       const double lo = std::max(s.arrival, iv.first - duration), hi = std::min(leave_by, iv.second - duration);
@@ -550,7 +613,7 @@ class Planner {
       const double arrive = t + duration;
       if (!(arrive < nd.best[j])) continue;
       nd.best[j] = arrive;
-      push({e.to, static_cast<std::uint32_t>(j), arrive, t, id, e.length}, arrive + g.to_goal[e.to] / info.limits.max_speed);
+      push({end, static_cast<std::uint32_t>(j), arrive, t, id, m.length, e.to}, arrive + g.to_goal[end] / info.limits.max_speed);
     }
   }
 
@@ -619,22 +682,15 @@ class Planner {
   void expand_soft(std::uint32_t robot, std::uint32_t id, const State& s, int met, Interval here, const RoadmapEdge& e) {
     const RobotInfo& info = robots_[robot];
     const RobotGraph& g = info.graph;
-    const Vec2 a = g.point(s.node), b = g.point(e.to);
-    const std::vector<Piece> move = pieces(a, b, e.length, info.limits);
-    if (move.empty()) return;
-    const double duration = move.back().tb;
-    const SoftNode& target = soft_intervals(robot, e.to);
+    const Move m = corridor_move(robot, s.node, e.to, e.length);
+    if (m.pieces.empty()) return;
+    const std::uint32_t end = m.vertices.back();
+    const double duration = m.duration;
+    const SoftNode& target = soft_intervals(robot, end);
     const double leave_by = here.second;
     // The departures that meet another robot on the way, and whose (sorted by departure).
     std::vector<std::pair<Interval, std::uint32_t>> bad;
-    const double r = info.radius + pad_;
-    const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
-    reservations_.query(box, ignore_, [&](const Segment& seg) {
-      const double reach = info.radius + seg.radius + pad_;
-      for (const Piece& p : move) {
-        if (auto iv = unsafe_departures(p, seg, reach)) bad.push_back({*iv, seg.robot});
-      }
-    }, s.arrival, leave_by + duration);
+    meetings(robot, m, s.arrival, leave_by, [&](Interval iv, std::uint32_t who) { bad.push_back({iv, who}); });
     std::sort(bad.begin(), bad.end());
     std::vector<Interval> merged;
     for (const auto& [iv, who] : bad) merged.push_back(iv);
@@ -657,8 +713,8 @@ class Planner {
       const auto k = static_cast<std::uint32_t>(j);
       // The earliest departure, whatever it meets; and the earliest that meets no one.
       const int on_the_way = met_at(lo);
-      const double h = g.to_goal[e.to] / vmax;
-      push_soft({e.to, k, lo + duration, lo, id, e.length}, met + on_the_way + target.cost[j], lo + duration + h);
+      const double h = g.to_goal[end] / vmax;
+      push_soft({end, k, lo + duration, lo, id, m.length, e.to}, met + on_the_way + target.cost[j], lo + duration + h);
       if (on_the_way == 0) continue;
       double t = lo;
       for (const Interval& x : merged) {
@@ -666,7 +722,7 @@ class Planner {
         if (x.first > t) break;
         t = x.second;
       }
-      if (t <= hi) push_soft({e.to, k, t + duration, t, id, e.length}, met + target.cost[j], t + duration + h);
+      if (t <= hi) push_soft({end, k, t + duration, t, id, m.length, e.to}, met + target.cost[j], t + duration + h);
     }
   }
 
@@ -722,8 +778,12 @@ class Planner {
       const State& from = chain[c - 1];
       const Vec2 a = info.graph.point(from.node), b = info.graph.point(s.node);
       if (s.depart > out.back().t) out.push_back({s.depart, a});
-      const std::vector<Piece> move = pieces(a, b, s.parent_length, info.limits);
-      for (const Piece& p : move) out.push_back({s.depart + p.tb, p.pa + p.v * (p.tb - p.ta)});
+      double first_length = s.parent_length;
+      info.graph.for_each_edge(from.node, [&](const RoadmapEdge& e) {
+        if (e.to == s.via) first_length = e.length;
+      });
+      const Move m = corridor_move(robot, from.node, s.via, first_length);
+      for (const Piece& p : m.pieces) out.push_back({s.depart + p.tb, p.pa + p.v * (p.tb - p.ta)});
       out.back().p = b;  // exactly at the vertex
     }
     // The scenario's own start and goal: the graph's terminals are these points, or roadmap

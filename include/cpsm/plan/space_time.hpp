@@ -11,8 +11,11 @@
 //   one piece of each the times at which the discs overlap form a convex set in the plane of
 //   (departure time, time along the edge), whose projection is found exactly from its
 //   boundary (the vertices of the feasible parallelogram, its edges' crossings with the ellipse
-//   of overlap, and the ellipse's own extreme points). Robots wait at vertices; a robot with an
-//   acceleration limit moves rest to rest along each edge (the timing of timing.hpp).
+//   of overlap, and the ellipse's own extreme points). Robots wait at vertices; a move goes along
+//   one edge, or on through every vertex with exactly two neighbours (a corridor one robot
+//   wide, where no one can pass: one state of the search instead of one per cell, waiting at
+//   its ends); a robot with an acceleration limit moves rest to rest along each move (the
+//   timing of timing.hpp).
 // - Prioritized planning (Erdmann & Lozano-Perez 1987) with the usual remedies: a robot that has
 //   arrived stays where it is for ever; a robot not planned yet is kept clear of where it
 //   waits (its start) as long as that leaves a way, and ignored otherwise; the priority order
