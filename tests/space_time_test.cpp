@@ -91,6 +91,47 @@ TEST(MotionOverlap, UnsafeTimesAtAPointAgreeWithBruteForce) {
   }
 }
 
+TEST(MotionOverlap, SegmentsMeetAgreesWithBruteForce) {
+  // The repair's collision count: closest approach of two linear motions over their common
+  // times, against sampling, with resting, parallel, same-velocity, for-ever and disjoint cases.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-5, 5), pos(0, 10);
+  int met = 0, missed = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    detail::Segment a{pos(rng), 0, {u(rng), u(rng)}, {u(rng) * 0.5, u(rng) * 0.5}, 0.5, 0};
+    detail::Segment b{pos(rng), 0, {u(rng), u(rng)}, {u(rng) * 0.5, u(rng) * 0.5}, 0.5, 1};
+    a.t1 = a.t0 + 0.1 + pos(rng);
+    b.t1 = b.t0 + 0.1 + pos(rng);
+    if (trial % 5 == 0) b.v = {};
+    if (trial % 7 == 0) b.v = a.v;
+    if (trial % 11 == 0) b.v = a.v * 0.5;
+    if (trial % 13 == 0) {
+      b.v = {};
+      b.t1 = INFINITY;
+    }
+    const double reach = 1.0 + pos(rng) * 0.2;
+    const double from = std::max(a.t0, b.t0), to = std::min(a.t1, b.t1);
+    double gap = INFINITY;
+    if (from <= to) {
+      const double end = std::isfinite(to) ? to : from + 100;
+      for (int k = 0; k <= 4000; ++k) {
+        const double t = from + (end - from) * k / 4000;
+        gap = std::min(gap, distance(a.p0 + a.v * (t - a.t0), b.p0 + b.v * (t - b.t0)));
+      }
+    }
+    const bool meet = detail::segments_meet(a, b, reach);
+    if (gap < reach - 1e-3) {
+      EXPECT_TRUE(meet) << "trial " << trial << " gap " << gap;
+    }
+    if (gap > reach + 1e-2) {
+      EXPECT_FALSE(meet) << "trial " << trial << " gap " << gap;
+    }
+    (meet ? met : missed)++;
+  }
+  EXPECT_GT(met, 150);  // both outcomes well covered (238 and 2,762 of 3,000)
+  EXPECT_GT(missed, 150);
+}
+
 struct Outcome {
   SolveResult result;
   PlanFile plan;

@@ -43,6 +43,18 @@ inline std::optional<Interval> unsafe_at(Vec2 p, const Segment& s, double reach)
   return Interval{lo, hi};
 }
 
+/// Whether the two segments' centres come closer than `reach` while both exist (the closest
+/// approach of their relative linear motion over the common times).
+inline bool segments_meet(const Segment& a, const Segment& b, double reach) {
+  const double t0 = std::max(a.t0, b.t0), t1 = std::min(a.t1, b.t1);
+  if (t0 > t1) return false;
+  const Vec2 d0 = (a.p0 + a.v * (t0 - a.t0)) - (b.p0 + b.v * (t0 - b.t0)), w = a.v - b.v;
+  const double ww = dot(w, w);
+  const double tau = ww > 0 ? std::clamp(-dot(d0, w) / ww, 0.0, t1 - t0) : 0.0;
+  const Vec2 d = d0 + w * tau;
+  return dot(d, d) < reach * reach;
+}
+
 /// A piece of the planned robot's move along an edge, relative to its departure: at time
 /// depart + tau in [ta, tb] it is at pa + v (tau - ta).
 struct Piece {

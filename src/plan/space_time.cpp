@@ -349,11 +349,7 @@ class Planner {
     push({g.start, 0, 0.0, 0.0, kNoParent, 0.0}, g.to_goal[g.start] / vmax);
     std::size_t expansions = 0;
     while (!open_.empty()) {
-      if ((++expansions & 255) == 0 && termination.should_stop()) {
-        cut = true;
-        return std::nullopt;
-      }
-      if (expansions > params_.max_expansions) return std::nullopt;
+      if (!another_expansion(expansions, params_.max_expansions, termination, cut)) return std::nullopt;
       const std::uint32_t id = std::get<2>(open_.top());
       open_.pop();
       const State s = states_[id];
@@ -395,23 +391,19 @@ class Planner {
     push_soft({g.start, 0, 0.0, 0.0, kNoParent, 0.0}, start.cost[0], g.to_goal[g.start] / vmax);
     std::size_t expansions = 0;
     while (!soft_open_.empty()) {
-      if ((++expansions & 255) == 0 && termination.should_stop()) {
-        cut = true;
-        return std::nullopt;
-      }
-      if (expansions > max_expansions) return std::nullopt;
+      if (!another_expansion(expansions, max_expansions, termination, cut)) return std::nullopt;
       const int met = std::get<1>(soft_open_.top());
       const std::uint32_t id = std::get<3>(soft_open_.top());
       soft_open_.pop();
-      const State s = soft_states_[id].state;
+      const State s = soft_states_[id];
       SoftNode& nd = soft_[s.node];
       if (dominated(nd.done[s.interval], met, s.arrival)) continue;
       nd.done[s.interval].push_back({met, s.arrival});
       const Interval here = nd.iv[s.interval];
       if (s.node == g.goal && here.second == kInf) {
         std::vector<State> chain;
-        for (std::uint32_t k = id; k != kNoParent; k = soft_states_[k].state.parent) {
-          if (soft_states_[k].state.parent_length >= 0) chain.push_back(soft_states_[k].state);
+        for (std::uint32_t k = id; k != kNoParent; k = soft_states_[k].parent) {
+          if (soft_states_[k].parent_length >= 0) chain.push_back(soft_states_[k]);  // not a wait
         }
         std::reverse(chain.begin(), chain.end());
         return trajectory(i, chain);
@@ -443,7 +435,7 @@ class Planner {
       const Box box{{std::min(a.p0.x, p1.x) - r, std::min(a.p0.y, p1.y) - r}, {std::max(a.p0.x, p1.x) + r, std::max(a.p0.y, p1.y) + r}};
       reservations_.query(box, ignore_, [&](const Segment& b) {
         if (ignore_[b.robot]) return;
-        if (segments_meet(a, b, radius + b.radius + 0.5 * pad_)) {
+        if (detail::segments_meet(a, b, radius + b.radius + 0.5 * pad_)) {
           out.push_back(b.robot);
           ignore_[b.robot] = 1;  // counted once
         }
@@ -455,6 +447,15 @@ class Planner {
 
  private:
   static constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
+  /// Counts one more expansion of a search: false once `budget` is spent, or (cut) once the
+  /// termination fired (asked every 256 expansions).
+  static bool another_expansion(std::size_t& expansions, std::size_t budget, const Termination& termination, bool& cut) {
+    if ((++expansions & 255) == 0 && termination.should_stop()) {
+      cut = true;
+      return false;
+    }
+    return expansions <= budget;
+  }
   struct State {
     std::uint32_t node = 0, interval = 0;
     double arrival = 0;
@@ -624,9 +625,6 @@ class Planner {
     std::vector<int> cost;
     std::vector<std::vector<std::pair<int, double>>> seen, done;  // (robots met, arrival), per interval
   };
-  struct SoftState {
-    State state;  // parent_length < 0: a wait at the same vertex
-  };
 
   const SoftNode& soft_intervals(std::uint32_t robot, std::uint32_t v) {
     auto [it, fresh] = soft_.try_emplace(v);
@@ -735,21 +733,10 @@ class Planner {
                  labels.end());
     labels.push_back({met, s.arrival});
     const auto id = static_cast<std::uint32_t>(soft_states_.size());
-    soft_states_.push_back({s});
+    soft_states_.push_back(s);
     soft_open_.push({f + penalty_ * met, met, -s.arrival, id});
   }
 
-  static bool segments_meet(const Segment& a, const Segment& b, double reach) {
-    const double t0 = std::max(a.t0, b.t0), t1 = std::min(a.t1, b.t1);
-    if (t0 > t1) return false;
-    const Vec2 pa = a.p0 + a.v * (t0 - a.t0), pb = b.p0 + b.v * (t0 - b.t0);
-    const Vec2 d0 = pa - pb, w = a.v - b.v;
-    const double ww = dot(w, w);
-    double tau = 0;
-    if (ww > 0) tau = std::clamp(-dot(d0, w) / ww, 0.0, t1 - t0);
-    const Vec2 d = d0 + w * tau;
-    return dot(d, d) < reach * reach;
-  }
 
   void push(const State& s, double f) {
     const auto id = static_cast<std::uint32_t>(states_.size());
@@ -806,7 +793,7 @@ class Planner {
   std::vector<State> states_;
   std::priority_queue<OpenItem, std::vector<OpenItem>, std::greater<>> open_;
   std::unordered_map<std::uint32_t, SoftNode> soft_;
-  std::vector<SoftState> soft_states_;
+  std::vector<State> soft_states_;  // parent_length < 0: a wait at the same vertex
   double penalty_ = 0;
   using SoftItem = std::tuple<double, int, double, std::uint32_t>;
   std::priority_queue<SoftItem, std::vector<SoftItem>, std::greater<>> soft_open_;
