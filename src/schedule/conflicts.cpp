@@ -1,6 +1,8 @@
 #include <cpsm/schedule/conflicts.hpp>
 #include <cpsm/geometry/limits.hpp>
 
+#include "large_arrays.hpp"
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Boost.Geometry's R-tree, GCC 12
 #endif
@@ -290,8 +292,11 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
   for (const Seg& seg : segs) ++first_seg[seg.robot + 1];
   for (std::size_t r = 0; r < robots.size(); ++r) first_seg[r + 1] += first_seg[r];
   auto settle_robot = [&](std::uint32_t ri) {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
-    std::vector<Entry> near;
+    // Kept per thread: fresh lists per robot would be freed and handed back to the system at
+    // the top of the heap, and touched anew (page faults) by the next robot.
+    thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
+    thread_local std::vector<Entry> near;
+    candidates.clear();
     for (std::size_t k = first_seg[ri]; k < first_seg[ri + 1]; ++k) {
       const Box& b = segs[k].box;
       near.clear();
@@ -305,6 +310,12 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
       return std::tie(segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
              std::tie(segs[y.second].robot, segs[y.first].index, segs[y.second].index);
     });
+    // About one zone per robot met: room for them in one go (no growth copies).
+    std::size_t met = 0;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      met += k == 0 || segs[candidates[k].second].robot != segs[candidates[k - 1].second].robot;
+    }
+    per_robot[ri].reserve(met);
     std::size_t c = 0;
     while (c < candidates.size()) {
       // Per pair too: one robot's pairs along a maze of shared corridors take seconds.
@@ -326,7 +337,7 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
   if (progress) progress({"scheduling", robots.size(), robots.size()});
   std::size_t count = 0;
   for (const auto& z : per_robot) count += z.size();
-  zones.reserve(count);
+  detail::reserve_large(zones, count);
   for (auto& z : per_robot) {
     std::move(z.begin(), z.end(), std::back_inserter(zones));
     std::vector<ConflictZone>().swap(z);

@@ -1,5 +1,7 @@
 #include <cpsm/schedule/network.hpp>
 
+#include "large_arrays.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,12 +36,16 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
                              const std::vector<std::vector<Hold>>& holds)
     : robots_(robots), limits_(limits), zones_(zones), lines_(robots.size()) {
   // Each zone's order edges: per side its slices' pairs, then the crossing points' pair.
-  zone_begin_.reserve(2 * zones.size() + 1);
+  if (2 * zones.size() >= (std::size_t{1} << 30)) throw std::length_error("timing network too large");
+  detail::reserve_large(zone_begin_, 2 * zones.size() + 1);
   zone_begin_.push_back(0);
   for (const ConflictZone& c : zones) {
-    zone_begin_.push_back(zone_begin_.back() + c.i_slices.size() + 1);
-    zone_begin_.push_back(zone_begin_.back() + c.j_slices.size() + 1);
+    const std::size_t sides = c.i_slices.size() + c.j_slices.size() + 2;
+    if (zone_begin_.back() + sides >= std::numeric_limits<std::uint32_t>::max()) throw std::length_error("timing network too large");
+    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.i_slices.size() + 1));
+    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.j_slices.size() + 1));
   }
+  detail::reserve_large(zone_edges_, zone_begin_.back());
   zone_edges_.assign(zone_begin_.back(), {0, 0});
   const std::size_t n = robots.size();
   zone_row_.assign(n + 1, 0);
@@ -80,13 +86,13 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     }
     std::sort(ends.begin(), ends.end());
     Timeline& l = lines_[r];
+    l.s.reserve(ends.size());  // not shrunk after: pages never written are never touched
     for (const auto& [x, slot] : ends) {
       if (l.s.empty() || !same_position(l.s.back(), x)) l.s.push_back(x);
       if (slot == kNoSlot) continue;
       auto& pair = zone_edges_[slot / 2];
       (slot % 2 ? pair.second : pair.first) = static_cast<std::uint32_t>(l.s.size() - 1);
     }
-    l.s.shrink_to_fit();
   });
   for (Timeline& l : lines_) {
     l.offset = total_;
@@ -116,12 +122,42 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
       l.hold[k] = 1;
     }
   }
+  detail::reserve_large(owner_, total_);
   owner_.resize(total_);
-  for (std::size_t r = 0; r < lines_.size(); ++r) {
-    std::fill(owner_.begin() + static_cast<std::ptrdiff_t>(lines_[r].offset),
-              owner_.begin() + static_cast<std::ptrdiff_t>(lines_[r].offset + lines_[r].s.size()),
-              static_cast<std::uint32_t>(r));
-  }
+  detail::reserve_large(alone_, total_);
+  alone_.resize(total_);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    const Timeline& l = lines_[r];
+    std::fill(owner_.begin() + static_cast<std::ptrdiff_t>(l.offset),
+              owner_.begin() + static_cast<std::ptrdiff_t>(l.offset + l.s.size()), static_cast<std::uint32_t>(r));
+    for (std::size_t k = 0; k < l.s.size(); ++k) alone_[l.offset + k] = profile_time_at(l.s[k], robots[r].length(), limits[r]);
+  });
+  for (std::size_t r = 0; r < n; ++r) any_accel_ |= static_cast<bool>(limits[r].max_accel);
+  // The order edges of both sides by their tails. ST is about when the second robot gets to
+  // the crossing point, not when it leaves it (it could otherwise wait on the point itself):
+  // that edge goes to the node before the crossing, and a solve weighs it ST less the time from
+  // there to the crossing.
+  detail::reserve_large(edge_row_, total_ + 1);
+  edge_row_.assign(total_ + 1, 0);
+  auto for_each_edge = [&](auto&& f) {
+    for (std::size_t side = 0; side < 2 * zones.size(); ++side) {
+      const std::size_t b = zone_begin_[side], e = zone_begin_[side + 1];
+      for (std::size_t k = b; k + 1 < e; ++k) f(zone_edges_[k].first, zone_edges_[k].second, side, kSliceEdge);
+      const std::uint32_t second = zone_edges_[e - 1].second;
+      const bool at_start = second == lines_[owner_[second]].offset;
+      f(zone_edges_[e - 1].first, at_start ? second : second - 1, side, at_start ? kCrossingAtStart : kBeforeCrossing);
+    }
+  };
+  // Counted into each row's end, then filled backwards (each row's end moves to its start).
+  for_each_edge([&](std::uint32_t from, std::uint32_t, std::size_t, EdgeKind) { ++edge_row_[from + 1]; });
+  for (std::size_t v = 0; v < total_; ++v) edge_row_[v + 1] += edge_row_[v];
+  detail::reserve_large(edges_, edge_row_.back());
+  edges_.resize(edge_row_.back());
+  for_each_edge([&](std::uint32_t from, std::uint32_t to, std::size_t side, EdgeKind kind) {
+    edges_[--edge_row_[from + 1]] = {to, static_cast<std::uint32_t>(side << 2 | kind)};
+  });
+  for (std::size_t v = 0; v < total_; ++v) edge_row_[v] = edge_row_[v + 1];
+  edge_row_[total_] = static_cast<std::uint32_t>(edges_.size());
 }
 
 std::size_t TimingNetwork::node(std::size_t r, double s) const { return lines_[r].index(s); }
@@ -146,75 +182,47 @@ std::vector<std::pair<std::size_t, std::size_t>> TimingNetwork::order_edges(std:
 
 TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, bool slices, double safe_time,
                                              const Termination& termination) const {
+  Scratch& w = scratch_;
   Solution sol;
-  sol.i_first = i_first;
+  sol.i_first = std::move(w.spare.i_first);
+  sol.i_first.assign(i_first.begin(), i_first.end());
+  sol.t = std::move(w.spare.t);
+  sol.stops = std::move(w.spare.stops);
+  w.spare = Solution{};
   const std::size_t n = robots_.size();
   const bool crossing_edges = safe_time > 0 || !slices;
-  enum EdgeKind { kSlice, kCrossingAtStart, kBeforeCrossing };
-  // The order edges in compressed rows (by their tail); the chains (each node to the next of
-  // its robot) stay implicit. ST is about when the second robot gets to the crossing point, not
-  // when it leaves it (it could otherwise wait on the point itself): that edge goes to the node
-  // before the crossing, less the time from there to it, and is reweighted as stops change that
-  // time.
-  // Work arrays kept from one solve to the next (fresh ones of this size cost page faults).
-  Scratch& w = scratch_;
-  auto& row = w.row;
-  auto& indegree = w.indegree;
-  row.assign(total_ + 1, 0);
-  indegree.assign(total_, 0);
-  auto for_each_edge = [&](auto&& f) {
-    for (std::size_t z = 0; z < zones_.size(); ++z) {
-      const auto pairs = zone_edges(z, i_first[z] != 0);
-      if (slices) {
-        for (std::size_t k = 0; k + 1 < pairs.size(); ++k) f(pairs[k].first, pairs[k].second, kSlice);
-      }
-      if (crossing_edges) {
-        const std::uint32_t second = pairs.back().second;
-        const bool at_start = second == lines_[owner_[second]].offset;
-        f(pairs.back().first, at_start ? second : second - 1, at_start ? kCrossingAtStart : kBeforeCrossing);
-      }
-    }
+  // An edge of the precomputed rows counts when its side is the chosen one and its kind is in
+  // the model; the robots' chains (each node to the next of its robot) stay implicit.
+  auto active = [&](OrderEdge e) {
+    const std::uint32_t side = e.tag >> 2, kind = e.tag & 3;
+    if ((i_first[side >> 1] != 0) != ((side & 1) == 0)) return false;
+    return kind == kSliceEdge ? slices : crossing_edges;
   };
-  for_each_edge([&](std::uint32_t from, std::uint32_t, EdgeKind) { ++row[from + 1]; });
-  for (std::size_t v = 0; v < total_; ++v) row[v + 1] += row[v];
-  auto& head = w.head;
-  auto& weight = w.weight;
-  auto& reweighted = w.reweighted;  // (edge, crossing node)
-  head.resize(row.back());
-  weight.assign(crossing_edges ? row.back() : 0, 0.0);  // slice edges weigh nothing
-  reweighted.clear();
-  {
-    auto& cursor = w.cursor;
-    cursor.assign(row.begin(), row.end() - 1);
-    for_each_edge([&](std::uint32_t from, std::uint32_t to, EdgeKind kind) {
-      const std::uint32_t e = cursor[from]++;
-      head[e] = to;
-      if (crossing_edges) weight[e] = kind == kSlice ? 0.0 : safe_time;
-      if (kind == kBeforeCrossing) reweighted.push_back({e, to + 1});
-      ++indegree[to];
-    });
-  }
+  // Work arrays kept from one solve to the next (fresh ones of this size cost page faults).
   sol.stops.resize(n);
   for (std::size_t r = 0; r < n; ++r) {
     if (lines_[r].hold.empty()) sol.stops[r].assign(lines_[r].s.size(), 0);
     else sol.stops[r].assign(lines_[r].hold.begin(), lines_[r].hold.end());
     sol.stops[r].front() = sol.stops[r].back() = 1;
   }
-  // The time from each node's predecessor to it: rest to rest over the leg between stops.
+  // The time from each node's predecessor to it: rest to rest over the leg between stops. At
+  // constant speed that is the step alone (stops change nothing). Otherwise the times are those
+  // of the plan's own knots (time_path), so that what the network promises is what the robots
+  // do: with an acceleration limit each ramp is cut into pieces of constant speed, which run
+  // ahead of the continuous profile while speeding up and behind it while slowing down, so the
+  // points' times are read off the leg's knots (linear between them), not off the profile.
   auto& chain_dt = w.chain_dt;
-  chain_dt.assign(total_, 0.0);
-  // The times are those of the plan's own knots (time_path), so that what the network promises
-  // is what the robots do: at constant speed the knots are exact; with an acceleration limit each
-  // ramp is cut into pieces of constant speed, which run ahead of the continuous profile while
-  // speeding up and behind it while slowing down, so the points' times are read off the leg's
-  // knots (linear between them), not off the profile.
+  if (any_accel_) {
+    detail::reserve_large(chain_dt, total_);
+    chain_dt.resize(total_);
+    for (std::size_t r = 0; r < n; ++r) {
+      for (std::size_t v = lines_[r].offset + 1; v < end_node(r); ++v) chain_dt[v] = constant_speed_step(v);
+    }
+  }
+  auto step = [&](std::size_t v) { return any_accel_ ? chain_dt[v] : constant_speed_step(v); };
   auto time_legs = [&](std::size_t r) {
     const Timeline& l = lines_[r];
     const auto& stop = sol.stops[r];
-    if (!limits_[r].max_accel) {
-      for (std::size_t k = 1; k < l.s.size(); ++k) chain_dt[l.offset + k] = constant_speed_step(l.offset + k);
-      return;
-    }
     for (std::size_t a = 0; a + 1 < l.s.size();) {
       std::size_t b = a + 1;
       while (!stop[b]) ++b;
@@ -240,11 +248,12 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       a = b;
     }
   };
-  for (std::size_t r = 0; r < n; ++r) time_legs(r);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (limits_[r].max_accel) time_legs(r);
+  }
   auto& remaining = w.remaining;
   auto& cursor = w.cursor;
   auto& work = w.work;
-  remaining.resize(total_);
   cursor.resize(n);
   work.reserve(n);
   // Acceleration-limited robots must come to rest where they wait: add stops where waits
@@ -255,14 +264,17 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       sol.timed_out = true;
       return sol;
     }
-    for (const auto& [e, crossing] : reweighted) weight[e] = safe_time - chain_dt[crossing];
-    sol.t.resize(total_);
-    std::fill(sol.t.begin(), sol.t.end(), 0.0);
+    detail::reserve_large(remaining, total_);
+    remaining.assign(total_, 0);
+    for (const OrderEdge& e : edges_) {
+      if (active(e)) ++remaining[e.head];
+    }
+    detail::reserve_large(sol.t, total_);
+    sol.t.assign(total_, 0.0);
     for (const Timeline& l : lines_) std::copy(l.release.begin(), l.release.end(), sol.t.begin() + static_cast<std::ptrdiff_t>(l.offset));
     // Longest paths in topological order (Kahn's, a robot at a time: each robot's chain is
     // followed until a point still waits for another robot's, so that its times are read and
     // written in sequence). Points never reached lie on or behind a cycle.
-    std::copy(indegree.begin(), indegree.end(), remaining.begin());
     std::size_t done = 0;
     work.clear();
     for (std::size_t r = 0; r < n; ++r) {
@@ -275,19 +287,23 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       const std::size_t first = lines_[r].offset, end = first + lines_[r].s.size();
       std::size_t v = cursor[r];
       for (; v < end && remaining[v] == 0; ++v, ++done) {
-        if (v > first) sol.t[v] = std::max(sol.t[v], sol.t[v - 1] + chain_dt[v]);
+        if (v > first) sol.t[v] = std::max(sol.t[v], sol.t[v - 1] + step(v));
         const double tv = sol.t[v];
-        for (std::uint32_t e = row[v]; e < row[v + 1]; ++e) {
-          const std::uint32_t w = head[e];
-          sol.t[w] = std::max(sol.t[w], crossing_edges ? tv + weight[e] : tv);
-          if (--remaining[w] == 0 && w == cursor[owner_[w]]) work.push_back(owner_[w]);
+        for (std::uint32_t k = edge_row_[v]; k < edge_row_[v + 1]; ++k) {
+          const OrderEdge e = edges_[k];
+          if (!active(e)) continue;
+          const std::uint32_t h = e.head;
+          const std::uint32_t kind = e.tag & 3;
+          const double weight = kind == kSliceEdge ? 0.0 : kind == kCrossingAtStart ? safe_time : safe_time - step(h + 1);
+          sol.t[h] = std::max(sol.t[h], tv + weight);
+          if (--remaining[h] == 0 && h == cursor[owner_[h]]) work.push_back(owner_[h]);
         }
       }
       cursor[r] = static_cast<std::uint32_t>(v);
     }
     if (done < total_) {
       for (std::size_t r = 0; r < n; ++r) {
-        for (std::size_t v = cursor[r]; v < lines_[r].offset + lines_[r].s.size(); ++v) sol.stuck.push_back(v);
+        if (cursor[r] < end_node(r)) sol.stuck.push_back(cursor[r]);
       }
       return sol;
     }
@@ -297,7 +313,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       bool added = false;
       for (std::size_t k = 1; k + 1 < l.s.size(); ++k) {
         if (sol.stops[r][k]) continue;
-        const double arrive = sol.t[l.offset + k - 1] + chain_dt[l.offset + k];
+        const double arrive = sol.t[l.offset + k - 1] + step(l.offset + k);
         if (sol.t[l.offset + k] > arrive + 1e-9 * std::max(1.0, arrive)) {
           sol.stops[r][k] = 1;
           added = true;
@@ -317,12 +333,11 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   return sol;
 }
 
-double TimingNetwork::constant_speed_step(std::size_t v) const {
-  const std::size_t r = owner_[v];
-  const Timeline& l = lines_[r];
-  const std::size_t k = v - l.offset;
-  return std::max(0.0, profile_time_at(l.s[k], robots_[r].length(), limits_[r]) -
-                           profile_time_at(l.s[k - 1], robots_[r].length(), limits_[r]));
+void TimingNetwork::recycle(Solution&& old) const {
+  Solution& spare = scratch_.spare;
+  if (old.t.capacity() > spare.t.capacity()) spare.t = std::move(old.t);
+  if (old.stops.size() > spare.stops.size()) spare.stops = std::move(old.stops);
+  if (old.i_first.capacity() > spare.i_first.capacity()) spare.i_first = std::move(old.i_first);
 }
 
 TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, std::vector<double> t, bool slices,

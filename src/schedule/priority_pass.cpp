@@ -1,4 +1,5 @@
 #include "priority_pass.hpp"
+#include "large_arrays.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,7 +54,9 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
 
   // Times of all robots timed so far; bounds of the robot being timed (indexed from its first
   // node).
-  std::vector<double> t(total, 0.0), lower, deadline;
+  std::vector<double> t, lower, deadline;
+  reserve_large(t, total);
+  t.assign(total, 0.0);
   std::vector<std::uint32_t> deadline_zone;
   std::vector<char> timed(n, 0), second_only(in.zones.size(), 0);
   auto start_of = [&](std::size_t v) { return v == net.first_node(net.owner(v)); };

@@ -1,5 +1,6 @@
 #include <cpsm/schedule/scheduler.hpp>
 
+#include "large_arrays.hpp"
 #include "online_order.hpp"
 #include "priority_pass.hpp"
 
@@ -179,10 +180,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   lap(result.seconds.network);
 
   // Each robot's time alone at full speed at every point of the network.
-  std::vector<double> free_t(total);
-  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
-    for (std::size_t v = network.first_node(r); v < network.end_node(r); ++v) free_t[v] = free_at(r, network.position(v));
-  });
+  const std::vector<double>& free_t = network.alone();
   auto decide = [&](const std::vector<double>& t) {
     // Each zone on its own (both cores; the same orders whatever the thread count).
     std::vector<char> i_first(zones.size(), 1);
@@ -214,7 +212,8 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     return a.first < b.first - eps || (a.first <= b.first + eps && a.second < b.second - eps * 10);
   };
   if (!best.ok) {
-    best = Solution{};  // its times are of no use now
+    network.recycle(std::move(best));  // its times are of no use now
+    best = Solution{};
     // The float rule made orders that wait on each other. Two ways to orders without a cycle:
     // (1) a prioritized pass (priority_pass.hpp): linear in the network, the critical robots
     // first, the others using the gaps between them;
@@ -292,8 +291,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       }
     }
     if (prioritized.ok && (!fallback.ok || !better(objective(fallback), objective(prioritized)))) {
+      network.recycle(std::move(fallback));
       fallback = std::move(prioritized);
       result.order_method = OrderMethod::kPrioritized;
+    } else {
+      network.recycle(std::move(prioritized));
     }
     if (!fallback.ok) {
       result.status = ScheduleStatus::kDeadlock;
@@ -319,7 +321,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       result.rounds_cut = true;
       break;
     }
-    if (!next.ok || next.makespan >= best.makespan - 1e-9) break;
+    if (!next.ok || next.makespan >= best.makespan - 1e-9) {
+      network.recycle(std::move(next));
+      break;
+    }
+    network.recycle(std::move(best));
     best = std::move(next);
   }
   lap(result.seconds.rounds);
@@ -385,9 +391,12 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
         if (result.order_evaluations >= budget || termination.should_stop()) return false;
         ++result.order_evaluations;
         Solution sol = solve_network(orders_of(seq));
-        if (sol.timed_out || !sol.ok) return false;
+        if (sol.timed_out || !sol.ok || !better(objective(sol), current)) {
+          network.recycle(std::move(sol));
+          return false;
+        }
         const auto value = objective(sol);
-        if (!better(value, current)) return false;
+        network.recycle(std::move(best));
         best = std::move(sol);
         current = value;
         ++result.order_improvements;
@@ -427,6 +436,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
 
   // The decisions with the times each robot passes the zone's crossing point.
   auto time_at = [&](std::size_t r, double s) { return time_reaching(result.trajectories[r], s); };
+  detail::reserve_large(result.decisions, zones.size());
   result.decisions.resize(zones.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, zones.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t z = range.begin(); z != range.end(); ++z) {

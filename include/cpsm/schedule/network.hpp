@@ -14,6 +14,7 @@
 #include <cpsm/schedule/conflicts.hpp>
 
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <utility>
@@ -40,7 +41,7 @@ class TimingNetwork {
     std::vector<char> i_first;           ///< per zone
     std::vector<double> t;               ///< per network node: when the robot passes it
     std::vector<std::vector<char>> stops;  ///< per robot and timeline point: comes to rest
-    std::vector<std::size_t> stuck;      ///< nodes on or behind a cycle, when not ok
+    std::vector<std::size_t> stuck;      ///< when not ok: per robot held up, its first node on or behind a cycle
     double makespan = 0.0;
     bool timed_out = false;              ///< the termination fired (not ok, no cycle implied)
   };
@@ -51,6 +52,10 @@ class TimingNetwork {
   /// first" (with slices off, that is the paper's node model).
   Solution solve(const std::vector<char>& i_first, bool slices, double safe_time,
                  const Termination& termination = {}) const;
+
+  /// Takes back a solution no longer needed: the next solve writes into its arrays (fresh
+  /// arrays of a large network's size cost more in page faults than the solve itself).
+  void recycle(Solution&& old) const;
 
   /// The solution for these orders when `t` already holds their earliest times (as the
   /// prioritized pass gives them at constant speed): checked against every constraint, with
@@ -67,6 +72,9 @@ class TimingNetwork {
   Timed trajectories(const Solution& solution) const;
 
   std::size_t node_count() const { return total_; }
+  /// Per node: when its robot would pass it alone at full speed (the motion profile from rest
+  /// to rest over the whole path).
+  const std::vector<double>& alone() const { return alone_; }
   /// The node of robot r at arc position s (s must be one of its timeline points).
   std::size_t node(std::size_t r, double s) const;
   std::size_t owner(std::size_t node) const { return owner_[node]; }
@@ -110,15 +118,26 @@ class TimingNetwork {
   std::size_t total_ = 0;
   std::vector<std::uint32_t> owner_;      // per node: its robot
   std::vector<NodePair> zone_edges_;      // per zone and side: its order edges, crossing last
-  std::vector<std::size_t> zone_begin_;   // 2 * zones + 1 offsets into zone_edges_
+  std::vector<std::uint32_t> zone_begin_;  // 2 * zones + 1 offsets into zone_edges_
   std::vector<std::size_t> zone_row_;     // per robot: its zones in zone_of_ (robots + 1 offsets)
   std::vector<std::uint32_t> zone_of_;
+  std::vector<double> alone_;             // per node: the time alone at full speed
+  /// Every order edge of both sides of every zone, in compressed rows by its tail (built once;
+  /// a solve skips the sides its orders do not choose): the head, and the side (2 z + 0 for "i
+  /// first", + 1 for "j first") shifted left by 2 over the edge's kind.
+  struct OrderEdge {
+    std::uint32_t head, tag;
+  };
+  enum EdgeKind : std::uint32_t { kSliceEdge = 0, kCrossingAtStart = 1, kBeforeCrossing = 2 };
+  std::vector<std::uint32_t> edge_row_;   // nodes + 1 offsets into edges_
+  std::vector<OrderEdge> edges_;
+  bool any_accel_ = false;
   /// The time robot owner(v) takes from node v - 1 to v at constant speed (any leg).
-  double constant_speed_step(std::size_t v) const;
+  double constant_speed_step(std::size_t v) const { return std::max(0.0, alone_[v] - alone_[v - 1]); }
   struct Scratch {                        // solve()'s work arrays, kept between calls
-    std::vector<std::uint32_t> row, indegree, head, remaining, cursor, work;
-    std::vector<double> weight, chain_dt;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> reweighted;
+    std::vector<std::uint32_t> remaining, cursor, work;
+    std::vector<double> chain_dt;
+    Solution spare;                       // recycled arrays
   };
   mutable Scratch scratch_;
 };

@@ -1,0 +1,50 @@
+#pragma once
+// Large work arrays (internal): reserved in one go, backed by transparent huge pages where the
+// system offers them and populated by one call instead of one page fault per 4 KB page. A fleet
+// of 1,000 crossing robots gives a timing network of 5 M nodes, and first touching its arrays
+// page by page costs more than solving it: on this project's benchmark machine (a virtual machine)
+// a fault costs about 11 µs, so 400 MB take 1.4 s to touch, against 0.05 s with huge pages and one
+// populate call (docs/BENCHMARKS.md, "Scale"). Elsewhere (another system, or a kernel without
+// MADV_POPULATE_WRITE, Linux < 5.14) the advice is ignored and the arrays behave as usual.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace cpsm::detail {
+
+/// Advises the kernel that [data, data + bytes) is a large array about to be written in full.
+inline void advise_large(void* data, std::size_t bytes) {
+#if defined(__linux__)
+  constexpr std::size_t kLarge = std::size_t{4} << 20;  // below this, faults cost little
+  if (bytes < kLarge) return;
+  constexpr std::uintptr_t kPage = 4096;
+  const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
+  const std::uintptr_t to = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
+  if (to <= from) return;
+#ifdef MADV_HUGEPAGE
+  (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_HUGEPAGE);
+#endif
+#ifndef MADV_POPULATE_WRITE
+  constexpr int MADV_POPULATE_WRITE = 23;  // Linux 5.14; older kernels answer EINVAL
+#endif
+  (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+/// v.reserve(n), and the new storage advised as above when it is large. Storage already there
+/// (a recycled array) is left alone: it has been touched.
+template <class T, class A>
+void reserve_large(std::vector<T, A>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  v.reserve(n);
+  advise_large(v.data(), v.capacity() * sizeof(T));
+}
+
+}  // namespace cpsm::detail
