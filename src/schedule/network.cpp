@@ -67,7 +67,10 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // as an index along its robot's timeline, then made global.
   constexpr std::size_t kNoSlot = std::numeric_limits<std::size_t>::max();
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
-    std::vector<std::pair<double, std::size_t>> ends{{0.0, kNoSlot}, {robots[r].length(), kNoSlot}};
+    // Kept per thread: a fresh list per robot would be handed back to the system at the top of
+    // the heap and touched anew (page faults) by the next robot.
+    thread_local std::vector<std::pair<double, std::size_t>> ends;
+    ends.assign({{0.0, kNoSlot}, {robots[r].length(), kNoSlot}});
     for (const std::uint32_t z : zones_of(r)) {
       const ConflictZone& c = zones[z];
       for (const bool i_first : {true, false}) {
