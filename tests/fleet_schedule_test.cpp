@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <tbb/global_control.h>
 #include <numeric>
+#include <random>
 
 namespace cpsm {
 namespace {
@@ -242,6 +243,53 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
       }
     }
   }
+}
+
+TEST(FleetSchedule, RecycledSolvesEqualFreshOnes) {
+  // A solve writes into the arrays of a schedule handed back (TimingNetwork::recycle): its result
+  // must be that of a fresh network, bit for bit, after solved, failed (cyclic) and recycled
+  // solves of other orders, with and without acceleration limits and ST.
+  int cyclic = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Fleet f = fleet(seed, 40, 90.0, 0.5);
+    if (seed % 2 == 0) {
+      for (MotionLimits& l : f.limits) l.max_accel.reset();
+    }
+    const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+    const TimingNetwork reused(f.robots, f.limits, zones);
+    std::mt19937_64 rng(seed);
+    for (int trial = 0; trial < 6; ++trial) {
+      std::vector<char> i_first(zones.size());
+      for (std::size_t z = 0; z < zones.size(); ++z) {
+        if (!zones[z].i_first_possible || !zones[z].j_first_possible) i_first[z] = zones[z].i_first_possible;
+        else if (trial % 3 == 0) i_first[z] = static_cast<char>(rng() & 1);  // random: may cycle
+        else i_first[z] = (zones[z].i < zones[z].j) == (trial % 3 == 1);     // a priority: acyclic
+      }
+      const double st = trial % 2 ? 1.5 : 0.0;
+      TimingNetwork::Solution mine = reused.solve(i_first, true, st);
+      const TimingNetwork fresh_network(f.robots, f.limits, zones);
+      const TimingNetwork::Solution fresh = fresh_network.solve(i_first, true, st);
+      ASSERT_EQ(mine.ok, fresh.ok) << "seed " << seed << ", trial " << trial;
+      EXPECT_EQ(mine.i_first, i_first);
+      if (mine.ok) {
+        EXPECT_EQ(mine.t, fresh.t) << "seed " << seed << ", trial " << trial;
+        EXPECT_EQ(mine.stops, fresh.stops);
+        EXPECT_EQ(mine.makespan, fresh.makespan);
+      } else {
+        ++cyclic;
+        // One stuck node per robot held up, each the first of its robot not reached.
+        EXPECT_EQ(mine.stuck, fresh.stuck);
+        ASSERT_FALSE(mine.stuck.empty());
+        std::vector<char> seen(f.robots.size(), 0);
+        for (const std::size_t v : mine.stuck) {
+          EXPECT_FALSE(seen[reused.owner(v)]) << "robot " << reused.owner(v) << " twice";
+          seen[reused.owner(v)] = 1;
+        }
+      }
+      reused.recycle(std::move(mine));
+    }
+  }
+  EXPECT_GT(cyclic, 0) << "no random orders cycled: the failed solves were not exercised";
 }
 
 TEST(FleetSchedule, NetworkSolveEqualsPlainRelaxation) {
