@@ -25,8 +25,11 @@ struct ConflictZone {
   std::size_t i = 0, j = 0;          ///< robots, i < j
   double ai = 0, bi = 0, aj = 0, bj = 0;  ///< the zone's extent along each path
   double ci = 0, cj = 0;             ///< where the paths are closest (the crossing point)
-  std::vector<ZoneSlice> i_slices;   ///< for "i passes first"
-  std::vector<ZoneSlice> j_slices;   ///< for "j passes first"
+  /// For "i passes first": the slices of i's extent, in order along i's path, each with the
+  /// other's range, less those implied by a later one (one that ends no later and whose other
+  /// range starts no earlier: its order constraint holds whenever the later one's does).
+  std::vector<ZoneSlice> i_slices;
+  std::vector<ZoneSlice> j_slices;   ///< for "j passes first", likewise along j's path
   /// "i first" is impossible when i ends inside the zone or j starts inside it (that robot
   /// would hold the zone forever, or from the start); likewise for j.
   bool i_first_possible = true;

@@ -1,0 +1,116 @@
+// Conflict zones and their slices (src/schedule/conflicts.cpp). A side's slices are order
+// constraints "the second does not reach other_from before the first has reached to"; kept
+// together they must forbid every placement of the two robots at which their discs overlap,
+// whatever slices were dropped as implied by later ones. Checked by brute force over a grid of
+// positions in each zone, on seeded random polylines (wide and narrow crossings, near-parallel
+// stretches, radius 0 to 1.5) and on robots sharing one lane in the same and opposite directions.
+#include <cpsm/schedule/conflicts.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+namespace cpsm {
+namespace {
+
+/// Every overlapping placement (s_i, s_j) inside a zone of the pair is forbidden, for each
+/// order, by some slice of some zone of the pair; and the slices kept are strictly increasing
+/// in both to and other_from (none is implied by a later one). Returns the placements checked.
+std::size_t check_slices(const std::vector<PathGeometry>& robots, const std::vector<ConflictZone>& zones,
+                         const ConflictParams& params = {}) {
+  std::size_t checked = 0;
+  for (const ConflictZone& c : zones) {
+    for (const auto* side : {&c.i_slices, &c.j_slices}) {
+      EXPECT_FALSE(side->empty());
+      for (std::size_t k = 1; k < side->size(); ++k) {
+        EXPECT_LT((*side)[k - 1].to, (*side)[k].to);
+        EXPECT_LT((*side)[k - 1].other_from, (*side)[k].other_from) << "slice " << k - 1 << " is implied by slice " << k;
+      }
+    }
+  }
+  for (const ConflictZone& c : zones) {
+    const PathGeometry& gi = robots[c.i];
+    const PathGeometry& gj = robots[c.j];
+    const double d = gi.radius + gj.radius + params.margin;
+    auto forbidden = [&](bool i_first, double si, double sj) {
+      for (const ConflictZone& o : zones) {
+        if (o.i != c.i || o.j != c.j) continue;
+        for (const ZoneSlice& sl : i_first ? o.i_slices : o.j_slices) {
+          const double first = i_first ? si : sj, second = i_first ? sj : si;
+          if (first < sl.to && second >= sl.other_from) return true;
+        }
+      }
+      return false;
+    };
+    constexpr int kSteps = 48;
+    for (int a = 0; a <= kSteps; ++a) {
+      for (int b = 0; b <= kSteps; ++b) {
+        const double si = c.ai + (c.bi - c.ai) * a / kSteps, sj = c.aj + (c.bj - c.aj) * b / kSteps;
+        if (distance(gi.at(si), gj.at(sj)) >= d - 1e-6) continue;
+        ++checked;
+        // An order is checked where it is possible (no robot ends, or the other starts, inside).
+        if (c.i_first_possible) {
+          EXPECT_TRUE(forbidden(true, si, sj)) << "robots " << c.i << ", " << c.j << " at " << si << ", " << sj << ": i first";
+        }
+        if (c.j_first_possible) {
+          EXPECT_TRUE(forbidden(false, si, sj)) << "robots " << c.i << ", " << c.j << " at " << si << ", " << sj << ": j first";
+        }
+        if (::testing::Test::HasFailure()) return checked;
+      }
+    }
+  }
+  return checked;
+}
+
+TEST(Conflicts, SlicesForbidEveryOverlapOnRandomPolylines) {
+  std::size_t checked = 0, zones_seen = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> coord(0.0, 20.0), radius(0.0, 1.5), unit(0.0, 1.0);
+    std::vector<PathGeometry> robots;
+    for (int r = 0; r < 14; ++r) {
+      Path p{{coord(rng), coord(rng)}};
+      const int bends = 1 + static_cast<int>(rng() % 4);
+      for (int k = 0; k < bends; ++k) {
+        // Every third robot runs near the x axis's direction: long near-parallel stretches.
+        const Vec2 step = r % 3 == 0 ? Vec2{4 + 4 * unit(rng), unit(rng) - 0.5} : Vec2{coord(rng) - 10, coord(rng) - 10};
+        p.push_back(p.back() + step);
+      }
+      robots.push_back(PathGeometry::of(p, r % 5 == 0 ? 0.0 : radius(rng)));
+    }
+    const std::vector<ConflictZone> zones = find_conflicts(robots);
+    zones_seen += zones.size();
+    checked += check_slices(robots, zones);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(zones_seen, 200u);
+  EXPECT_GT(checked, 10'000u);
+}
+
+TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
+  // Same direction a little behind, opposite directions head-on, and a lane that turns.
+  for (const double r : {0.0, 0.3, 1.0}) {
+    std::vector<PathGeometry> robots{
+        PathGeometry::of({{0, 0}, {30, 0}}, r),
+        PathGeometry::of({{-3, 0.2}, {27, 0.2}}, r),
+        PathGeometry::of({{30, -0.1}, {0, -0.1}}, r),
+        PathGeometry::of({{5, 0}, {15, 0}, {15, 10}}, r),
+    };
+    const std::vector<ConflictZone> zones = find_conflicts(robots);
+    std::size_t longest = 0;
+    for (const ConflictZone& c : zones) longest = std::max({longest, c.i_slices.size(), c.j_slices.size()});
+    EXPECT_GT(longest, 3u) << "a shared stretch keeps its slices (radius " << r << ")";
+    const std::size_t checked = check_slices(robots, zones);
+    if (r > 0) {  // points overlap only where the paths coincide: nothing to sample
+      EXPECT_GE(zones.size(), 5u);
+      EXPECT_GT(checked, 500u);
+    } else {
+      EXPECT_GE(zones.size(), 1u);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cpsm
