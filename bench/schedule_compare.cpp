@@ -30,9 +30,9 @@ struct Timing {
 
 /// Earliest times for the zones in `subset` with these orders (others unconstrained).
 Timing evaluate(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
-                const std::vector<ConflictZone>& zones, const std::vector<std::size_t>& subset,
+                const ConflictZones& zones, const std::vector<std::size_t>& subset,
                 const std::vector<char>& i_first, bool trajectories) {
-  std::vector<ConflictZone> chosen;
+  ConflictZones chosen;
   std::vector<char> orders;
   for (std::size_t z : subset) {
     chosen.push_back(zones[z]);
@@ -54,7 +54,7 @@ Timing evaluate(const std::vector<PathGeometry>& robots, const std::vector<Motio
 struct Search {
   const std::vector<PathGeometry>& robots;
   const std::vector<MotionLimits>& limits;
-  const std::vector<ConflictZone>& zones;
+  const ConflictZones& zones;
   std::vector<std::size_t> sequence;  // zones in the order they are decided
   std::vector<char> i_first, best_orders;
   double best = 0;
@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
     const std::vector<RobotPath> paths = plan_paths(s, planner);
     const auto robots = path_geometries(s, paths);
     const auto limits = motion_limits(s);
-    const std::vector<ConflictZone> zones = find_conflicts(robots);
+    const ConflictZones zones = find_conflicts(robots);
     if (zones.empty() || zones.size() > 40) continue;
     bool impossible = false;
     for (const ConflictZone& c : zones) impossible |= !c.i_first_possible && !c.j_first_possible;

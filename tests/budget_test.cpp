@@ -192,8 +192,8 @@ TEST(Linear, ConflictZonesAreThoseOfEachPairAlone) {
     options.repair = false;
     const std::vector<RobotPath> paths = plan_paths(s, options.planner);
     const std::vector<PathGeometry> all = path_geometries(s, paths);
-    const std::vector<ConflictZone> zones = find_conflicts(all);
-    std::vector<ConflictZone> pairwise;
+    const ConflictZones zones = find_conflicts(all);
+    ConflictZones pairwise;
     for (std::size_t i = 0; i < all.size(); ++i) {
       for (std::size_t j = i + 1; j < all.size(); ++j) {
         for (ConflictZone z : find_conflicts({all[i], all[j]})) {

@@ -18,7 +18,7 @@ namespace {
 /// Every overlapping placement (s_i, s_j) inside a zone of the pair is forbidden, for each
 /// order, by some slice of some zone of the pair; and the slices kept are strictly increasing
 /// in both to and other_from (none is implied by a later one). Returns the placements checked.
-std::size_t check_slices(const std::vector<PathGeometry>& robots, const std::vector<ConflictZone>& zones,
+std::size_t check_slices(const std::vector<PathGeometry>& robots, const ConflictZones& zones,
                          const ConflictParams& params = {}) {
   std::size_t checked = 0;
   for (const ConflictZone& c : zones) {
@@ -80,7 +80,7 @@ TEST(Conflicts, SlicesForbidEveryOverlapOnRandomPolylines) {
       }
       robots.push_back(PathGeometry::of(p, r % 5 == 0 ? 0.0 : radius(rng)));
     }
-    const std::vector<ConflictZone> zones = find_conflicts(robots);
+    const ConflictZones zones = find_conflicts(robots);
     zones_seen += zones.size();
     checked += check_slices(robots, zones);
     if (HasFailure()) return;
@@ -98,7 +98,7 @@ TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
         PathGeometry::of({{30, -0.1}, {0, -0.1}}, r),
         PathGeometry::of({{5, 0}, {15, 0}, {15, 10}}, r),
     };
-    const std::vector<ConflictZone> zones = find_conflicts(robots);
+    const ConflictZones zones = find_conflicts(robots);
     std::size_t longest = 0;
     for (const ConflictZone& c : zones) longest = std::max({longest, c.i_slices.size(), c.j_slices.size()});
     EXPECT_GT(longest, 3u) << "a shared stretch keeps its slices (radius " << r << ")";
@@ -110,6 +110,52 @@ TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
       EXPECT_GE(zones.size(), 1u);
     }
   }
+}
+
+TEST(Conflicts, ZoneListsCopyTheirSlicesAndAppendFromThemselves) {
+  // Zones hold views into their list's one slice array: a copy must point at its own copy, and
+  // appending a zone of the same list while the array grows must copy the right slices.
+  std::vector<PathGeometry> robots;
+  for (int r = 0; r < 8; ++r) {
+    robots.push_back(PathGeometry::of({{0.0, 2.0 * r}, {40.0, 2.0 * r + 1.0}}, 0.6));     // near-parallel lanes
+    robots.push_back(PathGeometry::of({{3.0 + 4.0 * r, -2.0}, {3.5 + 4.0 * r, 20.0}}, 0.4));  // crossing them
+  }
+  auto same = [](const ConflictZone& a, const ConflictZone& b) {
+    if (a.i != b.i || a.j != b.j || a.i_slices.size() != b.i_slices.size() || a.j_slices.size() != b.j_slices.size()) return false;
+    for (std::size_t k = 0; k < a.i_slices.size(); ++k) {
+      if (a.i_slices[k].to != b.i_slices[k].to || a.i_slices[k].other_from != b.i_slices[k].other_from) return false;
+    }
+    for (std::size_t k = 0; k < a.j_slices.size(); ++k) {
+      if (a.j_slices[k].to != b.j_slices[k].to || a.j_slices[k].other_from != b.j_slices[k].other_from) return false;
+    }
+    return true;
+  };
+  ConflictZones copy;
+  {
+    const ConflictZones found = find_conflicts(robots);
+    ASSERT_GT(found.size(), 40u);
+    copy = found;
+    const ConflictZones again(found);
+    for (std::size_t z = 0; z < found.size(); ++z) {
+      EXPECT_TRUE(same(copy[z], found[z])) << z;
+      EXPECT_TRUE(same(again[z], found[z])) << z;
+      EXPECT_NE(copy[z].i_slices.data(), found[z].i_slices.data()) << "a copy must own its slices";
+    }
+    std::size_t slices = 0;
+    for (const ConflictZone& z : found) slices += z.i_slices.size() + z.j_slices.size();
+    EXPECT_EQ(found.slices().size(), slices);
+  }
+  // The original is gone; the copy still reads its own slices. Append every zone of it to
+  // itself, twice over (the slice array grows several times meanwhile).
+  const ConflictZones reference = copy;
+  const std::size_t n = copy.size();
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t z = 0; z < n; ++z) copy.push_back(copy[z]);
+  }
+  ASSERT_EQ(copy.size(), 3 * n);
+  for (std::size_t z = 0; z < copy.size(); ++z) EXPECT_TRUE(same(copy[z], reference[z % n])) << z;
+  const ConflictZones moved = std::move(copy);
+  for (std::size_t z = 0; z < moved.size(); ++z) EXPECT_TRUE(same(moved[z], reference[z % n])) << z;
 }
 
 }  // namespace

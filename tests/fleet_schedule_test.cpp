@@ -42,7 +42,7 @@ Fleet fleet(std::uint64_t seed, int robots, double size, double radius) {
 }
 
 /// One global priority by float (the scheduler's last resort), for comparison.
-double global_priority_makespan(const Fleet& f, const std::vector<ConflictZone>& zones) {
+double global_priority_makespan(const Fleet& f, const ConflictZones& zones) {
   const TimingNetwork network(f.robots, f.limits, zones);
   std::vector<double> alone;
   for (std::size_t r = 0; r < f.robots.size(); ++r) alone.push_back(travel_time(f.robots[r].length(), f.limits[r]));
@@ -209,7 +209,7 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
       if (seed % 2 == 0) {
         for (MotionLimits& l : f.limits) l.max_accel.reset();  // every robot at constant speed
       }
-      const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+      const ConflictZones zones = find_conflicts(f.robots);
       const TimingNetwork network(f.robots, f.limits, zones);
       std::vector<double> free_t(network.node_count()), floats;
       double longest = 0;
@@ -255,7 +255,7 @@ TEST(FleetSchedule, RecycledSolvesEqualFreshOnes) {
     if (seed % 2 == 0) {
       for (MotionLimits& l : f.limits) l.max_accel.reset();
     }
-    const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+    const ConflictZones zones = find_conflicts(f.robots);
     const TimingNetwork reused(f.robots, f.limits, zones);
     std::mt19937_64 rng(seed);
     for (int trial = 0; trial < 6; ++trial) {
@@ -298,7 +298,7 @@ TEST(FleetSchedule, NetworkSolveEqualsPlainRelaxation) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Fleet f = fleet(seed, 30, 80.0, 0.5);
     for (MotionLimits& l : f.limits) l.max_accel.reset();
-    const std::vector<ConflictZone> zones = find_conflicts(f.robots);
+    const ConflictZones zones = find_conflicts(f.robots);
     const TimingNetwork network(f.robots, f.limits, zones);
     std::vector<char> i_first(zones.size());
     for (std::size_t z = 0; z < zones.size(); ++z) i_first[z] = zones[z].i < zones[z].j;  // one priority: acyclic

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <functional>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tuple>
 #include <numeric>
@@ -22,6 +24,66 @@
 namespace cpsm {
 
 Vec2 ConflictZone::where() const { return point; }
+
+ConflictZones::ConflictZones(const ConflictZones& other) : zones_(other.zones_), slices_(other.slices_) {
+  rebase(other.slices_.data());
+}
+
+ConflictZones& ConflictZones::operator=(const ConflictZones& other) {
+  if (this == &other) return *this;
+  zones_ = other.zones_;
+  slices_ = other.slices_;
+  rebase(other.slices_.data());
+  return *this;
+}
+
+void ConflictZones::clear() {
+  zones_.clear();
+  slices_.clear();
+}
+
+void ConflictZones::reserve(std::size_t zones, std::size_t slices) { grow(zones, slices, true); }
+
+void ConflictZones::grow(std::size_t zones, std::size_t slices, bool populate) {
+  detail::reserve_large(zones_, zones, populate);
+  const ZoneSlice* old_base = slices_.data();
+  detail::reserve_large(slices_, slices, populate);
+  if (slices_.data() != old_base) rebase(old_base);
+}
+
+void ConflictZones::rebase(const ZoneSlice* old_base) {
+  auto moved = [&](std::span<const ZoneSlice> v) {
+    if (v.empty()) return std::span<const ZoneSlice>{};
+    return std::span<const ZoneSlice>{slices_.data() + (v.data() - old_base), v.size()};
+  };
+  for (ConflictZone& z : zones_) {
+    z.i_slices = moved(z.i_slices);
+    z.j_slices = moved(z.j_slices);
+  }
+}
+
+void ConflictZones::push_back(const ConflictZone& zone, std::span<const ZoneSlice> i, std::span<const ZoneSlice> j) {
+  ConflictZone copy = zone;  // `zone` may be one of ours
+  const std::size_t at = slices_.size(), need = at + i.size() + j.size();
+  if (need > slices_.capacity() || zones_.size() == zones_.capacity()) {
+    // Growing moves the slices: views into them (i, j) are kept as offsets.
+    const std::less<const ZoneSlice*> before;
+    const ZoneSlice* base = slices_.data();
+    auto offset = [&](std::span<const ZoneSlice> v) -> std::ptrdiff_t {
+      if (v.empty() || before(v.data(), base) || !before(v.data(), base + at)) return -1;
+      return v.data() - base;
+    };
+    const std::ptrdiff_t io = offset(i), jo = offset(j);
+    grow(std::max<std::size_t>(2 * zones_.size(), 16), std::max<std::size_t>(2 * slices_.capacity(), need), false);
+    if (io >= 0) i = {slices_.data() + io, i.size()};
+    if (jo >= 0) j = {slices_.data() + jo, j.size()};
+  }
+  slices_.insert(slices_.end(), i.begin(), i.end());
+  slices_.insert(slices_.end(), j.begin(), j.end());
+  copy.i_slices = {slices_.data() + at, i.size()};
+  copy.j_slices = {slices_.data() + at + i.size(), j.size()};
+  zones_.push_back(copy);
+}
 
 namespace {
 
@@ -137,11 +199,10 @@ bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, 
   return true;
 }
 
-std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry& other,
-                                   const std::vector<const Piece*>& pieces, bool self_is_i, double lo,
-                                   double hi, double d, int max_slices) {
+void make_slices(const PathGeometry& self, const PathGeometry& other, const std::vector<const Piece*>& pieces,
+                 bool self_is_i, double lo, double hi, double d, int max_slices, std::vector<ZoneSlice>& out) {
   const int k = limits::clamped_count(std::ceil((hi - lo) / std::max(d, 1e-12)), 1, max_slices);
-  std::vector<ZoneSlice> out;
+  out.clear();
   for (int n = 0; n < k; ++n) {
     const double from = lo + (hi - lo) * n / k, to = n + 1 == k ? hi : lo + (hi - lo) * (n + 1) / k;
     double olo = INFINITY, ohi = -INFINITY;
@@ -172,7 +233,6 @@ std::vector<ZoneSlice> make_slices(const PathGeometry& self, const PathGeometry&
     }
   }
   out.erase(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(kept));
-  return out;
 }
 
 struct Seg {
@@ -184,7 +244,7 @@ struct Seg {
 /// robot rj), advancing c past them.
 void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std::uint32_t rj,
                  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& candidates, std::size_t& c,
-                 const std::vector<Seg>& segs, const ConflictParams& params, std::vector<ConflictZone>& zones) {
+                 const std::vector<Seg>& segs, const ConflictParams& params, ConflictZones& zones) {
   const PathGeometry& gi = robots[ri];
   const PathGeometry& gj = robots[rj];
   const double d = gi.radius + gj.radius + params.margin;
@@ -192,6 +252,7 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
   thread_local std::vector<Piece> pieces;
   thread_local std::vector<std::size_t> parent, roots;
   thread_local std::vector<const Piece*> members;
+  thread_local std::vector<ZoneSlice> i_slices, j_slices;
   pieces.clear();
   for (; c < candidates.size() && segs[candidates[c].second].robot == rj; ++c) {
     const std::uint32_t si = segs[candidates[c].first].index, sj = segs[candidates[c].second].index;
@@ -250,8 +311,8 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
       }
     }
     z.point = lerp(gi.at(z.ci), gj.at(z.cj), 0.5);
-    z.i_slices = make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices);
-    z.j_slices = make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices);
+    make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices, i_slices);
+    make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices, j_slices);
     // Who holds the zone from the start or for ever after, judged slice by slice (the zone's
     // bounding box would see conflicts at the corners that do not exist).
     auto holds = [&](const std::vector<ZoneSlice>& slices, double self_length) {
@@ -262,15 +323,15 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
       }
       return !self_ends_in && !other_starts_in;
     };
-    z.i_first_possible = holds(z.i_slices, gi.length());
-    z.j_first_possible = holds(z.j_slices, gj.length());
-    zones.push_back(std::move(z));
+    z.i_first_possible = holds(i_slices, gi.length());
+    z.j_first_possible = holds(j_slices, gj.length());
+    zones.push_back(z, i_slices, j_slices);
   }
 }
 
 }  // namespace
 
-std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params,
+ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params,
                                          const Termination& termination, const ProgressFn& progress) {
   // Segment boxes, padded below by the largest radius sum.
   double max_r = 0;
@@ -284,7 +345,7 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
       segs.push_back({r, k, box});
     }
   }
-  std::vector<ConflictZone> zones;
+  ConflictZones zones;
   if (robots.size() < 2) return zones;
   const double pad = 2 * max_r + params.margin;
   // Broad phase: an R-tree of the segment boxes (bulk loaded), queried with each segment's box
@@ -299,9 +360,15 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
     entries.push_back({BBox(BPoint(segs[k].box.min.x, segs[k].box.min.y), BPoint(segs[k].box.max.x, segs[k].box.max.y)), k});
   }
   const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
-  // Each robot's zones with the robots after it, found in parallel (both cores), kept per robot
-  // and joined in robot order: the same list whatever the thread count.
-  std::vector<std::vector<ConflictZone>> per_robot(robots.size());
+  // Each robot's zones with the robots after it, found in parallel (both cores), kept in one
+  // list per thread (each robot's a range of it) and joined in robot order: the same list
+  // whatever the thread count.
+  tbb::enumerable_thread_specific<ConflictZones> lists;
+  struct Found {
+    const ConflictZones* list = nullptr;
+    std::size_t begin = 0, end = 0;
+  };
+  std::vector<Found> found(robots.size());
   std::vector<std::size_t> first_seg(robots.size() + 1, 0);
   for (const Seg& seg : segs) ++first_seg[seg.robot + 1];
   for (std::size_t r = 0; r < robots.size(); ++r) first_seg[r + 1] += first_seg[r];
@@ -324,19 +391,16 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
       return std::tie(segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
              std::tie(segs[y.second].robot, segs[y.first].index, segs[y.second].index);
     });
-    // About one zone per robot met: room for them in one go (no growth copies).
-    std::size_t met = 0;
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      met += k == 0 || segs[candidates[k].second].robot != segs[candidates[k - 1].second].robot;
-    }
-    per_robot[ri].reserve(met);
+    ConflictZones& mine = lists.local();
+    found[ri] = {&mine, mine.size(), mine.size()};
     std::size_t c = 0;
     while (c < candidates.size()) {
       // Per pair too: one robot's pairs along a maze of shared corridors take seconds.
       if (termination.should_stop()) return;
       const std::uint32_t rj = segs[candidates[c].second].robot;
-      settle_pair(robots, ri, rj, candidates, c, segs, params, per_robot[ri]);
+      settle_pair(robots, ri, rj, candidates, c, segs, params, mine);
     }
+    found[ri].end = mine.size();
   };
   // Blocks of robots, so that progress is heard from this thread between them.
   constexpr std::size_t kBlock = 64;
@@ -349,12 +413,14 @@ std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots
     });
   }
   if (progress) progress({"scheduling", robots.size(), robots.size()});
-  std::size_t count = 0;
-  for (const auto& z : per_robot) count += z.size();
-  detail::reserve_large(zones, count);
-  for (auto& z : per_robot) {
-    std::move(z.begin(), z.end(), std::back_inserter(zones));
-    std::vector<ConflictZone>().swap(z);
+  std::size_t count = 0, slices = 0;
+  for (const Found& f : found) {
+    count += f.end - f.begin;
+    for (std::size_t z = f.begin; z < f.end; ++z) slices += (*f.list)[z].i_slices.size() + (*f.list)[z].j_slices.size();
+  }
+  zones.reserve(count, slices);
+  for (const Found& f : found) {
+    for (std::size_t z = f.begin; z < f.end; ++z) zones.push_back((*f.list)[z]);
   }
   return zones;
 }

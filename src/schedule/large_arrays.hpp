@@ -8,6 +8,7 @@
 // MADV_POPULATE_WRITE, Linux < 5.14) the advice is ignored and the arrays behave as usual.
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <vector>
 
 #if defined(__linux__)
@@ -16,8 +17,9 @@
 
 namespace cpsm::detail {
 
-/// Advises the kernel that [data, data + bytes) is a large array about to be written in full.
-inline void advise_large(void* data, std::size_t bytes) {
+/// Advises the kernel that [data, data + bytes) is a large array, to be written in full now
+/// (`populate`) or as it grows.
+inline void advise_large(void* data, std::size_t bytes, bool populate = true) {
 #if defined(__linux__)
   constexpr std::size_t kLarge = std::size_t{4} << 20;  // below this, faults cost little
   if (bytes < kLarge) return;
@@ -31,20 +33,31 @@ inline void advise_large(void* data, std::size_t bytes) {
 #ifndef MADV_POPULATE_WRITE
   constexpr int MADV_POPULATE_WRITE = 23;  // Linux 5.14; older kernels answer EINVAL
 #endif
-  (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
+  if (populate) (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
 #else
   (void)data;
   (void)bytes;
+  (void)populate;
 #endif
 }
 
-/// v.reserve(n), and the new storage advised as above when it is large. Storage already there
-/// (a recycled array) is left alone: it has been touched.
+/// v.reserve(n), and the new storage advised as above when it is large: populated when it is
+/// about to be filled (`populate`), else touched as it grows. Storage already there (a recycled
+/// array) is left alone: it has been touched.
 template <class T, class A>
-void reserve_large(std::vector<T, A>& v, std::size_t n) {
+void reserve_large(std::vector<T, A>& v, std::size_t n, bool populate = true) {
   if (v.capacity() >= n) return;
-  v.reserve(n);
-  advise_large(v.data(), v.capacity() * sizeof(T));
+  if (populate || v.empty()) {
+    v.reserve(n);
+    advise_large(v.data(), v.capacity() * sizeof(T), populate);
+    return;
+  }
+  // Growing: new storage advised before the old contents are copied into it.
+  std::vector<T, A> grown;
+  grown.reserve(n);
+  advise_large(grown.data(), grown.capacity() * sizeof(T), false);
+  grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  v.swap(grown);
 }
 
 }  // namespace cpsm::detail

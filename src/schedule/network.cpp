@@ -32,7 +32,7 @@ std::size_t TimingNetwork::Timeline::index(double x) const {
 
 TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
                              const std::vector<MotionLimits>& limits,
-                             const std::vector<ConflictZone>& zones,
+                             const ConflictZones& zones,
                              const std::vector<std::vector<Hold>>& holds)
     : robots_(robots), limits_(limits), zones_(zones), lines_(robots.size()) {
   // Each zone's order edges: per side its slices' pairs, then the crossing points' pair.

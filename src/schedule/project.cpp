@@ -143,7 +143,7 @@ void compute_times(ProjectDiagram& d, std::size_t robot_count) {
 }
 
 ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
-                             const std::vector<ConflictZone>& zones) {
+                             const ConflictZones& zones) {
   ProjectDiagram d;
   const std::size_t nr = robots.size();
   // Cluster zones into nodes: conflict points closer than the robots' sizes are one place.

@@ -87,7 +87,7 @@ bool first_come_first_served(const TimingNetwork& network, std::size_t z, const 
 /// Groups of zones whose crossing points lie within `reach(a, b)` of each other (union-find over
 /// a uniform grid of cell `cell`, so linear in the zones for bounded density).
 template <class Reach>
-std::vector<std::vector<std::size_t>> nearby_groups(const std::vector<ConflictZone>& zones, double cell,
+std::vector<std::vector<std::size_t>> nearby_groups(const ConflictZones& zones, double cell,
                                                     const Reach& reach) {
   std::vector<std::size_t> parent(zones.size());
   std::iota(parent.begin(), parent.end(), 0);

@@ -10,6 +10,7 @@
 #include <cpsm/plan/termination.hpp>
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace cpsm {
@@ -27,15 +28,58 @@ struct ConflictZone {
   double ci = 0, cj = 0;             ///< where the paths are closest (the crossing point)
   /// For "i passes first": the slices of i's extent, in order along i's path, each with the
   /// other's range, less those implied by a later one (one that ends no later and whose other
-  /// range starts no earlier: its order constraint holds whenever the later one's does).
-  std::vector<ZoneSlice> i_slices;
-  std::vector<ZoneSlice> j_slices;   ///< for "j passes first", likewise along j's path
+  /// range starts no earlier: its order constraint holds whenever the later one's does). Both
+  /// views are into the storage of the ConflictZones that holds the zone, valid as long as it.
+  std::span<const ZoneSlice> i_slices;
+  std::span<const ZoneSlice> j_slices;  ///< for "j passes first", likewise along j's path
   /// "i first" is impossible when i ends inside the zone or j starts inside it (that robot
   /// would hold the zone forever, or from the start); likewise for j.
   bool i_first_possible = true;
   bool j_first_possible = true;
   Vec2 where() const;  ///< filled by find_conflicts: midpoint of the two closest points
   Vec2 point;
+};
+
+/// The conflict zones of a team, in a deterministic order, with the slices of all of them in
+/// one array: a fleet of 1,000 crossing robots has 376,000 zones and 2.6 M slices, and a heap
+/// block per zone and side cost more than finding them. A sequence like std::vector: copies
+/// copy the slices and point the zones at the copies; moves keep them where they are.
+class ConflictZones {
+ public:
+  ConflictZones() = default;
+  ConflictZones(const ConflictZones& other);
+  ConflictZones& operator=(const ConflictZones& other);
+  ConflictZones(ConflictZones&&) noexcept = default;
+  ConflictZones& operator=(ConflictZones&&) noexcept = default;
+
+  std::size_t size() const { return zones_.size(); }
+  bool empty() const { return zones_.empty(); }
+  const ConflictZone& operator[](std::size_t z) const { return zones_[z]; }
+  /// The zone's fields may be changed; its slice views are to be left as they are.
+  ConflictZone& operator[](std::size_t z) { return zones_[z]; }
+  const ConflictZone& back() const { return zones_.back(); }
+  auto begin() const { return zones_.cbegin(); }
+  auto end() const { return zones_.cend(); }
+  auto begin() { return zones_.begin(); }
+  auto end() { return zones_.end(); }
+  /// Every slice, zone after zone (each zone's i slices, then its j slices).
+  std::span<const ZoneSlice> slices() const { return slices_; }
+
+  void clear();
+  void reserve(std::size_t zones, std::size_t slices);
+  /// Appends a copy of `zone` whose slices are copies of `i` and `j` (which may be views into
+  /// this list).
+  void push_back(const ConflictZone& zone, std::span<const ZoneSlice> i, std::span<const ZoneSlice> j);
+  /// Appends a copy of `zone` with copies of its own slices.
+  void push_back(const ConflictZone& zone) { push_back(zone, zone.i_slices, zone.j_slices); }
+
+ private:
+  std::vector<ConflictZone> zones_;
+  std::vector<ZoneSlice> slices_;
+  /// Room for this many zones and slices, written now (`populate`) or as they come.
+  void grow(std::size_t zones, std::size_t slices, bool populate);
+  /// Points every zone's views, which were into `old_base`, into slices_.
+  void rebase(const ZoneSlice* old_base);
 };
 
 struct ConflictParams {
@@ -48,7 +92,7 @@ struct ConflictParams {
 /// Every conflict zone of every pair of robots, in a deterministic order. When `termination`
 /// fires the list is incomplete: the caller must check it (schedule_paths reports kTimeout).
 /// `progress` hears of the robots done ("scheduling").
-std::vector<ConflictZone> find_conflicts(const std::vector<PathGeometry>& robots,
+ConflictZones find_conflicts(const std::vector<PathGeometry>& robots,
                                          const ConflictParams& params = {}, const Termination& termination = {},
                                          const ProgressFn& progress = {});
 

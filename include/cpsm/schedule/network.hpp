@@ -33,7 +33,7 @@ class TimingNetwork {
  public:
   /// `holds`: per robot (may be empty: none).
   TimingNetwork(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
-                const std::vector<ConflictZone>& zones,
+                const ConflictZones& zones,
                 const std::vector<std::vector<Hold>>& holds = {});
 
   struct Solution {
@@ -113,7 +113,7 @@ class TimingNetwork {
   };
   const std::vector<PathGeometry>& robots_;
   const std::vector<MotionLimits>& limits_;
-  const std::vector<ConflictZone>& zones_;
+  const ConflictZones& zones_;
   std::vector<Timeline> lines_;
   std::size_t total_ = 0;
   std::vector<std::uint32_t> owner_;      // per node: its robot

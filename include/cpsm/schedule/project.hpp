@@ -66,7 +66,7 @@ struct ProjectDiagram {
 };
 
 ProjectDiagram build_project(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
-                             const std::vector<ConflictZone>& zones);
+                             const ConflictZones& zones);
 
 /// The diagram of a plan file's paths (any plan, not only cpsm's) with its robots' limits:
 /// project_of_schedule of its paths' diagram and its trajectories.

@@ -75,7 +75,7 @@ struct ScheduleResult {
   std::vector<double> waiting;           ///< total waiting per robot
   std::vector<double> free_time;         ///< each robot's time alone at full speed
   double makespan = 0.0;
-  std::vector<ConflictZone> zones;
+  ConflictZones zones;
   std::vector<PassingDecision> decisions;
   OrderMethod order_method = OrderMethod::kFloatRule;
   /// Wall-clock seconds of each step (for benchmarks; not part of any output file).
