@@ -185,6 +185,8 @@ std::vector<std::pair<std::size_t, std::size_t>> TimingNetwork::order_edges(std:
 
 TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, bool slices, double safe_time,
                                              const Termination& termination) const {
+  // Work arrays kept from one solve to the next, and a recycled solution's arrays written
+  // into (fresh ones of this size cost page faults).
   Scratch& w = scratch_;
   Solution sol;
   sol.i_first = std::move(w.spare.i_first);
@@ -201,7 +203,6 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
     if ((i_first[side >> 1] != 0) != ((side & 1) == 0)) return false;
     return kind == kSliceEdge ? slices : crossing_edges;
   };
-  // Work arrays kept from one solve to the next (fresh ones of this size cost page faults).
   sol.stops.resize(n);
   for (std::size_t r = 0; r < n; ++r) {
     if (lines_[r].hold.empty()) sol.stops[r].assign(lines_[r].s.size(), 0);

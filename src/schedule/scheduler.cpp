@@ -391,11 +391,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
         if (result.order_evaluations >= budget || termination.should_stop()) return false;
         ++result.order_evaluations;
         Solution sol = solve_network(orders_of(seq));
-        if (sol.timed_out || !sol.ok || !better(objective(sol), current)) {
+        const auto value = sol.ok ? objective(sol) : current;
+        if (sol.timed_out || !sol.ok || !better(value, current)) {
           network.recycle(std::move(sol));
           return false;
         }
-        const auto value = objective(sol);
         network.recycle(std::move(best));
         best = std::move(sol);
         current = value;

@@ -13,8 +13,8 @@
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/schedule/conflicts.hpp>
 
-#include <cstddef>
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <utility>
