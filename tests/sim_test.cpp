@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <random>
 
 #include "scenes.hpp"
 
@@ -146,6 +147,47 @@ TEST(Simulate, RandomDelaysAreReproducible) {
     EXPECT_LE(a[k].at, plan.makespan);
   }
   EXPECT_NE(a[0].at, c[0].at);
+}
+
+// The clock that answers many queries on one trajectory gives exactly the walks' numbers, on
+// trajectories with waits (repeated knots), pieces of every length, and queries at knots, just
+// off them, before the start and past the end.
+TEST(TrajectoryClock, GivesTheWalksNumbersExactly) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> coordinate(-50, 50), gap(0, 3);
+  std::size_t checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Trajectory tr;
+    const int knots = 1 + static_cast<int>(rng() % 12);
+    double t = gap(rng);
+    for (int k = 0; k < knots; ++k) {
+      const bool wait = !tr.empty() && rng() % 3 == 0;
+      const bool tiny = !tr.empty() && rng() % 7 == 0;
+      Vec2 p = wait ? tr.back().p : Vec2{coordinate(rng), coordinate(rng)};
+      if (tiny) p = tr.back().p + Vec2{1e-12, 0};
+      tr.push_back({t, p});
+      t += gap(rng);
+    }
+    std::vector<double> queries{-1.0, 0.0, -1e-10, 1e-10};
+    double covered = 0;
+    for (std::size_t q = 1; q < tr.size(); ++q) {
+      covered += distance(tr[q - 1].p, tr[q].p);
+      for (double d : {0.0, 1e-9, -1e-9, 2e-9, -2e-9, 0.5}) queries.push_back(covered + d);
+    }
+    queries.push_back(covered * 2 + 1);
+    std::uniform_real_distribution<double> along(0, covered + 1);
+    for (int k = 0; k < 20; ++k) queries.push_back(along(rng));
+    const TrajectoryClock clock(tr);
+    for (double s : queries) {
+      EXPECT_EQ(clock.reaching(s), time_reaching(tr, s)) << "trial " << trial << " s " << s;
+      EXPECT_EQ(clock.leaving(s), time_leaving(tr, s)) << "trial " << trial << " s " << s;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10000u);
+  const Trajectory empty;
+  EXPECT_EQ(TrajectoryClock(empty).reaching(3), time_reaching(empty, 3));
+  EXPECT_EQ(TrajectoryClock(empty).leaving(3), time_leaving(empty, 3));
 }
 
 }  // namespace

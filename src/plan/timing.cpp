@@ -134,6 +134,40 @@ double time_leaving(const Trajectory& trajectory, double s) {
   return trajectory.empty() ? 0.0 : trajectory.back().t;
 }
 
+TrajectoryClock::TrajectoryClock(const Trajectory& trajectory) : trajectory_(&trajectory) {
+  covered_.reserve(trajectory.size());
+  double covered = 0;  // summed in the order the two walks above sum it: the same roundings
+  for (std::size_t q = 0; q < trajectory.size(); ++q) {
+    if (q > 0) covered += distance(trajectory[q - 1].p, trajectory[q].p);
+    covered_.push_back(covered);
+  }
+}
+
+double TrajectoryClock::reaching(double s) const {
+  const Trajectory& tr = *trajectory_;
+  if (tr.size() < 2) return tr.empty() ? 0.0 : tr.back().t;
+  // The first knot q >= 1 with covered_[q] >= s - 1e-9 (covered_ never decreases).
+  const auto it = std::lower_bound(covered_.begin() + 1, covered_.end(), s - 1e-9);
+  if (it == covered_.end()) return tr.back().t;
+  const std::size_t q = static_cast<std::size_t>(it - covered_.begin());
+  const double len = distance(tr[q - 1].p, tr[q].p);
+  const double u = len > 0 ? std::clamp((s - covered_[q - 1]) / len, 0.0, 1.0) : 0.0;
+  return tr[q - 1].t + u * (tr[q].t - tr[q - 1].t);
+}
+
+double TrajectoryClock::leaving(double s) const {
+  const Trajectory& tr = *trajectory_;
+  if (tr.size() < 2) return tr.empty() ? 0.0 : tr.back().t;
+  // The first knot q >= 1 past s + 1e-9 whose piece has a length (waits have none).
+  auto it = std::upper_bound(covered_.begin() + 1, covered_.end(), s + 1e-9);
+  for (; it != covered_.end(); ++it) {
+    const std::size_t q = static_cast<std::size_t>(it - covered_.begin());
+    const double len = distance(tr[q - 1].p, tr[q].p);
+    if (len > 0) return tr[q - 1].t + std::clamp((s - covered_[q - 1]) / len, 0.0, 1.0) * (tr[q].t - tr[q - 1].t);
+  }
+  return tr.back().t;
+}
+
 Path traced_path(const Trajectory& trajectory) {
   Path path;
   for (const Knot& k : trajectory) {

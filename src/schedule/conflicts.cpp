@@ -42,7 +42,7 @@ void ConflictZones::clear() {
   slices_.clear();
 }
 
-void ConflictZones::reserve(std::size_t zones, std::size_t slices) { grow(zones, slices, true); }
+void ConflictZones::reserve(std::size_t zones, std::size_t slices) { grow(zones, slices, false); }
 
 void ConflictZones::grow(std::size_t zones, std::size_t slices, bool populate) {
   detail::reserve_large(zones_, zones, populate);
@@ -361,8 +361,9 @@ ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const Conf
   }
   const bgi::rtree<Entry, bgi::rstar<16>> tree(entries.begin(), entries.end());
   // Each robot's zones with the robots after it, found in parallel (both cores), kept in one
-  // list per thread (each robot's a range of it) and joined in robot order: the same list
-  // whatever the thread count.
+  // list per thread (each robot's a range of it) and joined in robot order after each block of
+  // robots: the same list whatever the thread count, and the per-thread lists stay one block
+  // long (joined only at the end, they and the joined list were twice the zones' memory).
   tbb::enumerable_thread_specific<ConflictZones> lists;
   struct Found {
     const ConflictZones* list = nullptr;
@@ -411,17 +412,26 @@ ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const Conf
     tbb::parallel_for(lo, hi, [&](std::size_t ri) {
       if (!termination.should_stop()) settle_robot(static_cast<std::uint32_t>(ri));
     });
+    std::size_t block_zones = 0, block_slices = 0;
+    for (const ConflictZones& list : lists) {
+      block_zones += list.size();
+      block_slices += list.slices().size();
+    }
+    if (zones.size() + block_zones > zones.capacity() || zones.slices().size() + block_slices > zones.slice_capacity()) {
+      // Room for as many again per robot as so far (the later robots have fewer pairs after
+      // them, so this is rarely short): growing by doubling would copy the list and touch
+      // fresh memory again and again. Room not used is never touched.
+      const double scale = 1.25 * static_cast<double>(robots.size()) / static_cast<double>(hi);
+      zones.reserve(static_cast<std::size_t>(scale * static_cast<double>(zones.size() + block_zones)),
+                    static_cast<std::size_t>(scale * static_cast<double>(zones.slices().size() + block_slices)));
+    }
+    for (std::size_t ri = lo; ri < hi; ++ri) {
+      const Found& f = found[ri];
+      for (std::size_t z = f.begin; z < f.end; ++z) zones.push_back((*f.list)[z]);
+    }
+    for (ConflictZones& list : lists) list.clear();
   }
   if (progress) progress({"scheduling", robots.size(), robots.size()});
-  std::size_t count = 0, slices = 0;
-  for (const Found& f : found) {
-    count += f.end - f.begin;
-    for (std::size_t z = f.begin; z < f.end; ++z) slices += (*f.list)[z].i_slices.size() + (*f.list)[z].j_slices.size();
-  }
-  zones.reserve(count, slices);
-  for (const Found& f : found) {
-    for (std::size_t z = f.begin; z < f.end; ++z) zones.push_back((*f.list)[z]);
-  }
   return zones;
 }
 

@@ -3,6 +3,10 @@
 #include "large_arrays.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -22,6 +26,42 @@ Path sub_path(const PathGeometry& g, double from, double to) {
 }
 
 bool same_position(double a, double b) { return b - a <= 1e-12 * std::max(1.0, std::abs(b)); }
+
+/// Sorts by position (equal positions in any order: they become one node). A least-significant-
+/// digit radix sort on the positions' bits (flipped so that their order is that of the doubles,
+/// negative zero and tiny negative roundings included), a byte at a time, skipping the bytes in
+/// which all positions agree: a robot's timeline has thousands of positions, and a comparison
+/// sort of them was the network's largest cost.
+void sort_by_position(std::vector<std::pair<double, std::size_t>>& v) {
+  if (v.size() < 64) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  using Item = std::pair<std::uint64_t, std::size_t>;
+  thread_local std::vector<Item> a, b;
+  a.resize(v.size());
+  b.resize(v.size());
+  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  std::array<std::array<std::uint32_t, 256>, 8> count{};
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const std::uint64_t bits = std::bit_cast<std::uint64_t>(v[k].first);
+    const std::uint64_t key = bits & kSign ? ~bits : bits | kSign;
+    a[k] = {key, v[k].second};
+    for (int d = 0; d < 8; ++d) ++count[d][(key >> (8 * d)) & 0xff];
+  }
+  for (int d = 0; d < 8; ++d) {
+    auto& c = count[d];
+    if (std::find(c.begin(), c.end(), static_cast<std::uint32_t>(v.size())) != c.end()) continue;  // one digit for all
+    std::uint32_t sum = 0;
+    for (auto& x : c) sum += std::exchange(x, sum);
+    for (const Item& it : a) b[c[(it.first >> (8 * d)) & 0xff]++] = it;
+    a.swap(b);
+  }
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const std::uint64_t key = a[k].first;
+    v[k] = {std::bit_cast<double>(key & kSign ? key ^ kSign : ~key), a[k].second};
+  }
+}
 
 }  // namespace
 
@@ -70,7 +110,7 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     // Kept per thread: a fresh list per robot would be handed back to the system at the top of
     // the heap and touched anew (page faults) by the next robot.
     thread_local std::vector<std::pair<double, std::size_t>> ends;
-    ends.assign({{0.0, kNoSlot}, {robots[r].length(), kNoSlot}});
+    ends.assign({{0.0, kNoSlot}});
     for (const std::uint32_t z : zones_of(r)) {
       const ConflictZone& c = zones[z];
       for (const bool i_first : {true, false}) {
@@ -84,10 +124,11 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
         ends.push_back({r_is_i ? c.ci : c.cj, 2 * (begin + slices.size()) + (r_first ? 0 : 1)});
       }
     }
+    ends.push_back({robots[r].length(), kNoSlot});
     if (r < holds.size()) {
       for (const Hold& h : holds[r]) ends.push_back({std::clamp(h.s, 0.0, robots[r].length()), kNoSlot});
     }
-    std::sort(ends.begin(), ends.end());
+    sort_by_position(ends);
     Timeline& l = lines_[r];
     l.s.reserve(ends.size());  // not shrunk after: pages never written are never touched
     for (const auto& [x, slot] : ends) {
@@ -142,8 +183,11 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // there to the crossing.
   detail::reserve_large(edge_row_, total_ + 1);
   edge_row_.assign(total_ + 1, 0);
-  auto for_each_edge = [&](auto&& f) {
-    for (std::size_t side = 0; side < 2 * zones.size(); ++side) {
+  // Each robot's edges are those of the sides it passes first: their tails are its nodes, so
+  // robots count and fill disjoint parts of the rows (both cores), each in zone order.
+  auto for_each_edge_of = [&](std::size_t r, auto&& f) {
+    for (const std::uint32_t z : zones_of(r)) {
+      const std::size_t side = 2 * std::size_t{z} + (r == zones[z].i ? 0 : 1);
       const std::size_t b = zone_begin_[side], e = zone_begin_[side + 1];
       for (std::size_t k = b; k + 1 < e; ++k) f(zone_edges_[k].first, zone_edges_[k].second, side, kSliceEdge);
       const std::uint32_t second = zone_edges_[e - 1].second;
@@ -152,12 +196,16 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     }
   };
   // Counted into each row's end, then filled backwards (each row's end moves to its start).
-  for_each_edge([&](std::uint32_t from, std::uint32_t, std::size_t, EdgeKind) { ++edge_row_[from + 1]; });
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t, std::size_t, EdgeKind) { ++edge_row_[from + 1]; });
+  });
   for (std::size_t v = 0; v < total_; ++v) edge_row_[v + 1] += edge_row_[v];
   detail::reserve_large(edges_, edge_row_.back());
   edges_.resize(edge_row_.back());
-  for_each_edge([&](std::uint32_t from, std::uint32_t to, std::size_t side, EdgeKind kind) {
-    edges_[--edge_row_[from + 1]] = {to, static_cast<std::uint32_t>(side << 2 | kind)};
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t to, std::size_t side, EdgeKind kind) {
+      edges_[--edge_row_[from + 1]] = {to, static_cast<std::uint32_t>(side << 2 | kind)};
+    });
   });
   for (std::size_t v = 0; v < total_; ++v) edge_row_[v] = edge_row_[v + 1];
   edge_row_[total_] = static_cast<std::uint32_t>(edges_.size());
@@ -396,13 +444,14 @@ TimingNetwork::Timed TimingNetwork::trajectories(const Solution& solution) const
   out.trajectories.resize(n);
   out.arrival.assign(n, 0.0);
   out.waiting.assign(n, 0.0);
-  for (std::size_t r = 0; r < n; ++r) {
+  // Each robot on its own (both cores).
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     const Timeline& l = lines_[r];
     const auto& stop = solution.stops[r];
     Trajectory& traj = out.trajectories[r];
     if (robots_[r].length() == 0) {
       traj.push_back({0.0, robots_[r].path.front()});
-      continue;
+      return;
     }
     // Per leg between stops, the rest-to-rest (or constant-speed) motion departing at the
     // stop's time, never before the previous leg's end (the two are equal up to rounding).
@@ -422,8 +471,8 @@ TimingNetwork::Timed TimingNetwork::trajectories(const Solution& solution) const
       a = b;
     }
     out.arrival[r] = traj.back().t;
-    out.makespan = std::max(out.makespan, traj.back().t);
-  }
+  });
+  for (const Trajectory& traj : out.trajectories) out.makespan = std::max(out.makespan, traj.back().t);
   return out;
 }
 

@@ -13,8 +13,10 @@
 #include <limits>
 #include <functional>
 #include <numeric>
+#include <optional>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 namespace cpsm {
 
@@ -200,7 +202,24 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   const bool slices = params.model == ConflictModel::kContinuous;
   auto solve_network = [&](const std::vector<char>& i_first) { return network.solve(i_first, slices, st, termination); };
 
-  Solution best = solve_network(decide(free_t));
+  // When the float rule's orders wait on each other in a cycle, a prioritized pass gives the
+  // orders (see below); on networks too large for the online order it is the only way, so there
+  // it runs beside the float rule's solve, on the other core, and is dropped if not needed.
+  constexpr std::size_t kOnlineOrderNodes = 200'000;
+  std::vector<double> floats(n);
+  for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
+  const detail::PriorityPassInput pass_input{network, zones, free_t, floats, forced, forced_i_first, slices, st};
+  std::optional<detail::PriorityPassResult> by_priority;
+  bool pass_done = false;
+  Solution best;
+  if (total > kOnlineOrderNodes) {
+    tbb::parallel_invoke([&] { best = solve_network(decide(free_t)); },
+                         [&] { by_priority = detail::priority_pass(pass_input); });
+    pass_done = true;
+    if (best.ok) by_priority.reset();
+  } else {
+    best = solve_network(decide(free_t));
+  }
   if (best.timed_out) return timed_out("while timing the robots");
   auto objective = [&](const Solution& sol) {
     double soc = 0;
@@ -217,9 +236,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     // The float rule made orders that wait on each other. Two ways to orders without a cycle:
     // (1) a prioritized pass (priority_pass.hpp): linear in the network, the critical robots
     // first, the others using the gaps between them;
-    std::vector<double> floats(n);
-    for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
-    auto by_priority = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, slices, st});
+    if (!pass_done) by_priority = detail::priority_pass(pass_input);
     Solution prioritized;
     if (by_priority) {
       // At constant speed the pass's times are the network's own; otherwise solve for them.
@@ -230,7 +247,6 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     // (2) on networks of moderate size, or when (1) failed: the float rule's own orders, zone
     // by zone in the order the robots get there, each the preferred way unless that would close
     // a cycle with those already fixed (then the other way). The better of the two is kept.
-    constexpr std::size_t kOnlineOrderNodes = 200'000;
     Solution fallback;
     if (!prioritized.ok || total <= kOnlineOrderNodes) {
       const std::vector<char> preferred = decide(free_t);
@@ -435,7 +451,8 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   result.makespan = timed.makespan;
 
   // The decisions with the times each robot passes the zone's crossing point.
-  auto time_at = [&](std::size_t r, double s) { return time_reaching(result.trajectories[r], s); };
+  std::vector<TrajectoryClock> clocks(result.trajectories.begin(), result.trajectories.end());
+  auto time_at = [&](std::size_t r, double s) { return clocks[r].reaching(s); };
   detail::reserve_large(result.decisions, zones.size());
   result.decisions.resize(zones.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, zones.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {

@@ -107,8 +107,10 @@ SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) 
   const double tol = options.order_tolerance * std::max(1.0, result.planned_makespan);
   // "first, then second" holds where the second moves on from the edge of each slice no earlier
   // than the first has got through it (waiting on the edge is touching, not overlapping).
-  auto reach = [&](std::size_t r, double s) { return time_reaching(plan.robots[r].trajectory, s); };
-  auto leave = [&](std::size_t r, double s) { return time_leaving(plan.robots[r].trajectory, s); };
+  std::vector<TrajectoryClock> clocks;
+  for (const PlanRobot& r : plan.robots) clocks.emplace_back(r.trajectory);
+  auto reach = [&](std::size_t r, double s) { return clocks[r].reaching(s); };
+  auto leave = [&](std::size_t r, double s) { return clocks[r].leaving(s); };
   auto fits = [&](std::span<const ZoneSlice> slices, std::size_t first, std::size_t second) {
     for (const ZoneSlice& sl : slices) {
       if (leave(second, sl.other_from) < reach(first, sl.to) - tol) return false;

@@ -398,9 +398,10 @@ void adopt_space_time(const Scenario& scenario, const SolveOptions& options, Spa
     sched.zones.clear();
     result.method_note += "; the time limit ran out before the conflict zones were listed, so the plan states no passing orders";
   }
+  const std::vector<TrajectoryClock> clocks(st.trajectories.begin(), st.trajectories.end());
   for (std::size_t z = 0; z < sched.zones.size(); ++z) {
     const ConflictZone& zone = sched.zones[z];
-    const double ti = time_reaching(st.trajectories[zone.i], zone.ci), tj = time_reaching(st.trajectories[zone.j], zone.cj);
+    const double ti = clocks[zone.i].reaching(zone.ci), tj = clocks[zone.j].reaching(zone.cj);
     PassingDecision d;
     d.zone = z;
     d.first = ti <= tj ? zone.i : zone.j;

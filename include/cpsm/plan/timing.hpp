@@ -5,6 +5,7 @@
 #include <cpsm/plan/path.hpp>
 
 #include <optional>
+#include <vector>
 
 namespace cpsm {
 
@@ -33,6 +34,20 @@ double time_reaching(const Trajectory& trajectory, double s);
 /// The last time at which it is still at or before arc length s: when it moves on from s (its
 /// last knot's time at or beyond the end).
 double time_leaving(const Trajectory& trajectory, double s);
+
+/// time_reaching and time_leaving for many queries on one trajectory: the distance covered at
+/// each knot is summed once, so that each query is a binary search instead of a walk over the
+/// knots (a fleet's plan asks twice per conflict zone). The same numbers as the two functions.
+class TrajectoryClock {
+ public:
+  explicit TrajectoryClock(const Trajectory& trajectory);
+  double reaching(double s) const;  ///< = time_reaching(trajectory, s)
+  double leaving(double s) const;   ///< = time_leaving(trajectory, s)
+
+ private:
+  const Trajectory* trajectory_;
+  std::vector<double> covered_;  // per knot: arc length covered on arriving there
+};
 
 /// The path a trajectory moves along: its knots without repeats (waits) and without the knots in
 /// the middle of straight stretches (acceleration ramps are cut into many), so that conflicts

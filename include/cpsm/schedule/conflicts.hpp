@@ -66,7 +66,10 @@ class ConflictZones {
   std::span<const ZoneSlice> slices() const { return slices_; }
 
   void clear();
+  /// Room for this many zones and slices (address space: memory is touched as they come).
   void reserve(std::size_t zones, std::size_t slices);
+  std::size_t slice_capacity() const { return slices_.capacity(); }
+  std::size_t capacity() const { return zones_.capacity(); }
   /// Appends a copy of `zone` whose slices are copies of `i` and `j` (which may be views into
   /// this list).
   void push_back(const ConflictZone& zone, std::span<const ZoneSlice> i, std::span<const ZoneSlice> j);
