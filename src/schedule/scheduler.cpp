@@ -326,23 +326,57 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     best = std::move(fallback);
   }
   lap(result.seconds.orders);
-  // Improve: decide again with the times the current schedule actually gives, keep the best.
-  for (int round = 0; round < params.improvement_rounds; ++round) {
-    if (termination.should_stop()) {
-      result.rounds_cut = true;
-      break;
+  // The order search below: each evaluation solves the whole network, at most kSearchWork node
+  // visits in all, so that it costs a bounded multiple of the first schedule (none on large
+  // networks).
+  constexpr std::size_t kSearchWork = 4'000'000;
+  const std::size_t search_size = total + zones.size() * 8;
+  // A handful of evaluations could not move one robot through a point's sequence: none then.
+  constexpr std::size_t kFewestEvaluations = 8;
+  std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(std::max(params.order_search_evaluations, 0)),
+                                             kSearchWork / std::max<std::size_t>(search_size, 1));
+  if (budget < std::min<std::size_t>(kFewestEvaluations, static_cast<std::size_t>(std::max(params.order_search_evaluations, 0)))) budget = 0;
+  // Improve: decide again with the times the current schedule actually gives, while that
+  // shortens the makespan. The best of the rounds, or none (not ok) when none is better; `best`
+  // itself is only read.
+  auto improve = [&]() {
+    Solution improved;
+    for (int round = 0; round < params.improvement_rounds; ++round) {
+      if (termination.should_stop()) {
+        result.rounds_cut = true;
+        break;
+      }
+      const Solution& from = improved.ok ? improved : best;
+      Solution next = solve_network(decide(from.t));
+      if (next.timed_out) {
+        result.rounds_cut = true;
+        break;
+      }
+      if (!next.ok || next.makespan >= from.makespan - 1e-9) {
+        network.recycle(std::move(next));
+        break;
+      }
+      if (improved.ok) network.recycle(std::move(improved));
+      improved = std::move(next);
     }
-    Solution next = solve_network(decide(best.t));
-    if (next.timed_out) {
-      result.rounds_cut = true;
-      break;
+    return improved;
+  };
+  // Where no order search follows (large networks), the trajectories of the schedule so far are
+  // built beside the rounds, on the other core: on a fleet the rounds rarely find a shorter one,
+  // and then they are the answer (their time counts as the rounds').
+  std::optional<TimingNetwork::Timed> early;
+  {
+    Solution improved;
+    if (budget == 0 && params.improvement_rounds > 0) {
+      tbb::parallel_invoke([&] { improved = improve(); }, [&] { early = network.trajectories(best); });
+    } else {
+      improved = improve();
     }
-    if (!next.ok || next.makespan >= best.makespan - 1e-9) {
-      network.recycle(std::move(next));
-      break;
+    if (improved.ok) {
+      network.recycle(std::move(best));
+      best = std::move(improved);
+      early.reset();
     }
-    network.recycle(std::move(best));
-    best = std::move(next);
   }
   lap(result.seconds.rounds);
   // Re-sequencing crowded points. CPSM chooses each zone's order on its own (by float); where
@@ -350,15 +384,6 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   // wait twice. Here each crowded point's robots get one sequence, improved by moving one robot
   // at a time, every zone of the point ordered by it.
   if (params.order_search_evaluations > 0 && !zones.empty() && !termination.should_stop()) {
-    // Each evaluation solves the whole network: at most kSearchWork node visits in all, so that
-    // the search costs a bounded multiple of the first schedule (none on large networks).
-    constexpr std::size_t kSearchWork = 4'000'000;
-    const std::size_t size = total + zones.size() * 8;
-    // A handful of evaluations could not move one robot through a point's sequence: none then.
-    constexpr std::size_t kFewestEvaluations = 8;
-    std::size_t budget = std::min<std::size_t>(static_cast<std::size_t>(params.order_search_evaluations),
-                                               kSearchWork / std::max<std::size_t>(size, 1));
-    if (budget < std::min<std::size_t>(kFewestEvaluations, static_cast<std::size_t>(params.order_search_evaluations))) budget = 0;
     // Crowded points: zones whose crossing points lie within the robots' sizes of each other.
     double max_size = 0;
     for (const ConflictZone& c : zones) max_size = std::max(max_size, robots[c.i].radius + robots[c.j].radius);
@@ -444,7 +469,8 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   }
   lap(result.seconds.search);
   const std::vector<char>& i_first = best.i_first;
-  TimingNetwork::Timed timed = network.trajectories(best);
+  if (result.order_improvements > 0) early.reset();
+  TimingNetwork::Timed timed = early ? std::move(*early) : network.trajectories(best);
   result.trajectories = std::move(timed.trajectories);
   result.arrival = std::move(timed.arrival);
   result.waiting = std::move(timed.waiting);
