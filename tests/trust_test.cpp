@@ -814,5 +814,49 @@ TEST(Trust, VisibilityFloodListsWhatScanningEveryCornerLists) {
   EXPECT_GT(listed, pairs);  // lists are not empty on the whole
 }
 
+TEST(Trust, VisibilityFloodListsWhatScanningListsAtAnyAngle) {
+  // The flood leaves out the directions in which a segment cannot be tangent at the corner it
+  // leaves (the corner's edges' double wedge): on maps of large rotated polygons (solid cells,
+  // so the flood is used) with corners at every angle, acute and obtuse, convex and not, for
+  // every robot size, the lists are still exactly the definition's.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::size_t pairs = 0, listed = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    Workspace ws;
+    ws.bounds = {{0, 0}, {200, 200}};
+    for (int k = 0; k < 14; ++k) {
+      const Vec2 c{20 + 160 * u(rng), 20 + 160 * u(rng)};
+      const double turn = 2 * std::numbers::pi * u(rng), size = 8 + 14 * u(rng);
+      const int sides = 3 + static_cast<int>(rng() % 6);
+      Ring ring;
+      for (int q = 0; q < sides; ++q) {
+        // Every other vertex pulled in on some polygons: reflex corners too.
+        const double r = (trial % 2 == 1 && q % 2 == 1) ? size * (0.35 + 0.3 * u(rng)) : size * (0.8 + 0.2 * u(rng));
+        const double a = turn + 2 * std::numbers::pi * q / sides;
+        ring.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+      }
+      ws.obstacles.push_back(PolygonShape{ring});
+    }
+    for (const double radius : {0.0, 0.3, 1.7}) {
+      const Environment env(ws, radius);
+      const std::size_t n = env.corners().size();
+      ASSERT_GT(n, 10u);
+      for (int sample = 0; sample < 40; ++sample) {
+        const std::size_t k = rng() % n;
+        const auto& list = env.corner_neighbours(k);
+        std::vector<std::uint32_t> expected;
+        for (std::size_t j = 0; j < n; ++j) {
+          if (env.corner_pair_listed(k, j)) expected.push_back(static_cast<std::uint32_t>(j));
+        }
+        ++pairs;
+        listed += expected.size();
+        ASSERT_EQ(list, expected) << "trial " << trial << " radius " << radius << " corner " << k;
+      }
+    }
+  }
+  EXPECT_GT(listed, pairs);
+}
+
 }  // namespace
 }  // namespace cpsm

@@ -6,6 +6,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 #include <algorithm>
+#include <array>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/index/rtree.hpp>
@@ -472,6 +473,41 @@ class AngleCover {
   std::vector<std::pair<double, double>> parts_;  // disjoint, sorted
 };
 
+/// Covers the directions from corner c in which no listed segment can leave it: those whose
+/// line through c has c's two ring neighbours strictly on opposite sides (it cuts into the
+/// material at c: tangent_at is false). What is left is a double wedge as wide as the corner's
+/// exterior angle (11.25 degrees at a vertex of a 32-gon's arc), so the flood from c only
+/// enters the cells that wedge meets. Each arc between the four directions along and against
+/// c's two edges is covered or not as a whole, shrunk at both ends by more than tangent_at's
+/// tolerance allows (lines within `tol` of a neighbour count as not cutting). Degenerate
+/// corners (a neighbour on the corner, or both edges on one line) cover nothing.
+void cover_untangent_directions(const Corner& c, double tol, AngleCover& cover) {
+  const Vec2 dp = c.prev - c.point, dn = c.next - c.point;
+  const double lp = norm(dp), ln = norm(dn);
+  if (!(lp > 100 * tol && ln > 100 * tol)) return;
+  // A pseudo-angle changes by at most one unit per radian: this margin in radians is one in
+  // pseudo-angle too, and the slack of tangent_at's tolerance is at most tol / edge radians.
+  const double margin = 10 * tol / std::min(lp, ln) + 1e-12;
+  const Vec2 ep = dp / lp, en = dn / ln;
+  std::array<std::pair<double, Vec2>, 4> around{{{pseudo_angle(ep.x, ep.y), ep},
+                                                 {pseudo_angle(-ep.x, -ep.y), -ep},
+                                                 {pseudo_angle(en.x, en.y), en},
+                                                 {pseudo_angle(-en.x, -en.y), -en}}};
+  std::sort(around.begin(), around.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& [a, va] = around[i];
+    const auto& [b0, vb] = around[(i + 1) % 4];
+    const double b = i == 3 ? b0 + 4 : b0;
+    // Each arc is under half a turn (the four directions are two opposite pairs); its middle
+    // direction is the sum of its ends' (unless the edges are on one line: an arc of half a turn).
+    const Vec2 mid = va + vb;
+    if (norm(mid) < 1e-6) return;
+    const double cp = cross(mid, dp), cn = cross(mid, dn);
+    const bool cuts = (cp > 0 && cn < 0) || (cp < 0 && cn > 0);
+    if (cuts && a + margin < b - margin) cover.add(a + margin, b - margin);
+  }
+}
+
 /// Scratch space of one thread's floods (lists are made from several threads at once).
 struct FloodScratch {
   std::vector<std::uint32_t> seen;
@@ -683,6 +719,7 @@ bool Environment::visible_candidates(std::size_t k, std::vector<std::uint32_t>& 
   f.cover.clear();
   f.frontier.clear();
   f.pending.clear();
+  cover_untangent_directions(corners_[k], tolerance_ * 10, f.cover);
   const std::size_t budget = corners_.size() / 4 + 64;
   std::size_t popped = 0;
   // Distances are compared squared (only their order matters).
