@@ -106,6 +106,9 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
         ys[k] = p.y;
         to_goal[k] = distance(p, goal);
       }
+      // inside is in vertex order: extra's corners are its tail.
+      const std::size_t first_extra_inside = static_cast<std::size_t>(
+          std::lower_bound(inside.begin(), inside.end(), static_cast<std::uint32_t>(first_extra)) - inside.begin());
       const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo &&
                          (corners.size() <= kListsAlways || excess > 0.05);
       std::fill(g.begin(), g.end(), kInf);
@@ -141,16 +144,12 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
           open.push({tentative + distance(pv, goal), static_cast<std::uint32_t>(v)});
         };
         relax(1, false);
-        if (lists && u >= 2 && vertices[u].owner == &env) {
-          for (const std::uint32_t j : env.corner_neighbours(vertices[u].index, stop_if_due)) {
-            if (env_vertex[j] != 0) relax(env_vertex[j], true);
-          }
-          for (std::size_t v = first_extra; v < n; ++v) relax(v, false);
-        } else {
-          // What relax() would refuse by length alone (the bound, or no better than g[v]) is
-          // skipped here, with a margin so that relax() alone decides every close case.
+        // The round's vertices inside[from...] one by one; what relax() would refuse by length
+        // alone (the bound, or no better than g[v]) is skipped here, with a margin so that
+        // relax() alone decides every close case.
+        auto scan = [&](std::size_t from) {
           const double budget = bound - g[u];
-          for (std::size_t k = 0; k < inside.size(); ++k) {
+          for (std::size_t k = from; k < inside.size(); ++k) {
             const std::uint32_t v = inside[k];
             if (closed[v]) continue;
             const double reach = std::min(budget - to_goal[k], g[v] - g[u]);
@@ -159,6 +158,14 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
             if (dx * dx + dy * dy > reach * reach * (1 + 1e-9) + 1e-300) continue;
             relax(v, false);
           }
+        };
+        if (lists && u >= 2 && vertices[u].owner == &env) {
+          for (const std::uint32_t j : env.corner_neighbours(vertices[u].index, stop_if_due)) {
+            if (env_vertex[j] != 0) relax(env_vertex[j], true);
+          }
+          scan(first_extra_inside);  // extra's corners (a detour's obstacles) have no lists
+        } else {
+          scan(0);
         }
       }
       if (closed[1]) break;          // the shortest path, no longer than the bound
