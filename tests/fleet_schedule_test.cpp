@@ -226,7 +226,7 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
         forced_i_first[z] = zones[z].i_first_possible;
       }
       for (const double st : {0.0, 1.5}) {
-        const auto orders = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, true, st});
+        const auto orders = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, true, st, nullptr});
         const std::string what = fmt::format("seed {}, radius {}, ST {}", seed, radius, st);
         ASSERT_TRUE(orders.has_value()) << what;
         const TimingNetwork::Solution sol = network.solve(orders->i_first, true, st);

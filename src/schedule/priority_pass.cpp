@@ -83,7 +83,9 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
   };
 
   std::vector<std::pair<std::uint32_t, std::uint32_t>> agenda;  // (decision node, zone)
-  for (const std::size_t k : priority) {
+  for (std::size_t rank = 0; rank < priority.size(); ++rank) {
+    if (in.termination && (rank & 15) == 0 && in.termination->should_stop()) return std::nullopt;
+    const std::size_t k = priority[rank];
     const std::size_t v0 = net.first_node(k), v1 = net.end_node(k);
     // The zones with robots already timed, by the node where the robot must choose.
     agenda.clear();

@@ -26,6 +26,9 @@ struct PriorityPassInput {
   const std::vector<char>& forced_i_first;
   bool slices = true;                   ///< the continuous-time constraints
   double safe_time = 0.0;               ///< ST between the crossing points' passes, >= 0
+  /// When it fires the pass gives up (none): it runs beside the float rule's solve, which
+  /// stops on it too.
+  const Termination* termination = nullptr;
 };
 
 struct PriorityPassResult {
@@ -35,7 +38,7 @@ struct PriorityPassResult {
   std::vector<double> t;
 };
 
-/// The orders, or none when forced orders contradict each other.
+/// The orders, or none when forced orders contradict each other or the termination fired.
 std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in);
 
 }  // namespace cpsm::detail

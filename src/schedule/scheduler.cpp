@@ -208,7 +208,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   constexpr std::size_t kOnlineOrderNodes = 200'000;
   std::vector<double> floats(n);
   for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
-  const detail::PriorityPassInput pass_input{network, zones, free_t, floats, forced, forced_i_first, slices, st};
+  const detail::PriorityPassInput pass_input{network, zones, free_t, floats, forced, forced_i_first, slices, st, &termination};
   std::optional<detail::PriorityPassResult> by_priority;
   bool pass_done = false;
   Solution best;
@@ -237,6 +237,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     // (1) a prioritized pass (priority_pass.hpp): linear in the network, the critical robots
     // first, the others using the gaps between them;
     if (!pass_done) by_priority = detail::priority_pass(pass_input);
+    if (termination.should_stop()) return timed_out("while ordering the robots");
     Solution prioritized;
     if (by_priority) {
       // At constant speed the pass's times are the network's own; otherwise solve for them.
