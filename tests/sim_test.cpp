@@ -7,6 +7,7 @@
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <random>
 
@@ -149,9 +150,36 @@ TEST(Simulate, RandomDelaysAreReproducible) {
   EXPECT_NE(a[0].at, c[0].at);
 }
 
-// The clock that answers many queries on one trajectory gives exactly the walks' numbers, on
-// trajectories with waits (repeated knots), pieces of every length, and queries at knots, just
-// off them, before the start and past the end.
+// The first time a trajectory has covered s, and the last time it is still at or before s, by
+// walking its knots: the definitions, written out here independently of the library.
+double walk_reaching(const Trajectory& tr, double s) {
+  double covered = 0;
+  for (std::size_t q = 1; q < tr.size(); ++q) {
+    const double len = distance(tr[q - 1].p, tr[q].p);
+    if (covered + len >= s - 1e-9) {
+      const double u = len > 0 ? std::clamp((s - covered) / len, 0.0, 1.0) : 0.0;
+      return tr[q - 1].t + u * (tr[q].t - tr[q - 1].t);
+    }
+    covered += len;
+  }
+  return tr.empty() ? 0.0 : tr.back().t;
+}
+
+double walk_leaving(const Trajectory& tr, double s) {
+  double covered = 0;
+  for (std::size_t q = 1; q < tr.size(); ++q) {
+    const double len = distance(tr[q - 1].p, tr[q].p);
+    if (len > 0 && covered + len > s + 1e-9) {
+      return tr[q - 1].t + std::clamp((s - covered) / len, 0.0, 1.0) * (tr[q].t - tr[q - 1].t);
+    }
+    covered += len;
+  }
+  return tr.empty() ? 0.0 : tr.back().t;
+}
+
+// The clock (and time_reaching / time_leaving, one query on it each) gives exactly the walks'
+// numbers, on trajectories with waits (repeated knots), pieces of every length, and queries at
+// knots, just off them, before the start and past the end.
 TEST(TrajectoryClock, GivesTheWalksNumbersExactly) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> coordinate(-50, 50), gap(0, 3);
@@ -179,15 +207,17 @@ TEST(TrajectoryClock, GivesTheWalksNumbersExactly) {
     for (int k = 0; k < 20; ++k) queries.push_back(along(rng));
     const TrajectoryClock clock(tr);
     for (double s : queries) {
-      EXPECT_EQ(clock.reaching(s), time_reaching(tr, s)) << "trial " << trial << " s " << s;
-      EXPECT_EQ(clock.leaving(s), time_leaving(tr, s)) << "trial " << trial << " s " << s;
+      EXPECT_EQ(clock.reaching(s), walk_reaching(tr, s)) << "trial " << trial << " s " << s;
+      EXPECT_EQ(clock.leaving(s), walk_leaving(tr, s)) << "trial " << trial << " s " << s;
+      EXPECT_EQ(time_reaching(tr, s), walk_reaching(tr, s)) << "trial " << trial << " s " << s;
+      EXPECT_EQ(time_leaving(tr, s), walk_leaving(tr, s)) << "trial " << trial << " s " << s;
       ++checked;
     }
   }
   EXPECT_GT(checked, 10000u);
   const Trajectory empty;
-  EXPECT_EQ(TrajectoryClock(empty).reaching(3), time_reaching(empty, 3));
-  EXPECT_EQ(TrajectoryClock(empty).leaving(3), time_leaving(empty, 3));
+  EXPECT_EQ(TrajectoryClock(empty).reaching(3), 0.0);
+  EXPECT_EQ(TrajectoryClock(empty).leaving(3), 0.0);
 }
 
 }  // namespace

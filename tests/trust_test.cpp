@@ -770,6 +770,26 @@ TEST(Trust, VisibilityListsSkipOnlySegmentsThroughACorner) {
   EXPECT_GT(through, 100);
 }
 
+/// Samples `samples` corners of env and checks each one's visibility list, pair by pair,
+/// against the definition (corner_pair_listed); adds to `pairs` the corners checked and to
+/// `listed` the entries expected.
+void expect_lists_match_definition(const Environment& env, std::mt19937_64& rng, int samples, const std::string& what,
+                                   std::size_t& pairs, std::size_t& listed) {
+  const std::size_t n = env.corners().size();
+  ASSERT_GT(n, 10u) << what;
+  for (int sample = 0; sample < samples; ++sample) {
+    const std::size_t k = rng() % n;
+    const auto& list = env.corner_neighbours(k);
+    std::vector<std::uint32_t> expected;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (env.corner_pair_listed(k, j)) expected.push_back(static_cast<std::uint32_t>(j));
+    }
+    ++pairs;
+    listed += expected.size();
+    ASSERT_EQ(list, expected) << what << " corner " << k;
+  }
+}
+
 TEST(Trust, VisibilityFloodListsWhatScanningEveryCornerLists) {
   // Where solid cells hide most of the map, each corner's list comes from a flood that skips
   // hidden cells: it must list exactly the pairs the definition does, on every map family, robot
@@ -794,20 +814,9 @@ TEST(Trust, VisibilityFloodListsWhatScanningEveryCornerLists) {
           }
         }
         const Environment env(ws, radius * scale);
-        const std::size_t n = env.corners().size();
-        ASSERT_GT(n, 10u);
-        for (int sample = 0; sample < 40; ++sample) {
-          const std::size_t k = rng() % n;
-          const auto& list = env.corner_neighbours(k);
-          std::vector<std::uint32_t> expected;
-          for (std::size_t j = 0; j < n; ++j) {
-            if (env.corner_pair_listed(k, j)) expected.push_back(static_cast<std::uint32_t>(j));
-          }
-          ++pairs;
-          listed += expected.size();
-          ASSERT_EQ(list, expected) << scenes::to_string(family) << " radius " << radius << " scale " << scale
-                                    << " corner " << k;
-        }
+        expect_lists_match_definition(env, rng, 40,
+                                      fmt::format("{} radius {} scale {}", scenes::to_string(family), radius, scale),
+                                      pairs, listed);
       }
     }
   }
@@ -840,19 +849,7 @@ TEST(Trust, VisibilityFloodListsWhatScanningListsAtAnyAngle) {
     }
     for (const double radius : {0.0, 0.3, 1.7}) {
       const Environment env(ws, radius);
-      const std::size_t n = env.corners().size();
-      ASSERT_GT(n, 10u);
-      for (int sample = 0; sample < 40; ++sample) {
-        const std::size_t k = rng() % n;
-        const auto& list = env.corner_neighbours(k);
-        std::vector<std::uint32_t> expected;
-        for (std::size_t j = 0; j < n; ++j) {
-          if (env.corner_pair_listed(k, j)) expected.push_back(static_cast<std::uint32_t>(j));
-        }
-        ++pairs;
-        listed += expected.size();
-        ASSERT_EQ(list, expected) << "trial " << trial << " radius " << radius << " corner " << k;
-      }
+      expect_lists_match_definition(env, rng, 40, fmt::format("trial {} radius {}", trial, radius), pairs, listed);
     }
   }
   EXPECT_GT(listed, pairs);

@@ -108,35 +108,13 @@ Trajectory time_path(const Path& path, const MotionLimits& limits, double start_
   return out;
 }
 
-double time_reaching(const Trajectory& trajectory, double s) {
-  double covered = 0;
-  for (std::size_t q = 1; q < trajectory.size(); ++q) {
-    const double len = distance(trajectory[q - 1].p, trajectory[q].p);
-    if (covered + len >= s - 1e-9) {
-      const double u = len > 0 ? std::clamp((s - covered) / len, 0.0, 1.0) : 0.0;
-      return trajectory[q - 1].t + u * (trajectory[q].t - trajectory[q - 1].t);
-    }
-    covered += len;
-  }
-  return trajectory.empty() ? 0.0 : trajectory.back().t;
-}
+double time_reaching(const Trajectory& trajectory, double s) { return TrajectoryClock(trajectory).reaching(s); }
 
-double time_leaving(const Trajectory& trajectory, double s) {
-  double covered = 0;
-  for (std::size_t q = 1; q < trajectory.size(); ++q) {
-    const double len = distance(trajectory[q - 1].p, trajectory[q].p);
-    if (len > 0 && covered + len > s + 1e-9) {
-      const double u = std::clamp((s - covered) / len, 0.0, 1.0);
-      return trajectory[q - 1].t + u * (trajectory[q].t - trajectory[q - 1].t);
-    }
-    covered += len;
-  }
-  return trajectory.empty() ? 0.0 : trajectory.back().t;
-}
+double time_leaving(const Trajectory& trajectory, double s) { return TrajectoryClock(trajectory).leaving(s); }
 
 TrajectoryClock::TrajectoryClock(const Trajectory& trajectory) : trajectory_(&trajectory) {
   covered_.reserve(trajectory.size());
-  double covered = 0;  // summed in the order the two walks above sum it: the same roundings
+  double covered = 0;
   for (std::size_t q = 0; q < trajectory.size(); ++q) {
     if (q > 0) covered += distance(trajectory[q - 1].p, trajectory[q].p);
     covered_.push_back(covered);

@@ -470,7 +470,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   }
   lap(result.seconds.search);
   const std::vector<char>& i_first = best.i_first;
-  if (result.order_improvements > 0) early.reset();
+  if (result.order_improvements > 0) early.reset();  // (none: early is made only where no search runs)
   TimingNetwork::Timed timed = early ? std::move(*early) : network.trajectories(best);
   result.trajectories = std::move(timed.trajectories);
   result.arrival = std::move(timed.arrival);

@@ -37,7 +37,7 @@ double time_leaving(const Trajectory& trajectory, double s);
 
 /// time_reaching and time_leaving for many queries on one trajectory: the distance covered at
 /// each knot is summed once, so that each query is a binary search instead of a walk over the
-/// knots (a fleet's plan asks twice per conflict zone). The same numbers as the two functions.
+/// knots (a fleet's plan asks twice per conflict zone). The two functions are one query each.
 class TrajectoryClock {
  public:
   explicit TrajectoryClock(const Trajectory& trajectory);
