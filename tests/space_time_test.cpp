@@ -257,6 +257,33 @@ TEST(SpaceTime, CollisionsRepairedWherePrioritizedPlanningFails) {
   EXPECT_GE(repaired, 3) << "the family no longer makes prioritized planning fail";
 }
 
+TEST(SpaceTime, ParkedRobotsStepAsideIntoAPocket) {
+  // Each robot's only way passes the other's goal in a corridor one robot wide: whichever is
+  // placed second may find the first parked in its way for ever (where it cannot slip past the
+  // goal before the first arrives, ducking into a pocket as the first goes by). The parked one
+  // then makes room (leaves its goal for a pocket before the other comes, and comes back)
+  // instead of the two being placed where they collide and repaired; every plan verified.
+  int stepped = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const Scenario s = scenes::pocket_corridor_scene(seed);
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime);
+    EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+    ASSERT_TRUE(o.result.space_time) << s.source;
+    const SpaceTimeResult& st = *o.result.space_time;
+    EXPECT_EQ(st.placed_colliding, 0u) << s.source;
+    EXPECT_EQ(st.restarts, 0u) << s.source;
+    if (st.made_room > 0) {
+      ++stepped;
+      EXPECT_EQ(st.stepped_aside, 1u) << s.source;
+    }
+    // Someone waits for the other to pass, but not for more than a trip or two.
+    double alone = 0;
+    for (double t : o.result.schedule.free_time) alone = std::max(alone, t);
+    EXPECT_LT(o.makespan, 3 * alone) << s.source;
+  }
+  EXPECT_GE(stepped, 4) << "the family no longer needs a parked robot to make room";  // 6 of 12
+}
+
 TEST(SpaceTime, RepairGivesTheSameBytesWithOneAndTwoThreads) {
   const Scenario s = scenes::parked_aisles_scene(6, 15);
   std::string one, two;

@@ -80,6 +80,8 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"roadmap_edges", st.roadmap_edges},
                              {"restarts", st.restarts},
                              {"placed_colliding", st.placed_colliding},
+                             {"made_room", st.made_room},
+                             {"stepped_aside", st.stepped_aside},
                              {"colliding_pairs", st.colliding_pairs},
                              {"repair_iterations", st.repair_iterations},
                              {"repair_kept", st.repair_kept},

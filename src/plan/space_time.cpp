@@ -90,6 +90,7 @@ class Reservations {
     if (!(cell_x_ > 0)) cell_x_ = cell;
     if (!(cell_y_ > 0)) cell_y_ = cell;
     cells_.assign(static_cast<std::size_t>(nx_) * ny_, {});
+    span_.assign(cells_.size(), 0.0);
   }
 
   void set(std::uint32_t robot, const std::vector<Segment>& segments) {
@@ -122,9 +123,17 @@ class Reservations {
       for (int cx = x0; cx <= x1; ++cx) {
         // A cell's entries are sorted by their end time: those over before `from` (most of
         // them, late in a search) are skipped at once.
-        const std::vector<Entry>& cell = cells_[static_cast<std::size_t>(cy) * nx_ + cx];
-        const auto first = std::lower_bound(cell.begin(), cell.end(), from, [](const Entry& e, double t) { return e.t1 < t; });
-        for (auto entry = first; entry != cell.end(); ++entry) {
+        const std::size_t c = static_cast<std::size_t>(cy) * nx_ + cx;
+        const std::vector<Entry>& cell = cells_[c];
+        const auto by_end = [](const Entry& e, double t) { return e.t1 < t; };
+        // ... and those ending after `to` plus the cell's longest finite entry begin after
+        // `to`: skipped at once to the entries that last for ever (a robot at rest).
+        const double stop = to + span_[c];
+        for (auto entry = std::lower_bound(cell.begin(), cell.end(), from, by_end); entry != cell.end(); ++entry) {
+          if (entry->t1 > stop && std::isfinite(entry->t1)) {
+            entry = std::lower_bound(entry, cell.end(), kInf, by_end);
+            if (entry == cell.end()) break;
+          }
           if (entry->t0 > to) continue;
           const std::uint32_t id = entry->id;
           if (!alive_[id] || stamp_[id] == epoch_) continue;
@@ -165,8 +174,10 @@ class Reservations {
           const double half = 0.5 * std::hypot(cell_x_, cell_y_);
           if (point_segment_distance(c, s.p0, p1) > s.radius + half) continue;
         }
-        std::vector<Entry>& cell = cells_[static_cast<std::size_t>(cy) * nx_ + cx];
+        const std::size_t c = static_cast<std::size_t>(cy) * nx_ + cx;
+        std::vector<Entry>& cell = cells_[c];
         const Entry entry{s.t0, s.t1, id};
+        if (std::isfinite(s.t1)) span_[c] = std::max(span_[c], s.t1 - s.t0);
         if (sorted_) {
           cell.insert(std::upper_bound(cell.begin(), cell.end(), entry, [](const Entry& x, const Entry& y) { return x.t1 < y.t1; }), entry);
         } else {
@@ -180,6 +191,7 @@ class Reservations {
     old.swap(segments_);
     alive_.clear();
     for (auto& c : cells_) c.clear();
+    std::fill(span_.begin(), span_.end(), 0.0);
     sorted_ = false;  // each cell sorted once below
     for (auto& list : of_robot_) {
       std::vector<std::uint32_t> ids;
@@ -207,6 +219,7 @@ class Reservations {
     std::uint32_t id;
   };
   std::vector<std::vector<Entry>> cells_;  // each sorted by t1 (while sorted_)
+  std::vector<double> span_;               // per cell: the longest t1 - t0 of its finite entries
   bool sorted_ = true;
   std::vector<Segment> segments_;
   std::vector<char> alive_;
@@ -327,6 +340,9 @@ namespace {
 
 class Planner {
  public:
+  /// Robots whose rest for ever (at the end of their trajectories) the hard search ignores: a
+  /// robot parked at its goal that will step aside for the one planned (empty: none).
+  std::vector<char> ignore_resting;
   Planner(const std::vector<Vec2>& starts, const std::vector<Vec2>& goals, std::vector<RobotInfo>& robots,
           Reservations& reservations, const SpaceTimeParams& params, double pad)
       : starts_(starts), goals_(goals), robots_(robots), reservations_(reservations), params_(params), pad_(pad),
@@ -334,8 +350,10 @@ class Planner {
 
   /// The earliest-arriving trajectory of robot i against everything reserved (except the
   /// robots marked in `ignore`); nothing when there is none within the search's budget.
+  /// With `from` (a vertex of its graph and a time), the trajectory starts there then instead
+  /// of at the robot's start at 0.
   std::optional<Trajectory> plan(std::uint32_t i, const std::vector<char>& ignore, const Termination& termination,
-                                 bool& cut) {
+                                 bool& cut, std::optional<std::pair<std::uint32_t, double>> from = std::nullopt) {
     RobotInfo& info = robots_[i];
     const RobotGraph& g = info.graph;
     ignore_ = ignore;
@@ -344,9 +362,11 @@ class Planner {
     states_.clear();
     while (!open_.empty()) open_.pop();
     const double vmax = info.limits.max_speed;
-    const std::vector<Interval>& start_iv = intervals(i, g.start);
-    if (start_iv.empty() || start_iv.front().first > 0) return std::nullopt;
-    push({g.start, 0, 0.0, 0.0, kNoParent, 0.0}, g.to_goal[g.start] / vmax);
+    const auto [v0, t0] = from.value_or(std::pair<std::uint32_t, double>{g.start, 0.0});
+    const std::vector<Interval>& start_iv = intervals(i, v0);
+    const auto within = std::find_if(start_iv.begin(), start_iv.end(), [t = t0](const Interval& iv) { return iv.first <= t && t <= iv.second; });
+    if (within == start_iv.end()) return std::nullopt;
+    push({v0, static_cast<std::uint32_t>(within - start_iv.begin()), t0, t0, kNoParent, 0.0}, t0 + g.to_goal[v0] / vmax);
     std::size_t expansions = 0;
     while (!open_.empty()) {
       if (!another_expansion(expansions, params_.max_expansions, termination, cut)) return std::nullopt;
@@ -447,6 +467,9 @@ class Planner {
 
  private:
   static constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
+  bool resting_ignored(const Segment& s) const {
+    return !ignore_resting.empty() && ignore_resting[s.robot] && !std::isfinite(s.t1) && s.t0 > 0;
+  }
   /// Counts one more expansion of a search: false once `budget` is spent, or (cut) once the
   /// termination fired (asked every 256 expansions).
   static bool another_expansion(std::size_t& expansions, std::size_t budget, const Termination& termination, bool& cut) {
@@ -479,6 +502,7 @@ class Planner {
     std::vector<Interval> unsafe;
     const double r = info.radius + pad_;
     reservations_.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, ignore_, [&](const Segment& s) {
+      if (resting_ignored(s)) return;
       if (auto iv = unsafe_at(p, s, info.radius + s.radius + pad_)) unsafe.push_back(*iv);
     });
     merge(unsafe);
@@ -573,6 +597,7 @@ class Planner {
       const Vec2 a = p.pa, b = p.pa + p.v * (p.tb - p.ta);
       const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
       reservations_.query(box, ignore_, [&](const Segment& seg) {
+        if (resting_ignored(seg)) return;
         if (auto iv = unsafe_departures(p, seg, info.radius + seg.radius + pad_)) f(*iv, seg.robot);
       }, from + p.ta, to + p.tb);
     }
@@ -743,7 +768,7 @@ class Planner {
     states_.push_back(s);
     if (s.parent == kNoParent) {
       NodeData& nd = nodes_[s.node];
-      nd.best[0] = 0;
+      nd.best[s.interval] = s.arrival;
     }
     // Ties: the later arrival (deeper) first, then the order of creation: deterministic.
     open_.push({f, -s.arrival, id});
@@ -759,7 +784,7 @@ class Planner {
   Trajectory trajectory(std::uint32_t robot, const std::vector<State>& chain) const {
     const RobotInfo& info = robots_[robot];
     Trajectory out;
-    out.push_back({0.0, info.graph.point(chain.front().node)});
+    out.push_back({chain.front().arrival, info.graph.point(chain.front().node)});
     for (std::size_t c = 1; c < chain.size(); ++c) {
       const State& s = chain[c];
       const State& from = chain[c - 1];
@@ -776,7 +801,9 @@ class Planner {
     // The scenario's own start and goal: the graph's terminals are these points, or roadmap
     // vertices within a hair of them.
     const Vec2 begin = out.front().p, end = out.back().p;
-    for (std::size_t k = 0; k < out.size() && out[k].p == begin; ++k) out[k].p = starts_[robot];
+    // (A trajectory that steps aside from the goal begins there.)
+    const Vec2 exact_begin = chain.front().node == info.graph.start ? starts_[robot] : goals_[robot];
+    for (std::size_t k = 0; k < out.size() && out[k].p == begin; ++k) out[k].p = exact_begin;
     for (std::size_t k = out.size(); k-- > 0 && out[k].p == end;) out[k].p = goals_[robot];
     return out;
   }
@@ -1166,6 +1193,78 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       }
       std::vector<char> waiting(n, 1);
       std::optional<std::uint32_t> failed;
+      std::vector<char> planned_now(n, 0);
+      // Making room, where robot i finds no plan around everyone: i is planned as if the robots
+      // parked at their goals were not there (and through the waiting robots' starts); each
+      // parked robot in its way then steps aside (leaves its goal before i comes, waits where
+      // it is out of everyone's way, comes back), or failing that is planned again from its
+      // start, around everyone. Corridors, aisles and mazes are full of goals on others' only
+      // ways. Where a parked robot cannot make room, nothing changes and i waits at its start
+      // again.
+      auto make_room = [&](std::uint32_t i, bool& cut) {
+        reservations.clear(i);
+        waiting[i] = 0;
+        planner.ignore_resting = planned_now;
+        std::optional<Trajectory> t = planner.plan(i, waiting, required, cut);
+        planner.ignore_resting.clear();
+        auto back_to_waiting = [&] {
+          waiting[i] = 1;
+          reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+        };
+        if (!t) {
+          back_to_waiting();
+          return false;
+        }
+        reservations.set(i, segments_of(*t, robots[i].radius, i));
+        std::vector<std::uint32_t> parked;
+        for (std::uint32_t j : planner.colliding_with(i, *t)) {
+          if (planned_now[j]) parked.push_back(j);
+        }
+        std::vector<std::pair<std::uint32_t, Trajectory>> saved;
+        bool ok = true;
+        for (std::uint32_t j : parked) {
+          saved.push_back({j, current[j]});
+          reservations.clear(j);
+          const Trajectory& old = current[j];
+          const double arrived = old.back().t;
+          std::optional<Trajectory> moved;
+          // Step aside from the goal at the time it arrived, around everyone (the waiting robots
+          // too, then through their starts); failing that, a new trajectory from the start.
+          for (const std::vector<char>* skip : {&none, &waiting}) {
+            if (moved || cut) break;
+            auto tail = planner.plan(j, *skip, required, cut, std::pair{robots[j].graph.goal, arrived});
+            if (tail) {
+              Trajectory joined(old.begin(), old.end() - 1);
+              joined.insert(joined.end(), tail->begin(), tail->end());
+              moved = std::move(joined);
+            }
+          }
+          for (const std::vector<char>* skip : {&none, &waiting}) {
+            if (moved || cut) break;
+            moved = planner.plan(j, *skip, required, cut);
+          }
+          if (!moved) {
+            ok = false;
+            break;
+          }
+          current[j] = std::move(*moved);
+          reservations.set(j, segments_of(current[j], robots[j].radius, j));
+        }
+        if (ok) {
+          current[i] = std::move(*t);
+          if (!parked.empty()) {
+            ++result.made_room;
+            result.stepped_aside += parked.size();
+          }
+          return true;
+        }
+        for (auto& [j, old] : saved) {
+          current[j] = std::move(old);
+          reservations.set(j, segments_of(current[j], robots[j].radius, j));
+        }
+        back_to_waiting();
+        return false;
+      };
       auto place = [&](std::uint32_t i, bool& cut) {
         reservations.clear(i);
         waiting[i] = 0;
@@ -1206,12 +1305,12 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         }
         return out;
       };
-      std::vector<char> planned_now(n, 0);
       for (std::size_t k = 0; k < n && !failed; ++k) {
         const std::uint32_t i = order[k];
         if (progress) progress({"space-time", k, n});
         bool cut = false;
         bool ok = place(i, cut);
+        if (!ok && !cut) ok = make_room(i, cut);
         if (!ok && !cut) {
           // Priority inversion before a restart: the robots in its way step back, it is placed,
           // and they are placed again after it (they may now wait for it).

@@ -517,6 +517,8 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->planned.assign(n, true);
       improved->restarts = fresh.restarts;
       improved->placed_colliding = fresh.placed_colliding;
+      improved->made_room = fresh.made_room;
+      improved->stepped_aside = fresh.stepped_aside;
       improved->colliding_pairs = fresh.colliding_pairs;
       improved->repair_iterations = fresh.repair_iterations;
       improved->repair_kept = fresh.repair_kept;

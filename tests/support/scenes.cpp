@@ -4,6 +4,7 @@
 #include <cpsm/plan/visibility_planner.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <fmt/format.h>
@@ -563,6 +564,38 @@ Scenario parked_aisles_scene(std::uint64_t seed, int robots) {
   for (std::size_t k = goals.size(); k > 1; --k) std::swap(goals[k - 1], goals[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
   for (std::size_t k = starts.size(); k > 1; --k) std::swap(starts[k - 1], starts[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
   for (int i = 0; i < robots; ++i) s.robots.push_back(make_robot(fmt::format("r{}", i), starts.at(i), goals.at(i), 1.0));
+  validate(s);
+  return s;
+}
+
+Scenario pocket_corridor_scene(std::uint64_t seed) {
+  Rng rng(seed);
+  const double radius = std::array{0.3, 1.0, 2.5}[static_cast<std::size_t>(rng.integer(0, 2))];
+  const double width = radius * rng.uniform(2.1, 3.6), length = radius * rng.uniform(30, 50);
+  const double depth = 2 * radius + rng.uniform(0.1, 1.0) * radius;
+  Scenario s;
+  s.source = fmt::format("pocket_corridor-{}", seed);
+  s.workspace.bounds = {{0, 0}, {length, width + depth}};
+  const double left_goal = length * rng.uniform(0.15, 0.35), right_goal = length * rng.uniform(0.65, 0.85);
+  // Pockets: one between the goals, up to two more anywhere clear of the ends.
+  std::vector<double> pockets{rng.uniform(left_goal + 2 * width, right_goal - 2 * width)};
+  for (int extra = rng.integer(0, 2); extra > 0; --extra) {
+    const double x = rng.uniform(3 * width, length - 3 * width);
+    bool clear = true;
+    for (double p : pockets) clear &= std::abs(p - x) > 2.5 * width;
+    if (clear) pockets.push_back(x);
+  }
+  std::sort(pockets.begin(), pockets.end());
+  // The solid above the corridor, cut by the pockets.
+  double from = 0;
+  for (double p : pockets) {
+    s.workspace.obstacles.push_back(RectangleShape{{from, width}, {p - width / 2, width + depth}});
+    from = p + width / 2;
+  }
+  s.workspace.obstacles.push_back(RectangleShape{{from, width}, {length, width + depth}});
+  const double y = width / 2, end = radius + 0.05 * width;
+  s.robots.push_back(make_robot("a", {end, y}, {right_goal, y}, radius));
+  s.robots.push_back(make_robot("b", {length - end, y}, {left_goal, y}, radius));
   validate(s);
   return s;
 }

@@ -126,4 +126,11 @@ Scenario parked_aisles_scene(std::uint64_t seed, int robots);
 /// open 400 x 300 map with 12 rectangles, random starts and goals from `seed`.
 Scenario open_mixed_scene(std::uint64_t seed, int robots);
 
+/// A corridor one robot wide (radius 0.3-2.5, width 2.1-3.6 radii, length 30-50 radii) with 1-3
+/// dead-end pockets, each as wide as the corridor and a robot deep, on one side. Robot a goes
+/// from the left end to a goal in the right part, robot b from the right end to one in the left
+/// part: each one's way passes the other's goal, so whichever arrives first must leave its goal
+/// for a pocket (one lies between the goals) while the other passes, and come back (from `seed`).
+Scenario pocket_corridor_scene(std::uint64_t seed);
+
 }  // namespace cpsm::scenes

@@ -21,7 +21,10 @@
 //   waits (its start) as long as that leaves a way, and ignored otherwise; the priority order
 //   is a topological order of "must go first" (a robot whose route passes another's goal goes
 //   before it, one whose start lies on another's route too), cycles broken where fewest such
-//   rules are unmet; when a robot finds no plan, the planned robots in its way (parked on its
+//   rules are unmet; when a robot finds no plan, it is planned as if the robots parked at their
+//   goals were not there, and those in its way make room: each leaves its goal before the robot
+//   comes, waits where it is out of everyone's way and comes back (or is planned again from its
+//   start); failing that, the planned robots in its way (parked on its
 //   route, or running over its start) step back, it is placed, and they are placed again after
 //   it (priority inversion); failing that, it is placed where it collides with the fewest
 //   robots (safe-interval search with soft constraints after SIPPS, Li et al., AAAI 2022: each
@@ -95,6 +98,8 @@ struct SpaceTimeResult {
   double makespan = 0.0, sum_of_arrivals = 0.0;
   std::size_t restarts = 0;          ///< prioritized planning started again this often
   std::size_t placed_colliding = 0;  ///< robots prioritized planning placed with collisions (repair)
+  std::size_t made_room = 0;         ///< robots prioritized planning placed by having parked robots make room
+  std::size_t stepped_aside = 0;     ///< parked robots that made room (stepped aside from their goals, or planned again)
   std::size_t colliding_pairs = 0;   ///< pairs of robots that collided before the repair
   std::size_t repair_iterations = 0; ///< groups the repair replanned
   std::size_t repair_kept = 0;       ///< of those, kept
