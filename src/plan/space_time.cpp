@@ -1188,10 +1188,13 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     for (int attempt = 0; attempt <= params.restarts && !solved; ++attempt) {
       if (attempt > 0) ++result.restarts;
       // Robots not planned yet wait at their starts.
-      for (std::size_t i = 0; i < n; ++i) {
-        reservations.set(static_cast<std::uint32_t>(i), {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, static_cast<std::uint32_t>(i)}});
-      }
       std::vector<char> waiting(n, 1);
+      // Robot i is not placed (any more): it waits at its start, for ever as far as the others know.
+      auto wait_at_start = [&](std::uint32_t i) {
+        waiting[i] = 1;
+        reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+      };
+      for (std::uint32_t i = 0; i < n; ++i) wait_at_start(i);
       std::optional<std::uint32_t> failed;
       std::vector<char> planned_now(n, 0);
       // Making room, where robot i finds no plan around everyone: i is planned as if the robots
@@ -1207,12 +1210,8 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         planner.ignore_resting = planned_now;
         std::optional<Trajectory> t = planner.plan(i, waiting, required, cut);
         planner.ignore_resting.clear();
-        auto back_to_waiting = [&] {
-          waiting[i] = 1;
-          reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
-        };
         if (!t) {
-          back_to_waiting();
+          wait_at_start(i);
           return false;
         }
         reservations.set(i, segments_of(*t, robots[i].radius, i));
@@ -1262,7 +1261,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
           current[j] = std::move(old);
           reservations.set(j, segments_of(current[j], robots[j].radius, j));
         }
-        back_to_waiting();
+        wait_at_start(i);
         return false;
       };
       auto place = [&](std::uint32_t i, bool& cut) {
@@ -1275,9 +1274,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
           reservations.set(i, segments_of(current[i], robots[i].radius, i));
           return true;
         }
-        // Not placed: it waits at its start again.
-        waiting[i] = 1;
-        reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+        wait_at_start(i);  // not placed
         return false;
       };
       // The planned robots in i's way: parked (for ever) on its route, or running over its start.
@@ -1320,8 +1317,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
             for (std::uint32_t b : blockers) {
               saved.push_back(current[b]);
               planned_now[b] = 0;
-              waiting[b] = 1;
-              reservations.set(b, {{0.0, kInf, scenario.robots[b].start, {}, robots[b].radius, b}});
+              wait_at_start(b);
             }
             ok = place(i, cut);
             for (std::size_t q = 0; ok && !cut && q < blockers.size(); ++q) {
@@ -1336,8 +1332,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
                 waiting[blockers[q]] = 0;
                 reservations.set(blockers[q], segments_of(saved[q], robots[blockers[q]].radius, blockers[q]));
               }
-              waiting[i] = 1;
-              reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+              wait_at_start(i);
             }
           }
         }
@@ -1354,8 +1349,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
             ++result.placed_colliding;
             ok = true;
           } else {
-            waiting[i] = 1;
-            reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+            wait_at_start(i);
           }
         }
         if (cut) return timed_out(i, fmt::format("the time limit ran out while prioritized planning placed robot {} of {}", k + 1, n));
