@@ -43,9 +43,11 @@ const PhaseReport* phase(const SolveResult& r, const std::string& name) {
 VerifyReport verified(const SolveResult& r) { return verify_plan(r.plan.value()); }
 
 TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
+  // 40 robots in 16 aisles: planned in some 10 ms, CPSM's 120 improvement attempts take some
+  // 0.9 s (Release, 2 cores), so 0.3 s cuts them; under ASan the larger limits do.
   const Scenario s = scenes::aisle_scene(1, 16, 40);
   int cut_and_written = 0;
-  for (const double limit : {1.0, 3.0, 8.0}) {  // 8 s: room to plan even under ASan
+  for (const double limit : {0.3, 1.0, 8.0}) {  // 8 s: room to plan even under ASan
     SolveOptions options;
     options.time_limit = limit;
     options.method = CoordinationMethod::kCpsm;  // CPSM's own improvement (the space-time one: space_time_test)
@@ -60,13 +62,17 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
     ASSERT_EQ(r.status, SolveStatus::kSolved) << r.message;
     const PhaseReport* improving = phase(r, "improving");
     ASSERT_NE(improving, nullptr);
-    EXPECT_TRUE(improving->cut) << "limit " << limit << ": " << improving->done << " of " << improving->total;
-    EXPECT_LT(improving->done, improving->total);
+    // Cut, with attempts left; or (a larger limit) all of them made.
+    if (improving->cut) {
+      EXPECT_LT(improving->done, improving->total) << "limit " << limit;
+      ++cut_and_written;
+    } else {
+      EXPECT_EQ(improving->done, improving->total) << "limit " << limit;
+    }
     EXPECT_LT(took, 1.5 * limit + 2.0) << "the solve overran its limit of " << limit << " s";
     EXPECT_TRUE(verified(r).ok());
-    ++cut_and_written;
   }
-  EXPECT_GE(cut_and_written, 1) << "neither limit left planning room and cut the improvement";
+  EXPECT_GE(cut_and_written, 1) << "no limit left planning room and cut the improvement";
 }
 
 TEST(Budget, SlowTheSameSceneFinishesWithinTheDefaultLimit) {
@@ -159,7 +165,7 @@ TEST(Budget, CliCutsARequiredPhaseWithExitOneAndWritesNothing) {
   EXPECT_EQ(from_file.status, 1) << from_file.output;
   EXPECT_FALSE(std::filesystem::exists(plan));
   // A small limit that planning fits in: the plan is written, the summary says what was cut.
-  const auto json = run("solve " + scenario.string() + " --method cpsm --time-limit 2 --json -o " + plan.string());
+  const auto json = run("solve " + scenario.string() + " --method cpsm --time-limit 0.3 --json -o " + plan.string());
   if (json.status == 0) {
     const auto summary = nlohmann::json::parse(json.output.substr(json.output.find('{')));
     bool cut_improvement = false;

@@ -1,9 +1,13 @@
 // The optimiser and the paper's planner on small budgets (fast enough for the sanitizer run).
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/plan/timing.hpp>
+#include <cpsm/plan/visibility_planner.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+
+#include "scenes.hpp"
 
 namespace cpsm {
 namespace {
@@ -71,6 +75,69 @@ TEST(Visibility, AroundACircleWithinInflationError) {
   const double exact = 2 * std::sqrt(d * d - R * R) + R * (M_PI - 2 * std::acos(R / d));
   EXPECT_GE(r.length, exact * (1 - 1e-9));
   EXPECT_LE(r.length, exact * 1.001);
+}
+
+// The bounds a caller may give (CPSM's detours: the robot's shortest length as a floor, the
+// longest detour it can use as a ceiling) change the work, never the answer: a ceiling at or
+// above the shortest length gives the very path found without it (so the detours found side by
+// side on two threads, without the other's cost as a ceiling, are those found one after the
+// other), below it kNotFound; a floor, too low or too high, the same length. Over warehouses
+// and cluttered fields, robots of radius 0 and 0.45, with and without a layer of octagons
+// (other robots' starts and goals) on top.
+TEST(Visibility, BoundsChangeTheWorkNotTheAnswer) {
+  int compared = 0, with_layer = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const double radius : {0.0, 0.45}) {
+      scenes::MapfParams mapf{.robots = 6, .seed = seed, .min_radius = radius, .max_radius = radius};
+      mapf.shelf_columns = 4;
+      mapf.shelf_rows = 6;
+      scenes::ClutterParams clutter{.robot_radius = radius, .min_detour = 1.0, .max_detour = INFINITY};
+      for (const Scenario& s : {scenes::mapf_scene(scenes::MapFamily::kWarehouse, mapf),
+                                scenes::random_cluttered_scene(seed, clutter)}) {
+        const Environment env(s.workspace, radius);
+        std::mt19937_64 rng(seed);
+        const Box b = s.workspace.bounds;
+        std::uniform_real_distribution<double> ux(b.min.x, b.max.x), uy(b.min.y, b.max.y);
+        for (int query = 0; query < 6; ++query) {
+          const auto start = env.free_point_near(s.robots[query % s.robots.size()].start);
+          const auto goal = env.free_point_near(s.robots[(query + 1) % s.robots.size()].goal);
+          if (!start || !goal) continue;
+          // Every other query with a layer of octagons, grown for the robot, off the two ends.
+          Workspace layer;
+          layer.bounds = b;
+          for (int k = 0; query % 2 == 1 && k < 12; ++k) {
+            const Vec2 c{ux(rng), uy(rng)};
+            if (distance(c, *start) < 3 || distance(c, *goal) < 3) continue;
+            layer.obstacles.push_back(PolygonShape{shape_ring(CircleShape{c, 1.0 + radius}, 8)});
+          }
+          std::optional<Environment> extra;
+          if (!layer.obstacles.empty()) extra.emplace(layer, 0.0);
+          const Environment* on_top = extra ? &*extra : nullptr;
+          const VisibilityResult plain = plan_visibility(env, *start, *goal, {}, {.extra = on_top});
+          if (plain.status != PlanStatus::kOptimal) continue;
+          const double length = plain.length;
+          for (const double ceiling : {length * (1 + 1e-9), length * 1.05, length * 3}) {
+            const VisibilityResult r = plan_visibility(env, *start, *goal, {}, {.extra = on_top, .at_most = ceiling});
+            ASSERT_EQ(r.status, PlanStatus::kOptimal) << "seed " << seed << " query " << query;
+            EXPECT_EQ(r.path, plain.path) << "seed " << seed << " query " << query << " ceiling " << ceiling / length;
+          }
+          if (length > distance(*start, *goal) * (1 + 1e-6)) {
+            const VisibilityResult r = plan_visibility(env, *start, *goal, {}, {.extra = on_top, .at_most = length * (1 - 1e-6)});
+            EXPECT_EQ(r.status, PlanStatus::kNotFound) << "seed " << seed << " query " << query;
+          }
+          for (const double floor : {length * 0.5, length * (1 - 1e-9), length * 1.3}) {
+            const VisibilityResult r = plan_visibility(env, *start, *goal, {}, {.extra = on_top, .at_least = floor});
+            ASSERT_EQ(r.status, PlanStatus::kOptimal);
+            EXPECT_NEAR(r.length, length, 1e-9 * length) << "seed " << seed << " query " << query;
+          }
+          ++compared;
+          with_layer += on_top != nullptr;
+        }
+      }
+    }
+  }
+  EXPECT_GE(compared, 60);
+  EXPECT_GE(with_layer, 25);
 }
 
 TEST(Timing, AccelerationProfileIsExactAndSmooth) {

@@ -48,7 +48,8 @@ struct SolveOptions {
   ScheduleParams schedule;
   /// kAuto: CPSM first (up to 45% of the time limit for its schedule and repairs, its own
   /// improvement up to 40%); where it finds no schedule, or its makespan or sum of arrival times
-  /// exceeds `auto_ratio` times the robots' own travel times, the space-time planner runs too
+  /// exceeds `auto_ratio` times its lower bound (each robot alone on its shortest path, not on
+  /// the detour a repair gave it), the space-time planner runs too
   /// (prioritized planning from scratch, then the large-neighbourhood search from the better of
   /// that plan and CPSM's) and the better plan is kept: the space-time one only when neither its
   /// makespan nor its sum of arrival times is higher. The paper's node model

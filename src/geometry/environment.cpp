@@ -836,6 +836,8 @@ Environment& Environment::operator=(Environment&&) noexcept = default;
 
 std::size_t Environment::edge_count() const { return index_->edges.size(); }
 
+bool Environment::walled() const { return visibility_->any_solid; }
+
 namespace {
 /// Calls f(cell, t_exit) for every grid cell the segment [a, b] passes through (clipped to the
 /// domain), in order from a; t_exit is the segment parameter (0 at a, 1 at b) where the walk

@@ -16,8 +16,11 @@ struct Stopped {};
 }  // namespace
 
 VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, const Termination& termination,
-                                 const Environment* extra) {
+                                 const VisibilityOptions& options) {
   VisibilityResult result;
+  const Environment* extra = options.extra;
+  const double at_least = options.at_least, at_most = options.at_most;
+
   // The free space is env's, less extra's obstacles when given.
   auto point_free = [&](Vec2 p) { return env.point_free(p) && (!extra || extra->point_free(p)); };
   auto segment_free = [&](Vec2 a, Vec2 b) {
@@ -25,6 +28,10 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
     return env.segment_free(a, b) && (!extra || extra->segment_free(a, b));
   };
   if (!point_free(start) || !point_free(goal)) return result;  // infeasible
+  if (std::max(distance(start, goal), at_least) > at_most) {
+    result.status = PlanStatus::kNotFound;  // nothing can be short enough
+    return result;
+  }
   if (segment_free(start, goal)) {
     result.status = PlanStatus::kOptimal;
     result.path = {start, goal};
@@ -60,12 +67,15 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
   std::vector<double> focal(n);
   for (std::size_t v = 0; v < n; ++v) focal[v] = distance(start, point(v)) + distance(point(v), goal);
   const double direct = distance(start, goal);
+  // The rounds' bounds grow in excess over what no path can beat: the straight line, or the
+  // caller's longer lower bound (a round below it could only fail).
+  const double floor = std::max(direct, std::isfinite(at_least) ? at_least : 0.0);
   constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // Rounds of A* (lazy: a segment is tested only when it would improve the vertex it reaches)
   // on the corners inside a growing ellipse: a path found no longer than the round's bound L is
   // the shortest of all, since every shorter path lies inside the ellipse too; otherwise the
-  // bound grows fourfold in excess over the straight line. On open maps the first rounds, with
+  // bound grows fourfold in excess over the floor. On open maps the first rounds, with
   // a thin ellipse, hold a handful of corners of the thousands.
   std::vector<double> g(n);
   std::vector<std::uint32_t> parent(n);
@@ -74,7 +84,10 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
   using Entry = std::pair<double, std::uint32_t>;
   // Env's shared visibility lists pay off where many corners are searched again and again
   // (mazes, warehouses, repeated queries); a list costs a scan of all corners, so on rounds
-  // with few corners the lazy scan of those is cheaper.
+  // with few corners the lazy scan of those is cheaper - except on walled maps, where a list
+  // floods only the cells its corner sees (a warehouse of 28,800 corners: all lists in 1 s),
+  // and a scan of a few thousand corners per expansion costs more (its paths planned in 1.3 s
+  // instead of 1.5 s, its repairs' detours some 15% faster).
   // A list scans all of env's corners once, then serves every later round and robot (6,000
   // crossing slivers, 95,000 corners: 34 s -> 7.6 s for 5 robots, the same paths). On a map of
   // more than kListsAlways corners the first two rounds are scanned lazily: a list costs a scan of
@@ -87,7 +100,12 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
   };
   try {
     for (double excess = 0.01;; excess *= 4) {
-      const double bound = excess > 1e6 ? kInf : direct * (1 + excess) + 4 * env.tolerance();
+      const double bound = excess > 1e6 ? kInf : floor * (1 + excess) + 4 * env.tolerance();
+      // No path longer than at_most is wanted: the round that reaches it is the last, and
+      // nothing beyond it is pushed. The round's corners stay those of its bound, so that the
+      // path found (where one is) is the one the search without at_most finds.
+      const bool last = bound >= at_most;
+      const double limit = std::min(bound, at_most);
       inside.clear();
       std::vector<char> in_round(n, 0);
       for (std::size_t v = 2; v < n; ++v) {
@@ -109,7 +127,7 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
       // inside is in vertex order: extra's corners are its tail.
       const std::size_t first_extra_inside = static_cast<std::size_t>(
           std::lower_bound(inside.begin(), inside.end(), static_cast<std::uint32_t>(first_extra)) - inside.begin());
-      const bool lists = inside.size() >= kListsFrom && corners.size() <= kListsUpTo &&
+      const bool lists = (inside.size() >= kListsFrom || env.walled()) && corners.size() <= kListsUpTo &&
                          (corners.size() <= kListsAlways || excess > 0.05);
       std::fill(g.begin(), g.end(), kInf);
       std::fill(closed.begin(), closed.end(), 0);
@@ -131,7 +149,7 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
           if (closed[v] || v == u || !in_round[v]) return;
           const Vec2 pv = point(v);
           const double tentative = g[u] + distance(pu, pv);
-          if (tentative >= g[v] || tentative + distance(pv, goal) > bound) return;
+          if (tentative >= g[v] || tentative + distance(pv, goal) > limit) return;
           if (known) {
             if (extra && !extra->segment_free(pu, pv)) return;
           } else {
@@ -148,7 +166,7 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
         // alone (the bound, or no better than g[v]) is skipped here, with a margin so that
         // relax() alone decides every close case.
         auto scan = [&](std::size_t from) {
-          const double budget = bound - g[u];
+          const double budget = limit - g[u];
           for (std::size_t k = from; k < inside.size(); ++k) {
             const std::uint32_t v = inside[k];
             if (closed[v]) continue;
@@ -170,6 +188,10 @@ VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal, 
       }
       if (closed[1]) break;          // the shortest path, no longer than the bound
       if (bound == kInf) return result;  // the goal is unreachable
+      if (last) {
+        result.status = PlanStatus::kNotFound;  // none within at_most
+        return result;
+      }
     }
   } catch (const Stopped&) {
     result.status = PlanStatus::kTimeout;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 namespace cpsm {
 
@@ -80,53 +82,87 @@ std::vector<MotionLimits> motion_limits(const Scenario& scenario) {
 
 namespace {
 
+/// The length of `robot`'s shortest path on the map: its own where that is the shortest, else
+/// planned now (robots rerouted around others, or planned by PSO, have lost it); 0 where none
+/// is found within the termination.
+double shortest_length(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
+                       const Environments& environments, const Termination& termination) {
+  if (paths[robot].status == PlanStatus::kOptimal) return paths[robot].length;
+  const Robot& r = scenario.robots[robot];
+  const Environment& env = environments.at(r.radius);
+  const std::optional<Vec2> start = env.free_point_near(r.start), goal = env.free_point_near(r.goal);
+  if (!start || !goal) return 0.0;
+  const VisibilityResult alone = plan_visibility(env, *start, *goal, termination);
+  if (alone.status != PlanStatus::kOptimal) return 0.0;
+  return alone.length + distance(r.start, *start) + distance(*goal, r.goal);
+}
+
 /// Replans `robot` so that it keeps clear of `other`'s path, except near its own start and goal
 /// (where the two may have to share room and the passing order settles who goes first).
 VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>& paths, std::size_t robot,
                          std::size_t other, const PlannerOptions& options, const Termination& termination,
-                         const Environments& environments) {
+                         const Environments& environments, double at_most = INFINITY, double at_least = -1) {
   const Robot& r = scenario.robots[robot];
   const Robot& o = scenario.robots[other];
   const PathGeometry g = PathGeometry::of(paths[other].path, o.radius);
   const double keep = r.radius + o.radius;
   const double clear = 2.0 * keep + 1e-6;  // leave the ends near r's start and goal open
-  // The stretches of the other's path farther than `clear` from r's start and goal.
+  // The stretches of the other's path farther than `clear` from r's start and goal: found by
+  // sampling, then drawn through the path's own vertices (a polyline of samples would give the
+  // thickened detour obstacle a corner per sample: thousands on a long path, each one a vertex
+  // the detour's search scans at every expansion).
   std::vector<std::vector<Vec2>> pieces;
   const double step = std::max(keep / 4.0, g.length() / 2000.0);
-  std::vector<Vec2> current;
+  auto piece = [&](double from, double to) {
+    std::vector<Vec2> points{g.at(from)};
+    for (std::size_t k = 0; k < g.path.size(); ++k) {
+      if (g.arc[k] > from && g.arc[k] < to) points.push_back(g.path[k]);
+    }
+    if (to > from) points.push_back(g.at(to));
+    pieces.push_back(std::move(points));
+  };
+  std::optional<double> first;  // where the current stretch began
+  double last = 0;
   for (double s = 0.0;; s = std::min(g.length(), s + step)) {
     const Vec2 p = g.at(s);
     const bool open = distance(p, r.start) < clear || distance(p, r.goal) < clear;
     if (!open) {
-      current.push_back(p);
-    } else if (!current.empty()) {
-      pieces.push_back(current);
-      current.clear();
+      if (!first) first = s;
+      last = s;
+    } else if (first) {
+      piece(*first, last);
+      first.reset();
     }
     if (s >= g.length()) break;
   }
-  if (!current.empty()) pieces.push_back(current);
+  if (first) piece(*first, last);
   // What the detour must avoid, on top of the map (whose environment and visibility lists are
-  // kept from the planning): the other's path thickened, every other robot's start and goal.
+  // kept from the planning): the other's path, every other robot's start and goal, already
+  // grown by r's radius (so the layer is built for a point).
   Workspace ws;
   ws.bounds = scenario.workspace.bounds;
   // Keep off every other robot's start and goal too, where that is possible, so that the new
-  // path does not run into robots waiting there (which would make new impasses).
+  // path does not run into robots waiting there (which would make new impasses). These are
+  // preferences, not constraints (the schedule keeps the robots apart): an octagon about the
+  // disc of the two radii does, where the map's exact circle would give each disc some 45
+  // corners, each scanned at every expansion of the detour's search.
   for (std::size_t k = 0; k < scenario.robots.size(); ++k) {
     if (k == robot) continue;
     const Robot& q = scenario.robots[k];
     for (const Vec2 p : {q.start, q.goal}) {
       const double need = q.radius + r.radius;
       if (distance(p, r.start) <= need + 1e-6 || distance(p, r.goal) <= need + 1e-6) continue;
-      ws.obstacles.push_back(CircleShape{p, std::max(q.radius, 1e-6)});
+      ws.obstacles.push_back(PolygonShape{shape_ring(CircleShape{p, std::max(need, 1e-6)}, 8)});
     }
   }
   for (const auto& piece : pieces) {
-    for (Ring& ring : thicken_polyline(piece, std::max(o.radius, 1e-6))) ws.obstacles.push_back(PolygonShape{ring});
+    for (Ring& ring : thicken_polyline(piece, std::max(keep, 1e-6), options.inflation.segments_per_circle)) {
+      ws.obstacles.push_back(PolygonShape{ring});
+    }
   }
   const Environment& env = environments.at(r.radius);
   std::optional<Environment> extra;
-  if (!ws.obstacles.empty()) extra.emplace(ws, r.radius, options.inflation);
+  if (!ws.obstacles.empty()) extra.emplace(ws, 0.0, options.inflation);
   if (termination.should_stop()) {
     VisibilityResult timed_out;
     timed_out.status = PlanStatus::kTimeout;
@@ -140,8 +176,14 @@ VisibilityResult reroute(const Scenario& scenario, const std::vector<RobotPath>&
                 !extra->segment_free(*goal, r.goal))) {
     return {};
   }
-  VisibilityResult v = plan_visibility(env, *start, *goal, termination, extra ? &*extra : nullptr);
-  if (v.status != PlanStatus::kOptimal) return v;
+  // The robot's shortest path without the detour's obstacles (given, or its own where it has
+  // kept it) is a length no detour beats.
+  if (at_least < 0) at_least = paths[robot].status == PlanStatus::kOptimal ? paths[robot].length : 0.0;
+  const double ends = distance(r.start, *start) + distance(*goal, r.goal);
+  VisibilityResult v = plan_visibility(
+      env, *start, *goal, termination,
+      {.extra = extra ? &*extra : nullptr, .at_least = (at_least - ends) * (1 - 1e-9), .at_most = at_most - ends});
+  if (!has_path(v.status)) return v;
   if (!(*start == r.start)) v.path.insert(v.path.begin(), r.start);
   if (!(*goal == r.goal)) v.path.push_back(r.goal);
   v.length = path_length(v.path);
@@ -207,6 +249,19 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     current.schedule = std::move(base);
     unsearched = true;
   }
+  auto waiting = [](const ScheduleResult& r) {
+    double w = 0;
+    for (double x : r.waiting) w += x;
+    return w;
+  };
+  // Each robot's shortest path on the map, the floor of its detours' searches: its own path
+  // where that is still the shortest, else planned once (robots rerouted to undo a deadlock
+  // have lost theirs; without the floor, their detours' searches start from the straight line).
+  std::vector<double> floors(n, -1.0);
+  auto shortest = [&](std::size_t robot) {
+    if (floors[robot] < 0) floors[robot] = shortest_length(scenario, current.paths, robot, environments, termination);
+    return floors[robot];
+  };
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (termination.should_stop()) return finish(true);
     if (options.progress) options.progress({"improving", phase.done, phase.total});
@@ -228,13 +283,42 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     if (!pick) break;
     const std::size_t a = pick->i, b = pick->j;
     tried.push_back({a, b});
-    const VisibilityResult via_a = reroute(scenario, current.paths, a, b, options.planner, termination, environments);
-    const VisibilityResult via_b = reroute(scenario, current.paths, b, a, options.planner, termination, environments);
+    // Only a detour that can be kept is worth finding: one on which the robot's own travel
+    // time still undercuts the makespan (it may shorten it), or whose extra travel time is less
+    // than all the waiting there is (it may be calmer; see below). And b's detour is wanted
+    // only where it costs less than a's. The searches stop at these lengths: on a warehouse
+    // the long detours around a whole aisle are most of the search time.
+    const double makespan = current.schedule.makespan;
+    const double all_waiting = waiting(current.schedule);
+    auto useful = [&](std::size_t robot) {
+      const double v = scenario.robots[robot].max_speed;
+      return std::max(makespan * v, current.paths[robot].length + all_waiting * v) * (1 + 1e-9);
+    };
+    // With two threads or more the two searches run side by side, b's without a's cost as its
+    // limit; the same robot and detour are chosen either way (a search with a limit finds what
+    // the one without finds, where that is within the limit), so the plan does not depend on
+    // the thread count.
+    const double floor_a = shortest(a), floor_b = shortest(b);
+    VisibilityResult via_a, via_b;
+    auto detour_a = [&] {
+      via_a = reroute(scenario, current.paths, a, b, options.planner, termination, environments, useful(a), floor_a);
+    };
+    auto detour_b = [&](double at_most) {
+      via_b = reroute(scenario, current.paths, b, a, options.planner, termination, environments, at_most, floor_b);
+    };
+    if (tbb::this_task_arena::max_concurrency() > 1) {
+      tbb::parallel_invoke(detour_a, [&] { detour_b(useful(b)); });
+    } else {
+      detour_a();
+      const double cost_a = has_path(via_a.status) ? via_a.length - current.paths[a].length : INFINITY;
+      detour_b(std::min(useful(b), current.paths[b].length + cost_a));
+    }
+    const bool ok_a = has_path(via_a.status);
+    const double cost_a = ok_a ? via_a.length - current.paths[a].length : INFINITY;
     if (termination.should_stop()) return finish(true);
     ++phase.done;
-    const bool ok_a = via_a.status == PlanStatus::kOptimal, ok_b = via_b.status == PlanStatus::kOptimal;
+    const bool ok_b = has_path(via_b.status);
     if (!ok_a && !ok_b) continue;
-    const double cost_a = ok_a ? via_a.length - current.paths[a].length : INFINITY;
     const double cost_b = ok_b ? via_b.length - current.paths[b].length : INFINITY;
     const bool pick_a = cost_a <= cost_b;
     const std::size_t robot = pick_a ? a : b;
@@ -247,11 +331,6 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     if (next.status == ScheduleStatus::kTimeout || next.rounds_cut) return finish(true);
     // Keep it when the makespan drops, or stays and the robots' total time (travel and waiting)
     // drops (which often opens the way for the next change to shorten the makespan).
-    auto waiting = [](const ScheduleResult& r) {
-      double w = 0;
-      for (double x : r.waiting) w += x;
-      return w;
-    };
     if (next.status != ScheduleStatus::kSolved) continue;
     const double eps = 1e-9 * std::max(1.0, current.schedule.makespan);
     const bool shorter = next.makespan < current.schedule.makespan - eps;
@@ -481,15 +560,26 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   }
   double soc = 0, makespan = 0, alone_soc = 0, alone_makespan = 0;
   if (cpsm_solved) {
+    // Against the lower bounds, each robot alone on its shortest path: a robot rerouted around
+    // another spends on its detour what it would have spent waiting, so its own path's time
+    // is no bound (circle swaps: CPSM's makespan 1.21 times the bound, 1.08 times the detours').
+    const std::vector<MotionLimits> limits = motion_limits(scenario);
     for (std::size_t i = 0; i < n; ++i) {
       soc += result.schedule.arrival[i];
       makespan = std::max(makespan, result.schedule.arrival[i]);
-      alone_soc += result.schedule.free_time[i];
-      alone_makespan = std::max(alone_makespan, result.schedule.free_time[i]);
+      double alone = result.schedule.free_time[i];
+      if (result.paths[i].status != PlanStatus::kOptimal) {
+        const double shortest = shortest_length(scenario, result.paths, i, environments, required_share);
+        if (shortest > 0) alone = std::min(alone, travel_time(shortest, limits[i]));
+      }
+      alone_soc += alone;
+      alone_makespan = std::max(alone_makespan, alone);
     }
     if (makespan <= options.auto_ratio * alone_makespan && soc <= options.auto_ratio * alone_soc) {
-      result.method_note = fmt::format("CPSM's makespan and sum of arrival times are within {:g} times the robots' own travel times",
-                                       options.auto_ratio);
+      result.method_note = fmt::format(
+          "CPSM's makespan and sum of arrival times are within {:g} times their lower bounds (each robot alone on its "
+          "shortest path)",
+          options.auto_ratio);
       return;
     }
   }

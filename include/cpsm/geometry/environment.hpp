@@ -134,6 +134,10 @@ class Environment {
   std::optional<std::pair<double, double>> extent_along(Vec2 a, Vec2 b, double t0,
                                                         double t1) const;
   std::size_t edge_count() const;
+  /// Whether solid cells (cells wholly inside obstacles) hide much of the map from its corners,
+  /// as in mazes, rooms and warehouses: corner_neighbours then floods the cells a corner can
+  /// see instead of trying every corner, so a list costs little more than its own length.
+  bool walled() const;
 
  private:
   struct Index;

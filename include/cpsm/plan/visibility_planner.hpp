@@ -10,6 +10,8 @@
 #include <cpsm/plan/termination.hpp>
 
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 namespace cpsm {
 
@@ -21,11 +23,24 @@ struct VisibilityResult {
   std::size_t segment_checks = 0;   ///< collision tests made
 };
 
-/// `extra`, when given, adds obstacles (for the same radius) on top of env's: the repair's
-/// detours around another robot's path plan on the map's environment, whose visibility lists
-/// are shared and kept, plus a small one of what the detour must avoid, instead of a new
-/// environment of everything for each attempt.
+/// What a query may add to the map's free space and what it knows (all optional).
+struct VisibilityOptions {
+  /// Obstacles on top of env's, already grown for the robot (a layer built for radius 0, or
+  /// for env's radius): the repair's detours around another robot's path plan on the map's
+  /// environment, whose visibility lists are shared and kept, plus a small one of what the
+  /// detour must avoid, instead of a new environment of everything for each attempt.
+  const Environment* extra = nullptr;
+  /// A length no path from start to goal is shorter than (for a detour: the shortest path
+  /// without extra's obstacles). The search's growing ellipses start from it instead of the
+  /// straight line, which saves the rounds that could only fail. Too high a value costs time,
+  /// never the optimum.
+  double at_least = 0.0;
+  /// The longest path the caller can use: the search stops there, with kNotFound when the
+  /// shortest path is longer (or none exists).
+  double at_most = std::numeric_limits<double>::infinity();
+};
+
 VisibilityResult plan_visibility(const Environment& env, Vec2 start, Vec2 goal,
-                                 const Termination& termination = {}, const Environment* extra = nullptr);
+                                 const Termination& termination = {}, const VisibilityOptions& options = {});
 
 }  // namespace cpsm
