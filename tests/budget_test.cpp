@@ -16,6 +16,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <tbb/global_control.h>
 
 #include "cli_support.hpp"
 #include "scenes.hpp"
@@ -73,6 +74,38 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
     EXPECT_TRUE(verified(r).ok());
   }
   EXPECT_GE(cut_and_written, 1) << "no limit left planning room and cut the improvement";
+}
+
+// CPSM's improvement searches the two robots' detours side by side on two cores, and one after
+// the other (the second bounded by the first's cost) on one: the same plan either way, over
+// small warehouses whose improvement keeps reroutings, every plan verified.
+TEST(Budget, ImprovementGivesTheSameBytesWithOneAndTwoThreads) {
+  std::size_t kept = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    scenes::MapfParams params{.robots = 20, .seed = seed};
+    params.shelf_columns = 6;
+    params.shelf_rows = 12;
+    const Scenario s = scenes::mapf_scene(scenes::MapFamily::kWarehouse, params);
+    std::string one, two;
+    for (const int threads : {1, 2}) {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+      SolveOptions options;
+      options.method = CoordinationMethod::kCpsm;
+      options.time_limit = 600;  // never reached: the attempts end the improvement
+      const SolveResult r = solve(s, options);
+      ASSERT_EQ(r.status, SolveStatus::kSolved) << "seed " << seed << ": " << r.message;
+      const PhaseReport* improving = phase(r, "improving");
+      ASSERT_NE(improving, nullptr);
+      EXPECT_FALSE(improving->cut);
+      EXPECT_TRUE(verified(r).ok());
+      if (threads == 1) {
+        for (const Repair& x : r.repairs) kept += x.optional;
+      }
+      (threads == 1 ? one : two) = plan_to_json(r.plan.value());
+    }
+    EXPECT_TRUE(one == two) << "seed " << seed << ": the plans differ between 1 and 2 threads";
+  }
+  EXPECT_GE(kept, 3u) << "the improvement kept too few reroutings to compare anything";
 }
 
 TEST(Budget, SlowTheSameSceneFinishesWithinTheDefaultLimit) {

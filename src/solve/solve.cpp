@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <tbb/global_control.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
@@ -306,7 +307,9 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     auto detour_b = [&](double at_most) {
       via_b = reroute(scenario, current.paths, b, a, options.planner, termination, environments, at_most, floor_b);
     };
-    if (tbb::this_task_arena::max_concurrency() > 1) {
+    const std::size_t cores = std::min(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+                                       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    if (cores > 1) {
       tbb::parallel_invoke(detour_a, [&] { detour_b(useful(b)); });
     } else {
       detour_a();
