@@ -67,6 +67,26 @@ TEST(Schedule, CircleSwaps) {
   }
 }
 
+// auto keeps CPSM's plan only within 1.1 of the lower bounds: each robot alone on its
+// shortest path (here the straight 200), not on the detour a repair gave it. Circle swaps of
+// every size between 5 and 12 robots, where CPSM reroutes robots around each other; under the
+// old rule (the detours' own times) N = 9 kept CPSM's makespan of 1.21 times the bound.
+TEST(Schedule, AutoJudgesCpsmAgainstTheShortestPaths) {
+  for (int n = 5; n <= 12; ++n) {
+    const Solved r = solve_and_verify(circle_swap(n));
+    ASSERT_EQ(r.result.status, SolveStatus::kSolved) << n << ": " << r.result.message;
+    EXPECT_TRUE(r.report.ok()) << n;
+    double sum = 0;
+    for (const double t : r.result.schedule.arrival) sum += t;
+    if (r.result.method == "cpsm") {
+      EXPECT_LE(r.plan.makespan, 1.1 * 200.0 * (1 + 1e-9)) << n << ": " << r.result.method_note;
+      EXPECT_LE(sum, 1.1 * 200.0 * n * (1 + 1e-9)) << n << ": " << r.result.method_note;
+    } else {
+      EXPECT_NE(r.result.method_note.find("CPSM"), std::string::npos) << n;
+    }
+  }
+}
+
 TEST(Schedule, RandomTeamsAreCollisionFree) {
   int scenes = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
