@@ -112,6 +112,40 @@ TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
   }
 }
 
+TEST(Conflicts, SlicesForbidEveryOverlapOnTracedLatticePaths) {
+  // The space-time planner's paths, traced off its trajectories: hundreds of short lattice
+  // steps, wandering up and down a corridor 3 wide, robots both ways along it. A pair's pieces
+  // then number in the thousands, grouped into zones by the sweep (not by comparing all pairs).
+  std::size_t checked = 0, zones_seen = 0, longest = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<PathGeometry> robots;
+    for (int r = 0; r < 8; ++r) {
+      const bool east = r % 2 == 0;
+      Path p{{east ? 0.0 : 20.0, 0.5 * static_cast<double>(rng() % 7)}};
+      while (east ? p.back().x < 20 : p.back().x > 0) {
+        Vec2 next = p.back();
+        if (unit(rng) < 0.6) {
+          next.x += east ? 0.5 : -0.5;
+        } else {
+          next.y = std::clamp(next.y + (unit(rng) < 0.5 ? -0.5 : 0.5), 0.0, 3.0);
+        }
+        if (next != p.back()) p.push_back(next);
+      }
+      robots.push_back(PathGeometry::of(p, r % 4 == 0 ? 0.0 : 0.2 + 0.4 * unit(rng)));
+    }
+    const ConflictZones zones = find_conflicts(robots);
+    zones_seen += zones.size();
+    for (const ConflictZone& c : zones) longest = std::max(longest, c.i_slices.size());
+    checked += check_slices(robots, zones);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(zones_seen, 100u);
+  EXPECT_GT(longest, 10u);
+  EXPECT_GT(checked, 10'000u);
+}
+
 TEST(Conflicts, ZoneListsCopyTheirSlicesAndAppendFromThemselves) {
   // Zones hold views into their list's one slice array: a copy must point at its own copy, and
   // appending a zone of the same list while the array grows must copy the right slices.

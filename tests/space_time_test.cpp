@@ -9,6 +9,7 @@
 #include "scenes.hpp"
 
 #include <chrono>
+#include <iostream>
 #include <fmt/format.h>
 #include <random>
 #include <tbb/global_control.h>
@@ -415,6 +416,59 @@ TEST(SpaceTime, AutoKeepsCpsmWhereItDoesWell) {
   EXPECT_SOLVED_AND_VERIFIED(c, "random team, CPSM");
   EXPECT_LE(o.makespan, c.makespan + 1e-9);
   EXPECT_LE(o.soc, c.soc + 1e-9);
+}
+
+/// Each robot alone on its exact shortest path at full speed: the longest of those times and
+/// their sum.
+std::pair<double, double> lower_bounds(const Scenario& s) {
+  PlannerOptions p;
+  p.method = PlannerMethod::kVisibility;
+  const std::vector<RobotPath> paths = plan_paths(s, p);
+  double makespan = 0, sum = 0;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const double t = travel_time(paths[i].optimal_length.value_or(paths[i].length), {s.robots[i].max_speed, s.robots[i].max_accel});
+    makespan = std::max(makespan, t);
+    sum += t;
+  }
+  return {makespan, sum};
+}
+
+// auto is never worse than CPSM alone in either measure, except where its plan is within the
+// search's target (1%) of the lower bounds; and where CPSM's robots wait in aisles and at
+// crossings (warehouses, random grids) it finds the space-time plan that is better in both.
+// When auto judged CPSM only after CPSM's improvement, it kept CPSM's plan on every one of
+// these (within 1.1 of the bounds), so `better` stayed 0.
+TEST(SpaceTime, AutoIsNoWorseThanCpsmAloneAndTakesTheSpaceTimePlanWhereItPays) {
+  std::vector<std::pair<std::string, Scenario>> family;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    scenes::MapfParams w{.robots = 20, .seed = seed};
+    w.shelf_columns = 6;
+    w.shelf_rows = 12;
+    family.emplace_back(fmt::format("warehouse {}", seed), scenes::mapf_scene(scenes::MapFamily::kWarehouse, w));
+    const int robots = 12 + 4 * static_cast<int>(seed);
+    family.emplace_back(fmt::format("random team {} of {}", seed, robots), scenes::random_team(seed, robots));
+  }
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    family.emplace_back(fmt::format("random grid {}", seed), scenes::mapf_scene(scenes::MapFamily::kRandom, {.robots = 30, .seed = seed}));
+  }
+  family.emplace_back("open mixed", scenes::open_mixed_scene(2, 20));
+  int better = 0;
+  for (const auto& [name, s] : family) {
+    const Outcome a = solve_checked(s), c = solve_checked(s, CoordinationMethod::kCpsm);
+    EXPECT_SOLVED_AND_VERIFIED(a, name + ", auto");
+    EXPECT_SOLVED_AND_VERIFIED(c, name + ", CPSM alone");
+    const auto [lb_makespan, lb_sum] = lower_bounds(s);
+    const double eps = 1e-9 * c.soc;
+    const bool near = a.makespan <= 1.01 * lb_makespan + eps && a.soc <= 1.01 * lb_sum + eps;
+    if (!near) {
+      EXPECT_LE(a.makespan, c.makespan + eps) << name << ": " << a.result.method_note;
+      EXPECT_LE(a.soc, c.soc + eps) << name << ": " << a.result.method_note;
+    }
+    if (a.soc < 0.997 * c.soc) ++better;  // measured: 0.45% to 4.8% lower on four of them
+    std::cout << fmt::format("{}: auto ({}) {:.4f}, {:.4f}; CPSM {:.4f}, {:.4f} of the bounds\n", name, a.result.method,
+                             a.makespan / lb_makespan, a.soc / lb_sum, c.makespan / lb_makespan, c.soc / lb_sum);
+  }
+  EXPECT_GE(better, 4) << "auto kept CPSM's waiting where the space-time planner does better";
 }
 
 }  // namespace

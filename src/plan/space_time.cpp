@@ -351,9 +351,13 @@ class Planner {
   /// The earliest-arriving trajectory of robot i against everything reserved (except the
   /// robots marked in `ignore`); nothing when there is none within the search's budget.
   /// With `from` (a vertex of its graph and a time), the trajectory starts there then instead
-  /// of at the robot's start at 0.
+  /// of at the robot's start at 0. With a `deadline`, nothing where it cannot arrive by then:
+  /// the search stops once every open state's estimate (arrival + distance to go at full
+  /// speed, consistent, so never above the arrival it leads to) exceeds it, and finds what it
+  /// finds without one wherever that arrives in time.
   std::optional<Trajectory> plan(std::uint32_t i, const std::vector<char>& ignore, const Termination& termination,
-                                 bool& cut, std::optional<std::pair<std::uint32_t, double>> from = std::nullopt) {
+                                 bool& cut, std::optional<std::pair<std::uint32_t, double>> from = std::nullopt,
+                                 double deadline = kInf) {
     RobotInfo& info = robots_[i];
     const RobotGraph& g = info.graph;
     ignore_ = ignore;
@@ -369,6 +373,7 @@ class Planner {
     push({v0, static_cast<std::uint32_t>(within - start_iv.begin()), t0, t0, kNoParent, 0.0}, t0 + g.to_goal[v0] / vmax);
     std::size_t expansions = 0;
     while (!open_.empty()) {
+      if (std::get<0>(open_.top()) > deadline) return std::nullopt;
       if (!another_expansion(expansions, params_.max_expansions, termination, cut)) return std::nullopt;
       const std::uint32_t id = std::get<2>(open_.top());
       open_.pop();
@@ -1506,13 +1511,23 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     }
     bool ok = true, cut = false;
     std::vector<Trajectory> after;
+    // A neighbourhood is kept only where neither the makespan nor the sum of arrival times
+    // grows, so each robot must arrive by the makespan and within what the group's old
+    // arrivals leave once the others' new ones (planned, or at least their bounds) are counted:
+    // its search stops there (mazes: a robot that cannot pass a parked one no longer exhausts
+    // the search's budget), and finds the same trajectory wherever it would be kept.
+    double budget = 0;
+    for (std::uint32_t r : group) budget += arrival_of(current[r]) - robots[r].lower_bound;
+    const double slack = 1e-6 * std::max(1.0, makespan);
     for (std::uint32_t r : group) {
-      std::optional<Trajectory> t = planner.plan(r, none, improvement, cut);
+      const double deadline = std::min(makespan, robots[r].lower_bound + budget) + slack;
+      std::optional<Trajectory> t = planner.plan(r, none, improvement, cut, std::nullopt, deadline);
       if (!t) {
         ok = false;
         break;
       }
       reservations.set(r, segments_of(*t, robots[r].radius, r));
+      budget -= arrival_of(*t) - robots[r].lower_bound;
       after.push_back(std::move(*t));
     }
     ++result.lns_iterations;

@@ -269,7 +269,10 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
     pieces.push_back(p);
   }
   if (pieces.empty()) return;
-  // Connected components of overlapping rectangles.
+  // Connected components of overlapping rectangles, by a sweep over the pieces in the order of
+  // their start along i: a piece meets only those still open there. Along a shared corridor
+  // the pieces of a traced path (hundreds of short segments) lie on a diagonal band, each
+  // meeting a few neighbours; comparing all pairs cost seconds per pair of robots in a maze.
   parent.resize(pieces.size());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](std::size_t x) {
@@ -277,18 +280,47 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
     return x;
   };
   const double eps = params.margin;
-  for (std::size_t u = 0; u < pieces.size(); ++u)
-    for (std::size_t v = u + 1; v < pieces.size(); ++v) {
-      const Piece &p = pieces[u], &q = pieces[v];
-      if (p.ai <= q.bi + eps && q.ai <= p.bi + eps && p.aj <= q.bj + eps && q.aj <= p.bj + eps) {
-        parent[find(u)] = find(v);
-      }
+  thread_local std::vector<std::size_t> by_start, open;
+  by_start.resize(pieces.size());
+  std::iota(by_start.begin(), by_start.end(), 0);
+  std::sort(by_start.begin(), by_start.end(), [&](std::size_t u, std::size_t v) {
+    return pieces[u].ai < pieces[v].ai || (pieces[u].ai == pieces[v].ai && u < v);
+  });
+  open.clear();
+  for (const std::size_t v : by_start) {
+    const Piece& q = pieces[v];
+    std::size_t kept = 0;
+    for (const std::size_t u : open) {
+      const Piece& p = pieces[u];
+      if (p.bi + eps < q.ai) continue;  // closed before q starts, and before every later piece
+      open[kept++] = u;
+      if (p.aj <= q.bj + eps && q.aj <= p.bj + eps) parent[find(u)] = find(v);
     }
+    open.resize(kept);
+    open.push_back(v);
+  }
+  // The components in the order of their first piece, each piece in its own order.
+  thread_local std::vector<std::size_t> component_of;
+  component_of.assign(pieces.size(), SIZE_MAX);
   roots.clear();
   for (std::size_t u = 0; u < pieces.size(); ++u) {
-    if (std::find(roots.begin(), roots.end(), find(u)) == roots.end()) roots.push_back(find(u));
+    const std::size_t r = find(u);
+    if (component_of[r] == SIZE_MAX) {
+      component_of[r] = roots.size();
+      roots.push_back(r);
+    }
   }
-  for (std::size_t root : roots) {
+  thread_local std::vector<std::size_t> member_start, member_list;
+  member_start.assign(roots.size() + 1, 0);
+  for (std::size_t u = 0; u < pieces.size(); ++u) ++member_start[component_of[find(u)] + 1];
+  for (std::size_t c = 0; c < roots.size(); ++c) member_start[c + 1] += member_start[c];
+  member_list.resize(pieces.size());
+  {
+    thread_local std::vector<std::size_t> cursor;
+    cursor.assign(member_start.begin(), member_start.end() - 1);
+    for (std::size_t u = 0; u < pieces.size(); ++u) member_list[cursor[component_of[find(u)]]++] = u;
+  }
+  for (std::size_t c = 0; c < roots.size(); ++c) {
     members.clear();
     ConflictZone z;
     z.i = ri;
@@ -296,9 +328,8 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
     z.ai = z.aj = INFINITY;
     z.bi = z.bj = -INFINITY;
     double best_gap = INFINITY;
-    for (std::size_t u = 0; u < pieces.size(); ++u) {
-      if (find(u) != root) continue;
-      const Piece& p = pieces[u];
+    for (std::size_t m = member_start[c]; m < member_start[c + 1]; ++m) {
+      const Piece& p = pieces[member_list[m]];
       members.push_back(&p);
       z.ai = std::min(z.ai, p.ai);
       z.bi = std::max(z.bi, p.bi);

@@ -199,6 +199,10 @@ Vec2 heading(const PathGeometry& g, double s) {
   return len > 0 ? (b - a) / len : Vec2{};
 }
 
+/// Maps with at least this many obstacle corners (for one robot size) count as grid maps in
+/// auto's choice of what to run first (see schedule_and_coordinate).
+constexpr std::size_t kManyCorners = 1000;
+
 /// Seconds since t0.
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -551,25 +555,30 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     return;
   }
   const bool automatic = method == CoordinationMethod::kAuto;
-  // In auto, CPSM's optional improvement runs only once CPSM's schedule is the one kept.
+  // In auto, CPSM's optional improvement runs once it is known to be worth its time.
   schedule_cpsm(scenario, options, automatic ? until(0.45) : required_share, improvement_share,
                 environments, result, !automatic);
   if (!automatic) return;
-  // Today's CPSM result first (with its own improvement, within 40% of the limit): the
-  // space-time plan replaces it only where it is no worse in both measures.
   const bool cpsm_solved = result.status == SolveStatus::kSolved;
-  if (cpsm_solved && options.repair) {
-    result.phases.push_back(improve(scenario, options, motion_limits(scenario), until(0.4), environments, result));
-  }
-  double soc = 0, makespan = 0, alone_soc = 0, alone_makespan = 0;
+  const std::vector<MotionLimits> limits = motion_limits(scenario);
+  auto improve_cpsm = [&](const Termination& share) {
+    if (options.repair) result.phases.push_back(improve(scenario, options, limits, share, environments, result));
+  };
+  double soc = 0, makespan = 0;  // CPSM's schedule's
+  auto measure_cpsm = [&] {
+    soc = makespan = 0;
+    for (double a : result.schedule.arrival) {
+      soc += a;
+      makespan = std::max(makespan, a);
+    }
+  };
+  // The lower bounds, each robot alone on its shortest path: a robot rerouted around another
+  // spends on its detour what it would have spent waiting, so its own path's time is no bound
+  // (circle swaps: CPSM's makespan 1.21 times the bound, 1.08 times the detours').
+  double alone_soc = 0, alone_makespan = 0;
   if (cpsm_solved) {
-    // Against the lower bounds, each robot alone on its shortest path: a robot rerouted around
-    // another spends on its detour what it would have spent waiting, so its own path's time
-    // is no bound (circle swaps: CPSM's makespan 1.21 times the bound, 1.08 times the detours').
-    const std::vector<MotionLimits> limits = motion_limits(scenario);
+    measure_cpsm();
     for (std::size_t i = 0; i < n; ++i) {
-      soc += result.schedule.arrival[i];
-      makespan = std::max(makespan, result.schedule.arrival[i]);
       double alone = result.schedule.free_time[i];
       if (result.paths[i].status != PlanStatus::kOptimal) {
         const double shortest = shortest_length(scenario, result.paths, i, environments, required_share);
@@ -578,27 +587,98 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       alone_soc += alone;
       alone_makespan = std::max(alone_makespan, alone);
     }
-    if (makespan <= options.auto_ratio * alone_makespan && soc <= options.auto_ratio * alone_soc) {
-      result.method_note = fmt::format(
-          "CPSM's makespan and sum of arrival times are within {:g} times their lower bounds (each robot alone on its "
-          "shortest path)",
-          options.auto_ratio);
+  }
+  auto within = [&](double ratio, double span, double sum) {
+    return span <= ratio * alone_makespan * (1 + 1e-12) && sum <= ratio * alone_soc * (1 + 1e-12);
+  };
+  auto pair = [](double span, double sum) { return fmt::format("makespan {:.4g}, sum of arrival times {:.4g}", span, sum); };
+  auto within_note = [&](double ratio) {
+    return fmt::format(
+        "CPSM's makespan and sum of arrival times are within {:g} times their lower bounds (each robot alone on its "
+        "shortest path)",
+        ratio);
+  };
+  // Within the large-neighbourhood search's own target of the bounds nothing is worth trying.
+  const double target = 1 + options.space_time.lns_target;
+  if (cpsm_solved && (within(target, makespan, soc) || required_share.should_stop())) {
+    improve_cpsm(until(0.4));
+    result.method_note = within_note(within(target, makespan, soc) ? target : options.auto_ratio);
+    return;
+  }
+  // Which runs first, CPSM's improvement or the space-time planner, is a matter of cost. The
+  // improvement's detours are visibility searches over the map's corners: on open maps (the
+  // random teams: some 200 corners per robot size) 3n attempts take a fraction of a second,
+  // while the space-time search there costs some 90 ms a neighbourhood; on grid maps (small
+  // warehouses 2,600, rooms 3,500, random grids 10,000, the 50-robot warehouse 28,800) one
+  // detour takes up to seconds and a neighbourhood some 20 ms.
+  std::size_t corners = 0;
+  for (const auto& [radius, env] : environments) corners = std::max(corners, env.corners().size());
+  const bool grid_like = corners >= kManyCorners;
+  std::string why;
+  bool cpsm_improved = false;
+  if (cpsm_solved && !grid_like) {
+    improve_cpsm(until(0.4));
+    cpsm_improved = true;
+    measure_cpsm();
+    if (within(options.auto_ratio, makespan, soc) || required_share.should_stop()) {
+      result.method_note = within_note(options.auto_ratio) + " after its improvement";
       return;
     }
+    why = fmt::format("CPSM's improved schedule ({}) exceeds {:g} times its lower bounds", pair(makespan, soc),
+                      options.auto_ratio);
   }
   if (required_share.should_stop()) return;
-  // Prioritized planning from scratch; then the improvement from the better of its plan and
-  // CPSM's.
-  const auto t0 = std::chrono::steady_clock::now();
+  // The space-time planner's first plan, prioritized planning from scratch: cheap (0.01-0.7 s
+  // on the benchmark families), and a probe of what coordination in space and time gains here.
+  auto t0 = std::chrono::steady_clock::now();
   const std::vector<Path> routes = routes_of(result.paths);
   SpaceTimeParams first_pass = options.space_time;
   first_pass.lns_iterations = 0;
   SpaceTimeMaps maps;  // built by the first run, reused by the improvement
   SpaceTimeResult fresh = plan_space_time(scenario, environments, first_pass, required_share, improvement_share, nullptr,
                                           options.progress, &routes, &maps);
-  auto cost = [](double sum, double span) { return sum + span; };
+  double space_time_seconds = since(t0);
   const bool fresh_solved = fresh.status == SpaceTimeStatus::kSolved;
-  const bool from_fresh = fresh_solved && (!cpsm_solved || cost(fresh.sum_of_arrivals, fresh.makespan) < cost(soc, makespan));
+  const double eps = 1e-9 * std::max(1.0, makespan);
+  // Kept over CPSM's only where neither its makespan nor its sum is higher, and one is lower.
+  auto better = [&](const SpaceTimeResult& st) {
+    return st.makespan <= makespan + eps && st.sum_of_arrivals <= soc + eps &&
+           st.sum_of_arrivals + st.makespan < soc + makespan - eps;
+  };
+  // On grid maps the fresh plan is a probe: where its sum of arrival times is lower than CPSM's,
+  // at a makespan within the search's target of CPSM's, the space-time planner goes on first
+  // (warehouses: CPSM's robots wait in the aisles). Elsewhere CPSM's improvement first, and the
+  // space-time planner only where CPSM's improved plan is still above `auto_ratio` times the
+  // bounds.
+  if (cpsm_solved && grid_like) {
+    const bool promising = fresh_solved && fresh.sum_of_arrivals < soc - eps && fresh.makespan <= target * makespan;
+    if (!promising) {
+      const std::string first = pair(makespan, soc);
+      improve_cpsm(until(0.4));
+      cpsm_improved = true;
+      measure_cpsm();
+      const std::string probe = fresh_solved ? pair(fresh.makespan, fresh.sum_of_arrivals) : "none";
+      if (within(options.auto_ratio, makespan, soc) || improvement_share.should_stop()) {
+        result.phases.push_back(space_time_phase(fresh, space_time_seconds, n));
+        result.method_note = within_note(options.auto_ratio) +
+                             fmt::format(" after its improvement; the space-time planner's first plan ({}) did not beat "
+                                         "CPSM's first schedule ({})",
+                                         probe, first);
+        return;
+      }
+      why = fmt::format("CPSM's improved schedule ({}) exceeds {:g} times its lower bounds", pair(makespan, soc),
+                        options.auto_ratio);
+    } else {
+      why = fmt::format("the space-time planner's first plan ({}) is lower in sum than CPSM's schedule ({}), at a "
+                        "makespan within {:g} times CPSM's",
+                        pair(fresh.makespan, fresh.sum_of_arrivals), pair(makespan, soc), target);
+    }
+  }
+  // The large-neighbourhood search from the better of the fresh plan and CPSM's: the fresh one
+  // where it is better in both (or CPSM has none), else CPSM's trajectories, whose improvement
+  // can only lower both.
+  t0 = std::chrono::steady_clock::now();
+  const bool from_fresh = fresh_solved && (!cpsm_solved || better(fresh));
   std::optional<SpaceTimeResult> improved;
   if ((from_fresh || cpsm_solved) && !improvement_share.should_stop() && options.space_time.lns_iterations > 0) {
     const std::vector<Trajectory>& start = from_fresh ? fresh.trajectories : result.schedule.trajectories;
@@ -619,37 +699,53 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->repair_seconds = fresh.repair_seconds;
     }
   }
+  space_time_seconds += since(t0);
   std::optional<SpaceTimeResult> best;
   if (improved) {
     best = std::move(improved);
   } else if (fresh_solved) {
     best = std::move(fresh);
   }
-  result.phases.push_back(space_time_phase(best ? *best : fresh, since(t0), n));
-  if (cpsm_solved && best) {
-    const double eps = 1e-9 * std::max(1.0, makespan);
-    if (!(best->makespan <= makespan + eps && best->sum_of_arrivals <= soc + eps &&
-          cost(best->sum_of_arrivals, best->makespan) < cost(soc, makespan) - eps)) {
-      result.method_note = fmt::format(
-          "CPSM's schedule waited long (makespan {:.4g}, sum of arrival times {:.4g}); the space-time planner's best "
-          "(makespan {:.4g}, sum {:.4g}) was not better in both, so CPSM's is kept",
-          makespan, soc, best->makespan, best->sum_of_arrivals);
-      return;
+  result.phases.push_back(space_time_phase(best ? *best : fresh, space_time_seconds, n));
+  const std::size_t space_time_at = result.phases.size() - 1;
+  // CPSM's own improvement now, where it has not run, unless the space-time plan is within the
+  // search's target of the bounds already (CPSM's could then gain at most that).
+  std::optional<std::vector<RobotPath>> unimproved_paths;
+  if (cpsm_solved && !cpsm_improved && !(best && within(target, best->makespan, best->sum_of_arrivals))) {
+    unimproved_paths = result.paths;  // what a space-time plan seeded by CPSM's trajectories follows
+    improve_cpsm(improvement_share);
+    measure_cpsm();
+  }
+  if (unimproved_paths && best && !better(*best) && !improvement_share.should_stop()) {
+    // Neither is better in both (the search from the fresh plan lowered the sum more, CPSM's
+    // improvement the makespan): the search once more, from CPSM's improved trajectories.
+    t0 = std::chrono::steady_clock::now();
+    SpaceTimeResult again = plan_space_time(scenario, environments, options.space_time, required_share, improvement_share,
+                                            &result.schedule.trajectories, options.progress, &routes, &maps);
+    result.phases[space_time_at].seconds += since(t0);
+    if (again.status == SpaceTimeStatus::kSolved && better(again)) {
+      best = std::move(again);
+      unimproved_paths.reset();  // its trajectories follow CPSM's improved paths
     }
   }
+  if (cpsm_solved && best && !better(*best)) {
+    result.method_note = fmt::format("{}; the space-time planner's best ({}) is not better in both than CPSM's ({}), so "
+                                     "CPSM's is kept",
+                                     why, pair(best->makespan, best->sum_of_arrivals), pair(makespan, soc));
+    return;
+  }
   if (best) {
-    result.method_note = cpsm_solved ? fmt::format("CPSM's schedule waited long (makespan {:.4g}, sum of arrival times {:.4g}); "
-                                                   "the space-time planner's is better in both",
-                                                   makespan, soc)
+    result.method_note = cpsm_solved ? why + "; the space-time planner's is better in both"
                                      : fmt::format("CPSM found no schedule ({}); the space-time planner did", result.message);
     result.repairs.clear();
+    if (unimproved_paths) result.paths = std::move(*unimproved_paths);
     adopt_space_time(scenario, options, std::move(*best), required_share, result);
     return;
   }
   // Neither: CPSM's result stands (a refusal names the robots and the place), with what the
   // space-time planner found.
   if (cpsm_solved) {
-    result.method_note = fmt::format("CPSM's schedule waited long; the space-time planner found none ({})", fresh.message);
+    result.method_note = fmt::format("{}; the space-time planner found none ({})", why, fresh.message);
     return;
   }
   result.message += fmt::format("; the space-time planner found no plan either: {}", fresh.message);
