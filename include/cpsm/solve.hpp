@@ -49,16 +49,17 @@ struct SolveOptions {
   /// kAuto: CPSM first (up to 45% of the time limit for its schedule and repairs). Its schedule
   /// stands (and is improved, up to 40%) where its makespan and sum of arrival times are within
   /// 1 + space_time.lns_target (1%) of their lower bounds (each robot alone on its shortest
-  /// path, not on the detour a repair gave it). Otherwise the space-time planner's prioritized
-  /// plan from scratch is a probe: where its sum is lower than CPSM's at a makespan within that
-  /// target of CPSM's, the large-neighbourhood search runs next (from the fresh plan where it is
-  /// better in both, else from CPSM's trajectories) and CPSM's improvement after it, unless the
-  /// space-time plan is within the target of the bounds. Elsewhere CPSM's improvement runs
-  /// first, and the search only where CPSM's improved plan exceeds `auto_ratio` times the
-  /// bounds. The space-time plan is kept only when neither its makespan nor its sum of arrival
-  /// times is higher than CPSM's. The paper's node model (ConflictModel::kNodes), robots with
-  /// given paths and `repair` off (no path may change) make kAuto use CPSM alone; kSpaceTime
-  /// with the node model is refused (validate()).
+  /// path, not on the detour a repair gave it). Otherwise, on grid maps (1,000 obstacle corners
+  /// or more for one robot size, where CPSM's improvement is slow), the space-time planner's
+  /// prioritized plan from scratch is a probe: where its sum is lower than CPSM's at a makespan
+  /// within that target of CPSM's, the large-neighbourhood search runs next (from the fresh plan
+  /// where it is better in both, else from CPSM's trajectories) and CPSM's improvement after it,
+  /// unless the space-time plan is within the target of the bounds. Elsewhere (open maps, or
+  /// where the probe loses) CPSM's improvement runs first, and the search only where CPSM's
+  /// improved plan exceeds `auto_ratio` times the bounds. The space-time plan is kept only when
+  /// neither its makespan nor its sum of arrival times is higher than CPSM's. The paper's node
+  /// model (ConflictModel::kNodes), robots with given paths and `repair` off (no path may
+  /// change) make kAuto use CPSM alone; kSpaceTime with the node model is refused (validate()).
   CoordinationMethod method = CoordinationMethod::kAuto;
   double auto_ratio = 1.1;  ///< >= 1
   SpaceTimeParams space_time;
