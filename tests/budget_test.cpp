@@ -76,6 +76,50 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
   EXPECT_GE(cut_and_written, 1) << "no limit left planning room and cut the improvement";
 }
 
+// auto's summary says what it did at every limit: where it says CPSM's plan is within some
+// ratio of the lower bounds (each robot alone on its shortest path), it is; where the limit cut
+// it short, it says so instead. A small warehouse (grid map: the space-time probe) and a random
+// team (open map: CPSM's improvement first), limits from "barely planned" to ample.
+TEST(Budget, AutoSaysWhatItDidAtEveryLimit) {
+  scenes::MapfParams w{.robots = 20, .seed = 2};
+  w.shelf_columns = 6;
+  w.shelf_rows = 12;
+  for (const Scenario& s : {scenes::mapf_scene(scenes::MapFamily::kWarehouse, w), scenes::random_team(2, 20)}) {
+    PlannerOptions exact;
+    exact.method = PlannerMethod::kVisibility;
+    double lb_makespan = 0, lb_sum = 0;
+    const std::vector<RobotPath> shortest = plan_paths(s, exact);
+    for (std::size_t i = 0; i < shortest.size(); ++i) {
+      const double t = travel_time(shortest[i].optimal_length.value_or(shortest[i].length),
+                                   {s.robots[i].max_speed, s.robots[i].max_accel});
+      lb_makespan = std::max(lb_makespan, t);
+      lb_sum += t;
+    }
+    for (const double limit : {0.15, 0.4, 1.0, 30.0}) {
+      SolveOptions options;
+      options.time_limit = limit;
+      const SolveResult r = solve(s, options);
+      if (r.status != SolveStatus::kSolved) {
+        EXPECT_FALSE(r.message.empty()) << limit;
+        continue;
+      }
+      EXPECT_TRUE(verified(r).ok()) << limit;
+      EXPECT_FALSE(r.method_note.empty()) << limit;
+      const std::string claim = "are within ";
+      const std::size_t at = r.method_note.find(claim);
+      if (at == std::string::npos || r.method != "cpsm") continue;
+      const double ratio = std::stod(r.method_note.substr(at + claim.size()));
+      double makespan = 0, sum = 0;
+      for (double a : r.schedule.arrival) {
+        makespan = std::max(makespan, a);
+        sum += a;
+      }
+      EXPECT_LE(makespan, ratio * lb_makespan * (1 + 1e-9)) << limit << ": " << r.method_note;
+      EXPECT_LE(sum, ratio * lb_sum * (1 + 1e-9)) << limit << ": " << r.method_note;
+    }
+  }
+}
+
 // CPSM's improvement searches the two robots' detours side by side on two cores, and one after
 // the other (the second bounded by the first's cost) on one: the same plan either way, over
 // small warehouses whose improvement keeps reroutings, every plan verified.

@@ -600,9 +600,15 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   };
   // Within the large-neighbourhood search's own target of the bounds nothing is worth trying.
   const double target = 1 + options.space_time.lns_target;
+  // Where the time is up, CPSM's schedule stands as it is, and the note says so.
+  auto out_of_time = [&] {
+    return fmt::format("CPSM's schedule ({}) stands: the time limit left no time to try the space-time planner",
+                       pair(makespan, soc));
+  };
   if (cpsm_solved && (within(target, makespan, soc) || required_share.should_stop())) {
+    const bool close = within(target, makespan, soc);
     improve_cpsm(until(0.4));
-    result.method_note = within_note(within(target, makespan, soc) ? target : options.auto_ratio);
+    result.method_note = close ? within_note(target) : out_of_time();
     return;
   }
   // Which runs first, CPSM's improvement or the space-time planner, is a matter of cost. The
@@ -621,7 +627,8 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     cpsm_improved = true;
     measure_cpsm();
     if (within(options.auto_ratio, makespan, soc) || required_share.should_stop()) {
-      result.method_note = within_note(options.auto_ratio) + " after its improvement";
+      result.method_note =
+          within(options.auto_ratio, makespan, soc) ? within_note(options.auto_ratio) + " after its improvement" : out_of_time();
       return;
     }
     why = fmt::format("CPSM's improved schedule ({}) exceeds {:g} times its lower bounds", pair(makespan, soc),
@@ -658,12 +665,15 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       cpsm_improved = true;
       measure_cpsm();
       const std::string probe = fresh_solved ? pair(fresh.makespan, fresh.sum_of_arrivals) : "none";
-      if (within(options.auto_ratio, makespan, soc) || improvement_share.should_stop()) {
+      const bool good = within(options.auto_ratio, makespan, soc);
+      if (good || improvement_share.should_stop()) {
         result.phases.push_back(space_time_phase(fresh, space_time_seconds, n));
-        result.method_note = within_note(options.auto_ratio) +
-                             fmt::format(" after its improvement; the space-time planner's first plan ({}) did not beat "
-                                         "CPSM's first schedule ({})",
-                                         probe, first);
+        result.method_note =
+            (good ? within_note(options.auto_ratio) + " after its improvement"
+                  : fmt::format("CPSM's improved schedule ({}) stands: the time limit left no time for the space-time "
+                                "planner's search",
+                                pair(makespan, soc))) +
+            fmt::format("; the space-time planner's first plan ({}) did not beat CPSM's first schedule ({})", probe, first);
         return;
       }
       why = fmt::format("CPSM's improved schedule ({}) exceeds {:g} times its lower bounds", pair(makespan, soc),
