@@ -53,25 +53,8 @@ Scenario circle_swap(int n) {
   return s;
 }
 
-struct Bound {
-  double makespan = 0, sum = 0;
-};
-
-Bound lower_bound(const Scenario& s) {
-  PlannerOptions p;
-  p.method = PlannerMethod::kVisibility;
-  const std::vector<RobotPath> paths = plan_paths(s, p);
-  Bound b;
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    const double t = travel_time(paths[i].optimal_length.value_or(paths[i].length), {s.robots[i].max_speed, s.robots[i].max_accel});
-    b.makespan = std::max(b.makespan, t);
-    b.sum += t;
-  }
-  return b;
-}
-
 void run(const std::string& family, const Scenario& s, double limit) {
-  const Bound lb = lower_bound(s);
+  const scenes::LowerBounds lb = scenes::lower_bounds(s);
   for (const CoordinationMethod method : {CoordinationMethod::kCpsm, CoordinationMethod::kAuto, CoordinationMethod::kSpaceTime}) {
     SolveOptions options;
     options.method = method;

@@ -77,24 +77,24 @@ TEST(Budget, ImprovementIsCutBySmallLimitsAndThePlanStillVerifies) {
 }
 
 // auto's summary says what it did at every limit: where it says CPSM's plan is within some
-// ratio of the lower bounds (each robot alone on its shortest path), it is; where the limit cut
-// it short, it says so instead. A small warehouse (grid map: the space-time probe) and a random
-// team (open map: CPSM's improvement first), limits from "barely planned" to ample.
+// ratio of the lower bounds (each robot alone on its shortest path), it is. Small warehouses
+// (grid maps: the space-time probe, won and lost) and random teams (open maps: CPSM's
+// improvement first; within 1.01 before it, within 1.1 after it, above 1.1), limits from
+// "barely planned" to ample: the claims 1.01 and 1.1 are both checked, 11 times in all.
 TEST(Budget, AutoSaysWhatItDidAtEveryLimit) {
-  scenes::MapfParams w{.robots = 20, .seed = 2};
-  w.shelf_columns = 6;
-  w.shelf_rows = 12;
-  for (const Scenario& s : {scenes::mapf_scene(scenes::MapFamily::kWarehouse, w), scenes::random_team(2, 20)}) {
-    PlannerOptions exact;
-    exact.method = PlannerMethod::kVisibility;
-    double lb_makespan = 0, lb_sum = 0;
-    const std::vector<RobotPath> shortest = plan_paths(s, exact);
-    for (std::size_t i = 0; i < shortest.size(); ++i) {
-      const double t = travel_time(shortest[i].optimal_length.value_or(shortest[i].length),
-                                   {s.robots[i].max_speed, s.robots[i].max_accel});
-      lb_makespan = std::max(lb_makespan, t);
-      lb_sum += t;
-    }
+  std::vector<Scenario> family;
+  for (const std::uint64_t seed : {1, 2}) {
+    scenes::MapfParams w{.robots = 20, .seed = seed};
+    w.shelf_columns = 6;
+    w.shelf_rows = 12;
+    family.push_back(scenes::mapf_scene(scenes::MapFamily::kWarehouse, w));
+  }
+  family.push_back(scenes::random_team(2, 20));
+  family.push_back(scenes::random_team(3, 8));
+  family.push_back(scenes::random_team(1, 12));
+  int claims = 0;
+  for (const Scenario& s : family) {
+    const auto [lb_makespan, lb_sum] = scenes::lower_bounds(s);
     for (const double limit : {0.15, 0.4, 1.0, 30.0}) {
       SolveOptions options;
       options.time_limit = limit;
@@ -109,6 +109,7 @@ TEST(Budget, AutoSaysWhatItDidAtEveryLimit) {
       const std::size_t at = r.method_note.find(claim);
       if (at == std::string::npos || r.method != "cpsm") continue;
       const double ratio = std::stod(r.method_note.substr(at + claim.size()));
+      ++claims;
       double makespan = 0, sum = 0;
       for (double a : r.schedule.arrival) {
         makespan = std::max(makespan, a);
@@ -118,6 +119,7 @@ TEST(Budget, AutoSaysWhatItDidAtEveryLimit) {
       EXPECT_LE(sum, ratio * lb_sum * (1 + 1e-9)) << limit << ": " << r.method_note;
     }
   }
+  EXPECT_GE(claims, 6) << "too few summaries claimed anything to check";
 }
 
 // CPSM's improvement searches the two robots' detours side by side on two cores, and one after

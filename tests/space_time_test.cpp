@@ -418,21 +418,6 @@ TEST(SpaceTime, AutoKeepsCpsmWhereItDoesWell) {
   EXPECT_LE(o.soc, c.soc + 1e-9);
 }
 
-/// Each robot alone on its exact shortest path at full speed: the longest of those times and
-/// their sum.
-std::pair<double, double> lower_bounds(const Scenario& s) {
-  PlannerOptions p;
-  p.method = PlannerMethod::kVisibility;
-  const std::vector<RobotPath> paths = plan_paths(s, p);
-  double makespan = 0, sum = 0;
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    const double t = travel_time(paths[i].optimal_length.value_or(paths[i].length), {s.robots[i].max_speed, s.robots[i].max_accel});
-    makespan = std::max(makespan, t);
-    sum += t;
-  }
-  return {makespan, sum};
-}
-
 // auto is never worse than CPSM alone in either measure, except where its plan is within the
 // search's target (1%) of the lower bounds; and where CPSM's robots wait in aisles and at
 // crossings (warehouses, random grids) it finds the space-time plan that is better in both.
@@ -457,7 +442,7 @@ TEST(SpaceTime, AutoIsNoWorseThanCpsmAloneAndTakesTheSpaceTimePlanWhereItPays) {
     const Outcome a = solve_checked(s), c = solve_checked(s, CoordinationMethod::kCpsm);
     EXPECT_SOLVED_AND_VERIFIED(a, name + ", auto");
     EXPECT_SOLVED_AND_VERIFIED(c, name + ", CPSM alone");
-    const auto [lb_makespan, lb_sum] = lower_bounds(s);
+    const auto [lb_makespan, lb_sum] = scenes::lower_bounds(s);
     const double eps = 1e-9 * c.soc;
     const bool near = a.makespan <= 1.01 * lb_makespan + eps && a.soc <= 1.01 * lb_sum + eps;
     if (!near) {

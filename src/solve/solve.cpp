@@ -615,8 +615,8 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   // improvement's detours are visibility searches over the map's corners: on open maps (the
   // random teams: some 200 corners per robot size) 3n attempts take a fraction of a second,
   // while the space-time search there costs some 90 ms a neighbourhood; on grid maps (small
-  // warehouses 2,600, rooms 3,500, random grids 10,000, the 50-robot warehouse 28,800) one
-  // detour takes up to seconds and a neighbourhood some 20 ms.
+  // warehouses 2,600, rooms 3,500, random grids 10,000, the 50-robot warehouse 28,800) its
+  // attempts take some 0.2 s each on the warehouse (150 in 30 s) and a neighbourhood some 20 ms.
   std::size_t corners = 0;
   for (const auto& [radius, env] : environments) corners = std::max(corners, env.corners().size());
   const bool grid_like = corners >= kManyCorners;
@@ -635,7 +635,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
                       options.auto_ratio);
   }
   if (required_share.should_stop()) return;
-  // The space-time planner's first plan, prioritized planning from scratch: cheap (0.01-0.7 s
+  // The space-time planner's first plan, prioritized planning from scratch: cheap (0.01-0.9 s
   // on the benchmark families), and a probe of what coordination in space and time gains here.
   auto t0 = std::chrono::steady_clock::now();
   const std::vector<Path> routes = routes_of(result.paths);

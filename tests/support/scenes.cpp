@@ -1,6 +1,8 @@
 #include "scenes.hpp"
 
 #include <cpsm/geometry/environment.hpp>
+#include <cpsm/plan/planner.hpp>
+#include <cpsm/plan/timing.hpp>
 #include <cpsm/plan/visibility_planner.hpp>
 
 #include <algorithm>
@@ -631,6 +633,19 @@ Scenario open_mixed_scene(std::uint64_t seed, int robots) {
       rng.seed(++seed);
     }
   }
+}
+
+LowerBounds lower_bounds(const Scenario& s) {
+  PlannerOptions exact;
+  exact.method = PlannerMethod::kVisibility;
+  const std::vector<RobotPath> paths = plan_paths(s, exact);
+  LowerBounds b;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const double t = travel_time(paths[i].optimal_length.value_or(paths[i].length), {s.robots[i].max_speed, s.robots[i].max_accel});
+    b.makespan = std::max(b.makespan, t);
+    b.sum += t;
+  }
+  return b;
 }
 
 }  // namespace cpsm::scenes

@@ -133,4 +133,11 @@ Scenario open_mixed_scene(std::uint64_t seed, int robots);
 /// for a pocket (one lies between the goals) while the other passes, and come back (from `seed`).
 Scenario pocket_corridor_scene(std::uint64_t seed);
 
+/// The lower bounds of coordination: each robot alone on its exact shortest path (visibility
+/// planner) at full speed; the longest of those times (makespan) and their sum.
+struct LowerBounds {
+  double makespan = 0, sum = 0;
+};
+LowerBounds lower_bounds(const Scenario& s);
+
 }  // namespace cpsm::scenes
