@@ -394,6 +394,75 @@ TEST(SpaceTime, RoadmapsKeptBetweenRunsGiveTheSamePlans) {
   }
 }
 
+TEST(SpaceTime, SkippedCutOffSearchesChangeNoPlan) {
+  // Where the robots waiting at their starts cut every way to a robot's goal (in a maze nearly
+  // every robot's way passes others' starts), prioritized planning skips the search around
+  // everyone. The skip is exact: the same trajectories with it and without it, on mazes (a tree
+  // and one with loops, radii from 0 to 0.49), the parked aisles and a room map, while it fires
+  // on every perfect maze.
+  struct Case {
+    Scenario scenario;
+    bool must_skip;
+  };
+  std::vector<Case> cases;
+  for (const double loops : {0.0, 0.1}) {
+    for (const std::uint64_t seed : {1, 2}) {
+      scenes::MapfParams p;
+      p.robots = 30;
+      p.seed = seed;
+      p.maze_loops = loops;
+      if (seed == 2) p.min_radius = p.max_radius = 0.0;
+      cases.push_back({scenes::mapf_scene(scenes::MapFamily::kMaze, p), loops == 0.0});
+    }
+  }
+  for (const std::uint64_t seed : {1, 2, 3}) cases.push_back({scenes::parked_aisles_scene(seed, 15), false});
+  {
+    scenes::MapfParams p;
+    p.robots = 40;
+    cases.push_back({scenes::mapf_scene(scenes::MapFamily::kRoom, p), false});
+  }
+  // Gaps one cell wide beside robots waiting one cell away: the check must not close them.
+  for (const std::uint64_t seed : {1, 2}) {
+    scenes::MapfParams p;
+    p.robots = 40;
+    p.seed = seed;
+    p.blocked = 0.2;
+    cases.push_back({scenes::mapf_scene(scenes::MapFamily::kRandom, p), false});
+  }
+  std::size_t skipped = 0;
+  for (const Case& c : cases) {
+    const Scenario& s = c.scenario;
+    const Environments envs = build_environments(s, {});
+    SpaceTimeParams with;
+    with.lns_iterations = 0;
+    SpaceTimeParams without = with;
+    without.skip_cut_off_searches = false;
+    SpaceTimeMaps maps;
+    const SpaceTimeResult a = plan_space_time(s, envs, with, {}, {}, nullptr, {}, nullptr, &maps);
+    const SpaceTimeResult b = plan_space_time(s, envs, without, {}, {}, nullptr, {}, nullptr, &maps);
+    ASSERT_EQ(a.status, SpaceTimeStatus::kSolved) << s.source << ": " << a.message;
+    ASSERT_EQ(b.status, SpaceTimeStatus::kSolved) << s.source << ": " << b.message;
+    EXPECT_EQ(a.searches_skipped, b.searches_skipped) << s.source;
+    EXPECT_EQ(b.cut_off_but_found, 0u) << s.source << ": the check said no way where the search found one";
+    if (c.must_skip) {
+      EXPECT_GT(a.searches_skipped, 0u) << s.source;
+    }
+    std::cout << s.source << ": " << a.searches_skipped << " skipped\n";
+    skipped += a.searches_skipped;
+    EXPECT_EQ(a.made_room, b.made_room) << s.source;
+    EXPECT_EQ(a.placed_colliding, b.placed_colliding) << s.source;
+    ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+    for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+      ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size()) << s.source << " robot " << i;
+      for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) {
+        EXPECT_EQ(a.trajectories[i][k].t, b.trajectories[i][k].t) << s.source << " robot " << i;
+        EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p) << s.source << " robot " << i;
+      }
+    }
+  }
+  std::cout << "searches skipped: " << skipped << "\n";
+}
+
 TEST(SpaceTime, SmallLimitsCutTheImprovementAndThePlanStillVerifies) {
   scenes::MapfParams p;
   p.robots = 60;

@@ -447,6 +447,52 @@ class Planner {
     return std::nullopt;
   }
 
+  /// Whether robot i can reach its goal from vertex v0 at all past the robots that rest from
+  /// time 0 for ever (those not planned yet, waiting at their starts; not those marked in
+  /// `ignore`), time aside: a search of its graph in which every vertex and edge within reach of
+  /// such a rest is closed. Its reach is a hair shorter than the search's (1e-9 relative), so
+  /// where this says no, the search around everyone (`plan` with the same `ignore`) finds
+  /// nothing either: in a corridor or a maze, where one robot waiting in it cuts every way,
+  /// that search would close every state it can reach before it gives up.
+  bool reachable_past_resting(std::uint32_t i, const std::vector<char>& ignore, std::uint32_t v0) {
+    const RobotInfo& info = robots_[i];
+    const RobotGraph& g = info.graph;
+    ignore_ = ignore;
+    ignore_[i] = 1;
+    const double r = info.radius + pad_;
+    auto closed_near = [&](Vec2 a, Vec2 b) {
+      bool closed = false;
+      const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
+      reservations_.query(box, ignore_, [&](const Segment& s) {
+        if (closed || s.t0 > 0 || std::isfinite(s.t1) || dot(s.v, s.v) > 0 || resting_ignored(s)) return;
+        const double reach = (info.radius + s.radius + pad_) * (1 - 1e-9);
+        if (point_segment_distance(s.p0, a, b) < reach) closed = true;
+      }, kInf, 0.0);
+      return closed;
+    };
+    std::vector<char> state(g.size(), 0);  // 1 reached, 2 closed
+    auto open = [&](std::uint32_t v) {
+      if (state[v] == 0) state[v] = closed_near(g.point(v), g.point(v)) ? 2 : 1;
+      return state[v] == 1;
+    };
+    if (!open(v0)) return false;
+    std::vector<std::uint32_t> stack{v0};
+    std::vector<char> done(g.size(), 0);
+    done[v0] = 1;
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      if (v == g.goal) return true;
+      g.for_each_edge(v, [&](const RoadmapEdge& e) {
+        if (done[e.to] || !std::isfinite(g.to_goal[e.to]) || !open(e.to)) return;
+        if (closed_near(g.point(v), g.point(e.to))) return;
+        done[e.to] = 1;
+        stack.push_back(e.to);
+      });
+    }
+    return false;
+  }
+
   /// The robots (not robot i) whose motion comes within `reach` of robot i's trajectory, for
   /// reach = the two radii plus half the search's margin: the pairs that collide.
   std::vector<std::uint32_t> colliding_with(std::uint32_t i, const Trajectory& t) {
@@ -1245,7 +1291,11 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
           }
           for (const std::vector<char>* skip : {&none, &waiting}) {
             if (moved || cut) break;
+            const bool cut_off = skip == &none && !planner.reachable_past_resting(j, none, robots[j].graph.start);
+            result.searches_skipped += cut_off;
+            if (cut_off && params.skip_cut_off_searches) continue;
             moved = planner.plan(j, *skip, required, cut);
+            result.cut_off_but_found += cut_off && moved;
           }
           if (!moved) {
             ok = false;
@@ -1272,7 +1322,13 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       auto place = [&](std::uint32_t i, bool& cut) {
         reservations.clear(i);
         waiting[i] = 0;
-        std::optional<Trajectory> t = planner.plan(i, none, required, cut);
+        std::optional<Trajectory> t;
+        const bool cut_off = !planner.reachable_past_resting(i, none, robots[i].graph.start);
+        result.searches_skipped += cut_off;
+        if (!cut_off || !params.skip_cut_off_searches) {
+          t = planner.plan(i, none, required, cut);
+          result.cut_off_but_found += cut_off && t;
+        }
         if (!t && !cut) t = planner.plan(i, waiting, required, cut);  // through the waiting robots' starts
         if (t) {
           current[i] = std::move(*t);

@@ -76,6 +76,12 @@ struct SpaceTimeParams {
   int neighbourhood = 8;
   /// States one robot's search may expand before it gives up, >= 1000.
   std::size_t max_expansions = 400'000;
+  /// Before prioritized planning searches a robot's way around everyone, a search of its graph
+  /// alone (no time) with the starts of the robots not planned yet closed: where those cut
+  /// every way to the goal (a maze, a corridor), the search around everyone, which would close
+  /// every state it can reach before it gives up, is skipped. Exact: the same plans either
+  /// way (false only to check that).
+  bool skip_cut_off_searches = true;
   /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
   int ramp_slices = 4;
   std::uint64_t seed = 1;
@@ -100,6 +106,12 @@ struct SpaceTimeResult {
   std::size_t placed_colliding = 0;  ///< robots prioritized planning placed with collisions (repair)
   std::size_t made_room = 0;         ///< robots prioritized planning placed by having parked robots make room
   std::size_t stepped_aside = 0;     ///< parked robots that made room (stepped aside from their goals, or planned again)
+  /// Searches around everyone that the check of skip_cut_off_searches found cut off by the
+  /// waiting robots' starts: skipped (or, with the skip off, run all the same).
+  std::size_t searches_skipped = 0;
+  /// With skip_cut_off_searches off: of those, searches that found a plan all the same (0
+  /// wherever the check is right).
+  std::size_t cut_off_but_found = 0;
   std::size_t colliding_pairs = 0;   ///< pairs of robots that collided before the repair
   std::size_t repair_iterations = 0; ///< groups the repair replanned
   std::size_t repair_kept = 0;       ///< of those, kept
