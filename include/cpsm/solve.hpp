@@ -46,7 +46,9 @@ struct SolveOverrides {
 struct SolveOptions {
   PlannerOptions planner;
   ScheduleParams schedule;
-  /// kAuto: CPSM first (up to 45% of the time limit for its schedule and repairs). Its schedule
+  /// kAuto: CPSM first (up to 45% of the time limit for its schedule and repairs, 25% on grid
+  /// maps, defined below, where its repairs rarely find a schedule that needs robots to make
+  /// room and the space-time planner needs the time). Its schedule
   /// stands (and is improved, up to 40%) where its makespan and sum of arrival times are within
   /// 1 + space_time.lns_target (1%) of their lower bounds (each robot alone on its shortest
   /// path, not on the detour a repair gave it). Otherwise, on grid maps (1,000 obstacle corners

@@ -555,8 +555,15 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     return;
   }
   const bool automatic = method == CoordinationMethod::kAuto;
+  // Grid maps (see below): CPSM's reroutings there are visibility searches over thousands of
+  // corners, and where robots must make room for each other they do not find a schedule; the
+  // space-time planner then needs the time (room-100 at a limit of 1 s: CPSM's reroutings cut
+  // at 0.45 s left it too little).
+  std::size_t corners = 0;
+  for (const auto& [radius, env] : environments) corners = std::max(corners, env.corners().size());
+  const bool grid_like = corners >= kManyCorners;
   // In auto, CPSM's optional improvement runs once it is known to be worth its time.
-  schedule_cpsm(scenario, options, automatic ? until(0.45) : required_share, improvement_share,
+  schedule_cpsm(scenario, options, automatic ? until(grid_like ? 0.25 : 0.45) : required_share, improvement_share,
                 environments, result, !automatic);
   if (!automatic) return;
   const bool cpsm_solved = result.status == SolveStatus::kSolved;
@@ -617,9 +624,6 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   // while the space-time search there costs some 90 ms a neighbourhood; on grid maps (small
   // warehouses 2,600, rooms 3,500, random grids 10,000, the 50-robot warehouse 28,800) its
   // attempts take some 0.2 s each on the warehouse (150 in 30 s) and a neighbourhood some 20 ms.
-  std::size_t corners = 0;
-  for (const auto& [radius, env] : environments) corners = std::max(corners, env.corners().size());
-  const bool grid_like = corners >= kManyCorners;
   std::string why;
   bool cpsm_improved = false;
   if (cpsm_solved && !grid_like) {
