@@ -176,7 +176,10 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     }
   }
 
-  const TimingNetwork network(robots, limits, zones);
+  // Held in an optional so that it can be let go before the decisions are written (at 1,000
+  // crossing robots it is some 150 MB, and the decisions the last 18 MB of the peak).
+  std::optional<const TimingNetwork> held_network(std::in_place, robots, limits, zones);
+  const TimingNetwork& network = *held_network;
   const std::size_t total = network.node_count();
   if (termination.should_stop()) return timed_out("while building the timing network");
   lap(result.seconds.network);
@@ -469,9 +472,12 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     }
   }
   lap(result.seconds.search);
-  const std::vector<char>& i_first = best.i_first;
   if (result.order_improvements > 0) early.reset();  // (none: early is made only where no search runs)
   TimingNetwork::Timed timed = early ? std::move(*early) : network.trajectories(best);
+  // The network, its recycled arrays and the schedule's times are done with.
+  const std::vector<char> i_first = std::move(best.i_first);
+  best = Solution{};
+  held_network.reset();
   result.trajectories = std::move(timed.trajectories);
   result.arrival = std::move(timed.arrival);
   result.waiting = std::move(timed.waiting);
