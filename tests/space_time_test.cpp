@@ -399,7 +399,7 @@ TEST(SpaceTime, SkippedCutOffSearchesChangeNoPlan) {
   // every robot's way passes others' starts), prioritized planning skips the search around
   // everyone. The skip is exact: the same trajectories with it and without it, on mazes (a tree
   // and one with loops, radii from 0 to 0.49), the parked aisles and a room map, while it fires
-  // on every perfect maze.
+  // on every perfect maze; every plan passes the verifier.
   struct Case {
     Scenario scenario;
     bool must_skip;
@@ -449,6 +449,16 @@ TEST(SpaceTime, SkippedCutOffSearchesChangeNoPlan) {
     }
     std::cout << s.source << ": " << a.searches_skipped << " skipped\n";
     skipped += a.searches_skipped;
+    // The plan itself through the verifier.
+    std::vector<RobotPath> paths(s.robots.size());
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      paths[i].path = traced_path(a.trajectories[i]);
+      paths[i].length = path_length(paths[i].path);
+      paths[i].method = "space-time";
+      paths[i].status = PlanStatus::kFeasible;
+    }
+    const VerifyReport report = verify_plan(timed_plan(s, paths, a.trajectories, "space-time", ""));
+    EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
     EXPECT_EQ(a.made_room, b.made_room) << s.source;
     EXPECT_EQ(a.placed_colliding, b.placed_colliding) << s.source;
     ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
