@@ -294,7 +294,7 @@ TEST(Linear, ConflictZonesAreThoseOfEachPairAlone) {
       EXPECT_EQ(zones[k].j, pairwise[k].j);
       EXPECT_DOUBLE_EQ(zones[k].ai, pairwise[k].ai);
       EXPECT_DOUBLE_EQ(zones[k].bj, pairwise[k].bj);
-      EXPECT_EQ(zones[k].i_slices.size(), pairwise[k].i_slices.size());
+      EXPECT_EQ(zones[k].i_slices().size(), pairwise[k].i_slices().size());
     }
   }
 }

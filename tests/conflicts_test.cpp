@@ -22,11 +22,11 @@ std::size_t check_slices(const std::vector<PathGeometry>& robots, const Conflict
                          const ConflictParams& params = {}) {
   std::size_t checked = 0;
   for (const ConflictZone& c : zones) {
-    for (const auto* side : {&c.i_slices, &c.j_slices}) {
-      EXPECT_FALSE(side->empty());
-      for (std::size_t k = 1; k < side->size(); ++k) {
-        EXPECT_LT((*side)[k - 1].to, (*side)[k].to);
-        EXPECT_LT((*side)[k - 1].other_from, (*side)[k].other_from) << "slice " << k - 1 << " is implied by slice " << k;
+    for (const std::span<const ZoneSlice> side : {c.i_slices(), c.j_slices()}) {
+      EXPECT_FALSE(side.empty());
+      for (std::size_t k = 1; k < side.size(); ++k) {
+        EXPECT_LT(side[k - 1].to, side[k].to);
+        EXPECT_LT(side[k - 1].other_from, side[k].other_from) << "slice " << k - 1 << " is implied by slice " << k;
       }
     }
   }
@@ -37,7 +37,7 @@ std::size_t check_slices(const std::vector<PathGeometry>& robots, const Conflict
     auto forbidden = [&](bool i_first, double si, double sj) {
       for (const ConflictZone& o : zones) {
         if (o.i != c.i || o.j != c.j) continue;
-        for (const ZoneSlice& sl : i_first ? o.i_slices : o.j_slices) {
+        for (const ZoneSlice& sl : i_first ? o.i_slices() : o.j_slices()) {
           const double first = i_first ? si : sj, second = i_first ? sj : si;
           if (first < sl.to && second >= sl.other_from) return true;
         }
@@ -100,7 +100,7 @@ TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
     };
     const ConflictZones zones = find_conflicts(robots);
     std::size_t longest = 0;
-    for (const ConflictZone& c : zones) longest = std::max({longest, c.i_slices.size(), c.j_slices.size()});
+    for (const ConflictZone& c : zones) longest = std::max({longest, c.i_slices().size(), c.j_slices().size()});
     EXPECT_GT(longest, 3u) << "a shared stretch keeps its slices (radius " << r << ")";
     const std::size_t checked = check_slices(robots, zones);
     if (r > 0) {  // points overlap only where the paths coincide: nothing to sample
@@ -109,6 +109,34 @@ TEST(Conflicts, SlicesForbidEveryOverlapAlongASharedLane) {
     } else {
       EXPECT_GE(zones.size(), 1u);
     }
+  }
+}
+
+TEST(Conflicts, SliceCountsUpToTheLimitAndNoFurther) {
+  // A zone keeps up to 65,535 slices a side (its counts are 16 bits): a shared stretch of point
+  // robots asks for more than that at any limit, discs of radius 0.3 for about 17.
+  for (const double r : {0.0, 0.3}) {
+    std::vector<PathGeometry> robots{PathGeometry::of({{0, 0}, {30, 0}}, r), PathGeometry::of({{5, 0}, {15, 0}, {15, 10}}, r)};
+    for (const int limit : {1, 2, 7, 1000, ConflictParams::kMaxSlices}) {
+      const ConflictParams params{.max_slices = limit};
+      const ConflictZones zones = find_conflicts(robots, params);
+      ASSERT_FALSE(zones.empty());
+      std::size_t longest = 0;
+      for (const ConflictZone& c : zones) {
+        EXPECT_LE(c.i_slices().size(), static_cast<std::size_t>(limit));
+        EXPECT_LE(c.j_slices().size(), static_cast<std::size_t>(limit));
+        longest = std::max({longest, c.i_slices().size(), c.j_slices().size()});
+      }
+      if (r == 0.0) {
+        EXPECT_EQ(longest, static_cast<std::size_t>(limit)) << "limit " << limit;
+      }
+      check_slices(robots, zones, params);
+      if (HasFailure()) return;
+    }
+  }
+  for (const int bad : {0, -3, ConflictParams::kMaxSlices + 1}) {
+    const std::vector<PathGeometry> robots{PathGeometry::of({{0, 0}, {10, 0}}, 0.5), PathGeometry::of({{5, -5}, {5, 5}}, 0.5)};
+    EXPECT_THROW(find_conflicts(robots, ConflictParams{.max_slices = bad}), std::invalid_argument) << bad;
   }
 }
 
@@ -137,7 +165,7 @@ TEST(Conflicts, SlicesForbidEveryOverlapOnTracedLatticePaths) {
     }
     const ConflictZones zones = find_conflicts(robots);
     zones_seen += zones.size();
-    for (const ConflictZone& c : zones) longest = std::max(longest, c.i_slices.size());
+    for (const ConflictZone& c : zones) longest = std::max(longest, c.i_slices().size());
     checked += check_slices(robots, zones);
     if (HasFailure()) return;
   }
@@ -155,12 +183,12 @@ TEST(Conflicts, ZoneListsCopyTheirSlicesAndAppendFromThemselves) {
     robots.push_back(PathGeometry::of({{3.0 + 4.0 * r, -2.0}, {3.5 + 4.0 * r, 20.0}}, 0.4));  // crossing them
   }
   auto same = [](const ConflictZone& a, const ConflictZone& b) {
-    if (a.i != b.i || a.j != b.j || a.i_slices.size() != b.i_slices.size() || a.j_slices.size() != b.j_slices.size()) return false;
-    for (std::size_t k = 0; k < a.i_slices.size(); ++k) {
-      if (a.i_slices[k].to != b.i_slices[k].to || a.i_slices[k].other_from != b.i_slices[k].other_from) return false;
+    if (a.i != b.i || a.j != b.j || a.i_slices().size() != b.i_slices().size() || a.j_slices().size() != b.j_slices().size()) return false;
+    for (std::size_t k = 0; k < a.i_slices().size(); ++k) {
+      if (a.i_slices()[k].to != b.i_slices()[k].to || a.i_slices()[k].other_from != b.i_slices()[k].other_from) return false;
     }
-    for (std::size_t k = 0; k < a.j_slices.size(); ++k) {
-      if (a.j_slices[k].to != b.j_slices[k].to || a.j_slices[k].other_from != b.j_slices[k].other_from) return false;
+    for (std::size_t k = 0; k < a.j_slices().size(); ++k) {
+      if (a.j_slices()[k].to != b.j_slices()[k].to || a.j_slices()[k].other_from != b.j_slices()[k].other_from) return false;
     }
     return true;
   };
@@ -173,10 +201,10 @@ TEST(Conflicts, ZoneListsCopyTheirSlicesAndAppendFromThemselves) {
     for (std::size_t z = 0; z < found.size(); ++z) {
       EXPECT_TRUE(same(copy[z], found[z])) << z;
       EXPECT_TRUE(same(again[z], found[z])) << z;
-      EXPECT_NE(copy[z].i_slices.data(), found[z].i_slices.data()) << "a copy must own its slices";
+      EXPECT_NE(copy[z].i_slices().data(), found[z].i_slices().data()) << "a copy must own its slices";
     }
     std::size_t slices = 0;
-    for (const ConflictZone& z : found) slices += z.i_slices.size() + z.j_slices.size();
+    for (const ConflictZone& z : found) slices += z.i_slices().size() + z.j_slices().size();
     EXPECT_EQ(found.slices().size(), slices);
   }
   // The original is gone; the copy still reads its own slices. Append every zone of it to

@@ -218,6 +218,8 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
         floats.push_back(longest - travel_time(f.robots[r].length(), f.limits[r]));
         for (std::size_t v = network.first_node(r); v < network.end_node(r); ++v) {
           free_t[v] = profile_time_at(network.position(v), f.robots[r].length(), f.limits[r]);
+          // Stored (acceleration limits) or computed (constant speed), the same bits.
+          ASSERT_EQ(network.alone(v), free_t[v]) << "seed " << seed << ", node " << v;
         }
       }
       std::vector<char> forced(zones.size()), forced_i_first(zones.size(), 1);
@@ -226,7 +228,7 @@ TEST(FleetSchedule, PrioritizedPassOrdersHaveNoCycle) {
         forced_i_first[z] = zones[z].i_first_possible;
       }
       for (const double st : {0.0, 1.5}) {
-        const auto orders = detail::priority_pass({network, zones, free_t, floats, forced, forced_i_first, true, st, nullptr});
+        const auto orders = detail::priority_pass({network, zones, floats, forced, forced_i_first, true, st, nullptr});
         const std::string what = fmt::format("seed {}, radius {}, ST {}", seed, radius, st);
         ASSERT_TRUE(orders.has_value()) << what;
         const TimingNetwork::Solution sol = network.solve(orders->i_first, true, st);

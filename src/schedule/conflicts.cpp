@@ -18,12 +18,15 @@
 #include <functional>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <stdexcept>
 #include <tuple>
 #include <numeric>
 
 namespace cpsm {
 
 Vec2 ConflictZone::where() const { return point; }
+
+static_assert(sizeof(ConflictZone) <= 88, "a fleet holds hundreds of thousands of zones");
 
 ConflictZones::ConflictZones(const ConflictZones& other) : zones_(other.zones_), slices_(other.slices_) {
   rebase(other.slices_.data());
@@ -52,17 +55,15 @@ void ConflictZones::grow(std::size_t zones, std::size_t slices, bool populate) {
 }
 
 void ConflictZones::rebase(const ZoneSlice* old_base) {
-  auto moved = [&](std::span<const ZoneSlice> v) {
-    if (v.empty()) return std::span<const ZoneSlice>{};
-    return std::span<const ZoneSlice>{slices_.data() + (v.data() - old_base), v.size()};
-  };
   for (ConflictZone& z : zones_) {
-    z.i_slices = moved(z.i_slices);
-    z.j_slices = moved(z.j_slices);
+    z.slices_ = z.i_count_ + z.j_count_ == 0 ? nullptr : slices_.data() + (z.slices_ - old_base);
   }
 }
 
 void ConflictZones::push_back(const ConflictZone& zone, std::span<const ZoneSlice> i, std::span<const ZoneSlice> j) {
+  if (i.size() > ConflictParams::kMaxSlices || j.size() > ConflictParams::kMaxSlices) {
+    throw std::length_error("conflict zone with more than 65535 slices on a side");
+  }
   ConflictZone copy = zone;  // `zone` may be one of ours
   const std::size_t at = slices_.size(), need = at + i.size() + j.size();
   if (need > slices_.capacity() || zones_.size() == zones_.capacity()) {
@@ -80,8 +81,9 @@ void ConflictZones::push_back(const ConflictZone& zone, std::span<const ZoneSlic
   }
   slices_.insert(slices_.end(), i.begin(), i.end());
   slices_.insert(slices_.end(), j.begin(), j.end());
-  copy.i_slices = {slices_.data() + at, i.size()};
-  copy.j_slices = {slices_.data() + at + i.size(), j.size()};
+  copy.slices_ = i.size() + j.size() == 0 ? nullptr : slices_.data() + at;
+  copy.i_count_ = static_cast<std::uint16_t>(i.size());
+  copy.j_count_ = static_cast<std::uint16_t>(j.size());
   zones_.push_back(copy);
 }
 
@@ -217,7 +219,7 @@ void make_slices(const PathGeometry& self, const PathGeometry& other, const std:
         ohi = std::max(ohi, h);
       }
     }
-    if (olo <= ohi) out.push_back({from, to, olo, ohi});
+    if (olo <= ohi) out.push_back({to, olo});
   }
   // A slice says "the other does not reach other_from before self has reached to". One that
   // ends no later than a later slice whose other_from is no later is implied by it (both robots
@@ -364,6 +366,9 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
 
 ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const ConflictParams& params,
                                          const Termination& termination, const ProgressFn& progress) {
+  if (params.max_slices < 1 || params.max_slices > ConflictParams::kMaxSlices) {
+    throw std::invalid_argument("ConflictParams.max_slices must be in 1..65535");
+  }
   // Segment boxes, padded below by the largest radius sum.
   double max_r = 0;
   std::vector<Seg> segs;

@@ -76,14 +76,14 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
                              const std::vector<std::vector<Hold>>& holds)
     : robots_(robots), limits_(limits), zones_(zones), lines_(robots.size()) {
   // Each zone's order edges: per side its slices' pairs, then the crossing points' pair.
-  if (2 * zones.size() >= (std::size_t{1} << 30)) throw std::length_error("timing network too large");
+  if (2 * zones.size() >= (std::size_t{1} << 29)) throw std::length_error("timing network too large");
   detail::reserve_large(zone_begin_, 2 * zones.size() + 1);
   zone_begin_.push_back(0);
   for (const ConflictZone& c : zones) {
-    const std::size_t sides = c.i_slices.size() + c.j_slices.size() + 2;
+    const std::size_t sides = c.i_slices().size() + c.j_slices().size() + 2;
     if (zone_begin_.back() + sides >= std::numeric_limits<std::uint32_t>::max()) throw std::length_error("timing network too large");
-    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.i_slices.size() + 1));
-    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.j_slices.size() + 1));
+    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.i_slices().size() + 1));
+    zone_begin_.push_back(static_cast<std::uint32_t>(zone_begin_.back() + c.j_slices().size() + 1));
   }
   detail::reserve_large(zone_edges_, zone_begin_.back());
   zone_edges_.assign(zone_begin_.back(), {0, 0});
@@ -116,7 +116,7 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
       for (const bool i_first : {true, false}) {
         const std::size_t begin = zone_begin_[2 * z + (i_first ? 0 : 1)];
         const bool r_first = (r == c.i) == i_first;  // r is this side's first robot
-        const auto& slices = i_first ? c.i_slices : c.j_slices;
+        const auto& slices = i_first ? c.i_slices() : c.j_slices();
         for (std::size_t k = 0; k < slices.size(); ++k) {
           ends.push_back({r_first ? slices[k].to : slices[k].other_from, 2 * (begin + k) + (r_first ? 0 : 1)});
         }
@@ -166,23 +166,29 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
       l.hold[k] = 1;
     }
   }
+  for (std::size_t r = 0; r < n; ++r) any_accel_ |= static_cast<bool>(limits[r].max_accel);
   detail::reserve_large(owner_, total_);
   owner_.resize(total_);
-  detail::reserve_large(alone_, total_);
-  alone_.resize(total_);
+  if (any_accel_) {
+    detail::reserve_large(alone_, total_);
+    alone_.resize(total_);
+  }
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     const Timeline& l = lines_[r];
     std::fill(owner_.begin() + static_cast<std::ptrdiff_t>(l.offset),
               owner_.begin() + static_cast<std::ptrdiff_t>(l.offset + l.s.size()), static_cast<std::uint32_t>(r));
+    if (!any_accel_) return;  // alone() is s / speed (profile_time_at at constant speed)
     for (std::size_t k = 0; k < l.s.size(); ++k) alone_[l.offset + k] = profile_time_at(l.s[k], robots[r].length(), limits[r]);
   });
-  for (std::size_t r = 0; r < n; ++r) any_accel_ |= static_cast<bool>(limits[r].max_accel);
   // The order edges of both sides by their tails. ST is about when the second robot gets to
   // the crossing point, not when it leaves it (it could otherwise wait on the point itself):
   // that edge goes to the node before the crossing, and a solve weighs it ST less the time from
   // there to the crossing.
-  detail::reserve_large(edge_row_, total_ + 1);
-  edge_row_.assign(total_ + 1, 0);
+  // Rows by tail, built here: a solve walks each robot's nodes in order, so it needs only
+  // where each robot's edges begin, which nodes have edges, and where each node's end.
+  std::vector<std::uint32_t> edge_row;
+  detail::reserve_large(edge_row, total_ + 1);
+  edge_row.assign(total_ + 1, 0);
   // Each robot's edges are those of the sides it passes first: their tails are its nodes, so
   // robots count and fill disjoint parts of the rows (both cores), each in zone order.
   auto for_each_edge_of = [&](std::size_t r, auto&& f) {
@@ -197,18 +203,27 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   };
   // Counted into each row's end, then filled backwards (each row's end moves to its start).
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
-    for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t, std::size_t, EdgeKind) { ++edge_row_[from + 1]; });
+    for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t, std::size_t, EdgeKind) { ++edge_row[from + 1]; });
   });
-  for (std::size_t v = 0; v < total_; ++v) edge_row_[v + 1] += edge_row_[v];
-  detail::reserve_large(edges_, edge_row_.back());
-  edges_.resize(edge_row_.back());
+  for (std::size_t v = 0; v < total_; ++v) edge_row[v + 1] += edge_row[v];
+  detail::reserve_large(edges_, edge_row.back());
+  edges_.resize(edge_row.back());
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t to, std::size_t side, EdgeKind kind) {
-      edges_[--edge_row_[from + 1]] = {to, static_cast<std::uint32_t>(side << 2 | kind)};
+      edges_[--edge_row[from + 1]] = {to, static_cast<std::uint32_t>(side << 3 | kind)};
     });
   });
-  for (std::size_t v = 0; v < total_; ++v) edge_row_[v] = edge_row_[v + 1];
-  edge_row_[total_] = static_cast<std::uint32_t>(edges_.size());
+  for (std::size_t v = 0; v < total_; ++v) edge_row[v] = edge_row[v + 1];
+  edge_row[total_] = static_cast<std::uint32_t>(edges_.size());
+  robot_edges_.resize(n + 1);
+  for (std::size_t r = 0; r < n; ++r) robot_edges_[r] = edge_row[lines_[r].offset];
+  robot_edges_[n] = edge_row[total_];
+  has_edges_.assign((total_ + 63) / 64, 0);
+  for (std::size_t v = 0; v < total_; ++v) {
+    if (edge_row[v + 1] == edge_row[v]) continue;
+    has_edges_[v / 64] |= std::uint64_t{1} << (v % 64);
+    edges_[edge_row[v + 1] - 1].tag |= kLastOfNode;
+  }
 }
 
 std::size_t TimingNetwork::node(std::size_t r, double s) const { return lines_[r].index(s); }
@@ -247,7 +262,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   // An edge of the precomputed rows counts when its side is the chosen one and its kind is in
   // the model; the robots' chains (each node to the next of its robot) stay implicit.
   auto active = [&](OrderEdge e) {
-    const std::uint32_t side = e.tag >> 2, kind = e.tag & 3;
+    const std::uint32_t side = e.tag >> 3, kind = e.tag & 3;
     if ((i_first[side >> 1] != 0) != ((side & 1) == 0)) return false;
     return kind == kSliceEdge ? slices : crossing_edges;
   };
@@ -305,6 +320,8 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
   }
   auto& remaining = w.remaining;
   auto& cursor = w.cursor;
+  auto& edge_cursor = w.edge_cursor;
+  edge_cursor.resize(n);
   auto& work = w.work;
   cursor.resize(n);
   work.reserve(n);
@@ -331,6 +348,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
     work.clear();
     for (std::size_t r = 0; r < n; ++r) {
       cursor[r] = static_cast<std::uint32_t>(lines_[r].offset);
+      edge_cursor[r] = robot_edges_[r];
       if (remaining[cursor[r]] == 0) work.push_back(static_cast<std::uint32_t>(r));
     }
     while (!work.empty()) {
@@ -338,11 +356,14 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       work.pop_back();
       const std::size_t first = lines_[r].offset, end = first + lines_[r].s.size();
       std::size_t v = cursor[r];
+      std::uint32_t k = edge_cursor[r];  // the first edge of node v, if it has any
       for (; v < end && remaining[v] == 0; ++v, ++done) {
-        if (v > first) sol.t[v] = std::max(sol.t[v], sol.t[v - 1] + step(v));
+        if (v > first) sol.t[v] = std::max(sol.t[v], sol.t[v - 1] + (any_accel_ ? chain_dt[v] : constant_speed_step(r, v - first)));
         const double tv = sol.t[v];
-        for (std::uint32_t k = edge_row_[v]; k < edge_row_[v + 1]; ++k) {
+        if (!(has_edges_[v / 64] >> (v % 64) & 1)) continue;
+        for (bool last = false; !last; ++k) {
           const OrderEdge e = edges_[k];
+          last = e.tag & kLastOfNode;
           if (!active(e)) continue;
           const std::uint32_t h = e.head;
           const std::uint32_t kind = e.tag & 3;
@@ -352,6 +373,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
         }
       }
       cursor[r] = static_cast<std::uint32_t>(v);
+      edge_cursor[r] = k;
     }
     if (done < total_) {
       for (std::size_t r = 0; r < n; ++r) {
@@ -365,7 +387,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       bool added = false;
       for (std::size_t k = 1; k + 1 < l.s.size(); ++k) {
         if (sol.stops[r][k]) continue;
-        const double arrive = sol.t[l.offset + k - 1] + step(l.offset + k);
+        const double arrive = sol.t[l.offset + k - 1] + (any_accel_ ? chain_dt[l.offset + k] : constant_speed_step(r, k));
         if (sol.t[l.offset + k] > arrive + 1e-9 * std::max(1.0, arrive)) {
           sol.stops[r][k] = 1;
           added = true;
@@ -426,7 +448,7 @@ TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, s
     stop.front() = stop.back() = 1;
     if (t[l.offset] < 0) return Solution{};
     for (std::size_t k = 1; k < l.s.size(); ++k) {
-      const double arrive = t[l.offset + k - 1] + dt(l.offset + k);
+      const double arrive = t[l.offset + k - 1] + constant_speed_step(r, k);
       if (t[l.offset + k] < arrive - slack(arrive)) return Solution{};  // faster than the robot can go
       if (k + 1 < l.s.size() && t[l.offset + k] > arrive + slack(arrive)) stop[k] = 1;
     }

@@ -60,7 +60,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
   std::vector<std::uint32_t> deadline_zone;
   std::vector<char> timed(n, 0), second_only(in.zones.size(), 0);
   auto start_of = [&](std::size_t v) { return v == net.first_node(net.owner(v)); };
-  auto dt = [&](std::size_t v) { return in.free_t[v] - in.free_t[v - 1]; };
+  auto dt = [&](std::size_t v) { return net.alone(v) - net.alone(v - 1); };
   // The constraints of one side of zone z on the robot being timed (`self`), each applied to
   // f(node of self, bound, is_deadline).
   auto side_constraints = [&](std::size_t z, bool self_first, std::size_t self, auto&& f) {
@@ -114,7 +114,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
       std::size_t next = 0;
       settled = true;
       for (std::size_t v = v0; v < v1; ++v) {
-        double base = v == v0 ? 0.0 : t[v - 1] + dt(v);
+        double base = v == v0 ? 0.0 : t[v - 1] + net.alone(k, v) - net.alone(k, v - 1);
         base = std::max(base, lower[v - v0]);
         for (; next < agenda.size() && agenda[next].first == v; ++next) {
           const std::size_t z = agenda[next].second;
@@ -128,7 +128,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
             // First, if the robot at full speed from here clears the zone before the other comes.
             first = true;
             side_constraints(z, true, k, [&](std::size_t u, double bound, bool) {
-              if (base + in.free_t[u] - in.free_t[v] > bound - tolerance(bound)) first = false;
+              if (base + net.alone(k, u) - net.alone(k, v) > bound - tolerance(bound)) first = false;
             });
           }
           i_first[z] = first == self_is_i;

@@ -20,7 +20,6 @@ namespace cpsm::detail {
 struct PriorityPassInput {
   const TimingNetwork& network;
   const ConflictZones& zones;
-  const std::vector<double>& free_t;    ///< per node: the robot's time there alone at full speed
   const std::vector<double>& robot_float;  ///< per robot: the paper's total float
   const std::vector<char>& forced;      ///< per zone: only one order is possible
   const std::vector<char>& forced_i_first;

@@ -42,6 +42,12 @@ const char* to_string(OrderMethod method) {
 
 namespace {
 
+/// Each network node's time alone at full speed, indexed like an array of them.
+struct AloneTimes {
+  const TimingNetwork& network;
+  double operator[](std::size_t v) const { return network.alone(v); }
+};
+
 /// The scheduling network's robot chains, for the online order: each point's successor and
 /// predecessor along its robot's path (`total`: none).
 struct NetworkChains {
@@ -59,7 +65,8 @@ struct NetworkChains {
 /// second robot, and how much of that its float cannot absorb (the project's delay, Case 4's
 /// enlargement). The smaller project delay wins, then the smaller delay, then the paper's rule:
 /// the larger total float passes first. True: robot c.i passes first.
-bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const std::vector<double>& t, double st,
+template <class Times>
+bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const Times& t, double st,
                          double float_i, double float_j) {
   // The order edges of a side say "the second does not reach the edge's head before the first
   // has reached its tail"; the last is the crossing points' pair (ST after the first).
@@ -79,7 +86,8 @@ bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const std:
 
 /// The paper's own node model: first come, first served at a node, the larger float first on a
 /// tie.
-bool first_come_first_served(const TimingNetwork& network, std::size_t z, const std::vector<double>& t,
+template <class Times>
+bool first_come_first_served(const TimingNetwork& network, std::size_t z, const Times& t,
                              double float_i, double float_j) {
   const auto crossing = network.zone_edges(z, true).back();  // (i's crossing node, j's)
   const double ti = t[crossing.first], tj = t[crossing.second];
@@ -184,9 +192,10 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   if (termination.should_stop()) return timed_out("while building the timing network");
   lap(result.seconds.network);
 
-  // Each robot's time alone at full speed at every point of the network.
-  const std::vector<double>& free_t = network.alone();
-  auto decide = [&](const std::vector<double>& t) {
+  // Each robot's time alone at full speed at every point of the network (computed, not stored:
+  // see TimingNetwork::alone).
+  const AloneTimes free_t{network};
+  auto decide = [&](const auto& t) {
     // Each zone on its own (both cores; the same orders whatever the thread count).
     std::vector<char> i_first(zones.size(), 1);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, zones.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
@@ -211,7 +220,7 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   constexpr std::size_t kOnlineOrderNodes = 200'000;
   std::vector<double> floats(n);
   for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
-  const detail::PriorityPassInput pass_input{network, zones, free_t, floats, forced, forced_i_first, slices, st, &termination};
+  const detail::PriorityPassInput pass_input{network, zones, floats, forced, forced_i_first, slices, st, &termination};
   std::optional<detail::PriorityPassResult> by_priority;
   bool pass_done = false;
   Solution best;
@@ -258,7 +267,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       // online_order.hpp), starting from the free times, which increase along each robot's chain.
       std::vector<std::size_t> initial(total);
       std::iota(initial.begin(), initial.end(), 0);
-      std::stable_sort(initial.begin(), initial.end(), [&](std::size_t a, std::size_t b) { return free_t[a] < free_t[b]; });
+      {
+        std::vector<double> alone(total);
+        for (std::size_t v = 0; v < total; ++v) alone[v] = free_t[v];
+        std::stable_sort(initial.begin(), initial.end(), [&](std::size_t a, std::size_t b) { return alone[a] < alone[b]; });
+      }
       const NetworkChains chains{network, total};
       detail::OnlineOrder<NetworkChains> order(chains, initial);
       // Work budget (nodes searched and reordered): where waits reach across much of the network

@@ -120,8 +120,8 @@ SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) 
   std::vector<char> i_first(zones.size(), 1);
   for (std::size_t z = 0; z < zones.size(); ++z) {
     const ConflictZone& c = zones[z];
-    const bool i_fits = c.i_first_possible && fits(c.i_slices, c.i, c.j);
-    const bool j_fits = c.j_first_possible && fits(c.j_slices, c.j, c.i);
+    const bool i_fits = c.i_first_possible && fits(c.i_slices(), c.i, c.j);
+    const bool j_fits = c.j_first_possible && fits(c.j_slices(), c.j, c.i);
     if (i_fits != j_fits) {
       i_first[z] = i_fits;
       ++result.orders_read;

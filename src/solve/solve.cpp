@@ -34,7 +34,9 @@ void SolveOptions::validate() const {
   }
   if (schedule.improvement_rounds < 0) throw std::invalid_argument("SolveOptions.schedule.improvement_rounds must be >= 0");
   if (!(schedule.conflicts.margin > 0)) throw std::invalid_argument("SolveOptions.schedule.conflicts.margin must be > 0");
-  if (schedule.conflicts.max_slices < 1) throw std::invalid_argument("SolveOptions.schedule.conflicts.max_slices must be >= 1");
+  if (schedule.conflicts.max_slices < 1 || schedule.conflicts.max_slices > ConflictParams::kMaxSlices) {
+    throw std::invalid_argument("SolveOptions.schedule.conflicts.max_slices must be in 1..65535");
+  }
   if (max_repairs < -1) throw std::invalid_argument("SolveOptions.max_repairs must be >= -1");
   if (improvement_attempts < -1) throw std::invalid_argument("SolveOptions.improvement_attempts must be >= -1");
   if (!(auto_ratio >= 1)) throw std::invalid_argument("SolveOptions.auto_ratio must be >= 1");
@@ -275,7 +277,7 @@ PhaseReport improve(const Scenario& scenario, const SolveOptions& options, const
     double best_len = 0;
     const ConflictZone* pick = nullptr;
     for (const ConflictZone& z : current.schedule.zones) {
-      if (std::find(tried.begin(), tried.end(), std::pair{z.i, z.j}) != tried.end()) continue;
+      if (std::find(tried.begin(), tried.end(), std::pair<std::size_t, std::size_t>{z.i, z.j}) != tried.end()) continue;
       const double along = std::min(z.bi - z.ai, z.bj - z.aj);
       const double need = 2 * (scenario.robots[z.i].radius + scenario.robots[z.j].radius) + 1e-9;
       if (along < need) continue;

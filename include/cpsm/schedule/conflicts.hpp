@@ -10,34 +10,49 @@
 #include <cpsm/plan/termination.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
 namespace cpsm {
 
-/// One slice of a zone, seen from robot `self`: while self is in [from, to] the other must not
-/// be in [other_from, other_to].
+/// One slice of a zone, seen from robot `self`, the one that passes first: the other does not
+/// reach `other_from` before self has reached `to`. (The slice is the part of self's extent
+/// ending at `to`; `other_from` is where the other's positions near it begin. Where each slice
+/// begins and the other's range ends are implied by the neighbouring slices and the zone's
+/// extent, and are not kept: a fleet holds millions of slices.)
 struct ZoneSlice {
-  double from = 0, to = 0;
-  double other_from = 0, other_to = 0;
+  double to = 0;
+  double other_from = 0;
 };
 
+class ConflictZones;
+
+/// 88 bytes: a fleet of 1,000 crossing robots has 376,000 of them.
 struct ConflictZone {
-  std::size_t i = 0, j = 0;          ///< robots, i < j
+  std::uint32_t i = 0, j = 0;        ///< robots, i < j
   double ai = 0, bi = 0, aj = 0, bj = 0;  ///< the zone's extent along each path
   double ci = 0, cj = 0;             ///< where the paths are closest (the crossing point)
+  Vec2 where() const;  ///< filled by find_conflicts: midpoint of the two closest points
+  Vec2 point;
   /// For "i passes first": the slices of i's extent, in order along i's path, each with the
   /// other's range, less those implied by a later one (one that ends no later and whose other
   /// range starts no earlier: its order constraint holds whenever the later one's does). Both
   /// views are into the storage of the ConflictZones that holds the zone, valid as long as it.
-  std::span<const ZoneSlice> i_slices;
-  std::span<const ZoneSlice> j_slices;  ///< for "j passes first", likewise along j's path
+  std::span<const ZoneSlice> i_slices() const { return {slices_, i_count_}; }
+  /// For "j passes first", likewise along j's path.
+  std::span<const ZoneSlice> j_slices() const { return {slices_ + i_count_, j_count_}; }
+
+ private:
+  friend class ConflictZones;
+  const ZoneSlice* slices_ = nullptr;  // i's slices, then j's (ConflictZones' storage)
+  std::uint16_t i_count_ = 0, j_count_ = 0;
+
+ public:
   /// "i first" is impossible when i ends inside the zone or j starts inside it (that robot
   /// would hold the zone forever, or from the start); likewise for j.
   bool i_first_possible = true;
   bool j_first_possible = true;
-  Vec2 where() const;  ///< filled by find_conflicts: midpoint of the two closest points
-  Vec2 point;
 };
 
 /// The conflict zones of a team, in a deterministic order, with the slices of all of them in
@@ -74,7 +89,7 @@ class ConflictZones {
   /// this list).
   void push_back(const ConflictZone& zone, std::span<const ZoneSlice> i, std::span<const ZoneSlice> j);
   /// Appends a copy of `zone` with copies of its own slices.
-  void push_back(const ConflictZone& zone) { push_back(zone, zone.i_slices, zone.j_slices); }
+  void push_back(const ConflictZone& zone) { push_back(zone, zone.i_slices(), zone.j_slices()); }
 
  private:
   std::vector<ConflictZone> zones_;
@@ -89,7 +104,8 @@ struct ConflictParams {
   /// Extra separation on top of touching discs, absolute; also keeps point robots apart by
   /// at least this much. > 0.
   double margin = 1e-7;
-  int max_slices = 16;  ///< per zone and side, >= 1
+  int max_slices = 16;  ///< per zone and side, 1..kMaxSlices
+  static constexpr int kMaxSlices = 65535;
 };
 
 /// Every conflict zone of every pair of robots, in a deterministic order. When `termination`

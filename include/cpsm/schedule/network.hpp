@@ -72,9 +72,16 @@ class TimingNetwork {
   Timed trajectories(const Solution& solution) const;
 
   std::size_t node_count() const { return total_; }
-  /// Per node: when its robot would pass it alone at full speed (the motion profile from rest
-  /// to rest over the whole path).
-  const std::vector<double>& alone() const { return alone_; }
+  /// When the robot of node v would pass it alone at full speed (the motion profile from rest
+  /// to rest over the whole path). Kept per node only where some robot has an acceleration
+  /// limit; at constant speed it is the position over the speed (a fleet's network has millions
+  /// of nodes).
+  double alone(std::size_t v) const { return alone(owner_[v], v); }
+  /// The same when v is known to be a node of robot r.
+  double alone(std::size_t r, std::size_t v) const {
+    if (!alone_.empty()) return alone_[v];
+    return lines_[r].s[v - lines_[r].offset] / limits_[r].max_speed;
+  }
   /// The node of robot r at arc position s (s must be one of its timeline points).
   std::size_t node(std::size_t r, double s) const;
   std::size_t owner(std::size_t node) const { return owner_[node]; }
@@ -121,21 +128,31 @@ class TimingNetwork {
   std::vector<std::uint32_t> zone_begin_;  // 2 * zones + 1 offsets into zone_edges_
   std::vector<std::size_t> zone_row_;     // per robot: its zones in zone_of_ (robots + 1 offsets)
   std::vector<std::uint32_t> zone_of_;
-  std::vector<double> alone_;             // per node: the time alone at full speed
-  /// Every order edge of both sides of every zone, in compressed rows by its tail (built once;
-  /// a solve skips the sides its orders do not choose): the head, and the side (2 z + 0 for "i
-  /// first", + 1 for "j first") shifted left by 2 over the edge's kind.
+  std::vector<double> alone_;             // per node: the time alone at full speed (empty: s / speed)
+  /// Every order edge of both sides of every zone, sorted by its tail (built once; a solve
+  /// skips the sides its orders do not choose): the head, and the side (2 z + 0 for "i first",
+  /// + 1 for "j first") shifted left by 3 over a bit that marks the last edge of its tail and
+  /// the edge's kind. No row offsets per node: a solve walks each robot's nodes in order.
   struct OrderEdge {
     std::uint32_t head, tag;
   };
   enum EdgeKind : std::uint32_t { kSliceEdge = 0, kCrossingAtStart = 1, kBeforeCrossing = 2 };
-  std::vector<std::uint32_t> edge_row_;   // nodes + 1 offsets into edges_
+  static constexpr std::uint32_t kLastOfNode = 4;
   std::vector<OrderEdge> edges_;
+  std::vector<std::uint32_t> robot_edges_;  // robots + 1 offsets into edges_
+  std::vector<std::uint64_t> has_edges_;    // per node, a bit: some edge has its tail there
   bool any_accel_ = false;
   /// The time robot owner(v) takes from node v - 1 to v at constant speed (any leg).
-  double constant_speed_step(std::size_t v) const { return std::max(0.0, alone_[v] - alone_[v - 1]); }
+  double constant_speed_step(std::size_t v) const { return std::max(0.0, alone(v) - alone(v - 1)); }
+  /// The same for robot r's k-th point (k >= 1), without looking up the robot.
+  double constant_speed_step(std::size_t r, std::size_t k) const {
+    const std::size_t v = lines_[r].offset + k;
+    if (!alone_.empty()) return std::max(0.0, alone_[v] - alone_[v - 1]);
+    const double speed = limits_[r].max_speed;
+    return std::max(0.0, lines_[r].s[k] / speed - lines_[r].s[k - 1] / speed);
+  }
   struct Scratch {                        // solve()'s work arrays, kept between calls
-    std::vector<std::uint32_t> remaining, cursor, work;
+    std::vector<std::uint32_t> remaining, cursor, edge_cursor, work;
     std::vector<double> chain_dt;
     Solution spare;                       // recycled arrays
   };
