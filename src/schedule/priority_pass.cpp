@@ -54,7 +54,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
 
   // Times of all robots timed so far; bounds of the robot being timed (indexed from its first
   // node).
-  std::vector<double> t, lower, deadline;
+  std::vector<double> t, lower, deadline, self_alone;  // self_alone: the robot's times alone
   reserve_large(t, total);
   t.assign(total, 0.0);
   std::vector<std::uint32_t> deadline_zone;
@@ -99,6 +99,8 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
       agenda.push_back({static_cast<std::uint32_t>(d), static_cast<std::uint32_t>(z)});
     }
     std::sort(agenda.begin(), agenda.end());
+    self_alone.resize(v1 - v0);
+    for (std::size_t v = v0; v < v1; ++v) self_alone[v - v0] = net.alone(k, v);
     bool settled = false;
     for (int attempt = 0; !settled; ++attempt) {
       if (attempt == 32) {
@@ -114,7 +116,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
       std::size_t next = 0;
       settled = true;
       for (std::size_t v = v0; v < v1; ++v) {
-        double base = v == v0 ? 0.0 : t[v - 1] + net.alone(k, v) - net.alone(k, v - 1);
+        double base = v == v0 ? 0.0 : t[v - 1] + self_alone[v - v0] - self_alone[v - v0 - 1];
         base = std::max(base, lower[v - v0]);
         for (; next < agenda.size() && agenda[next].first == v; ++next) {
           const std::size_t z = agenda[next].second;
@@ -128,7 +130,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
             // First, if the robot at full speed from here clears the zone before the other comes.
             first = true;
             side_constraints(z, true, k, [&](std::size_t u, double bound, bool) {
-              if (base + net.alone(k, u) - net.alone(k, v) > bound - tolerance(bound)) first = false;
+              if (base + self_alone[u - v0] - self_alone[v - v0] > bound - tolerance(bound)) first = false;
             });
           }
           i_first[z] = first == self_is_i;

@@ -42,10 +42,19 @@ const char* to_string(OrderMethod method) {
 
 namespace {
 
-/// Each network node's time alone at full speed, indexed like an array of them.
+/// Each network node's time alone at full speed, indexed like an array of them; at(r, v) when
+/// v is known to be robot r's (no lookup of its robot).
 struct AloneTimes {
   const TimingNetwork& network;
   double operator[](std::size_t v) const { return network.alone(v); }
+  double at(std::size_t r, std::size_t v) const { return network.alone(r, v); }
+};
+
+/// Times per node, the same interface.
+struct NodeTimes {
+  const std::vector<double>& t;
+  double operator[](std::size_t v) const { return t[v]; }
+  double at(std::size_t, std::size_t v) const { return t[v]; }
 };
 
 /// The scheduling network's robot chains, for the online order: each point's successor and
@@ -66,14 +75,15 @@ struct NetworkChains {
 /// enlargement). The smaller project delay wins, then the smaller delay, then the paper's rule:
 /// the larger total float passes first. True: robot c.i passes first.
 template <class Times>
-bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const Times& t, double st,
+bool cpsm_passes_i_first(const TimingNetwork& network, const ConflictZone& c, std::size_t z, const Times& t, double st,
                          double float_i, double float_j) {
   // The order edges of a side say "the second does not reach the edge's head before the first
   // has reached its tail"; the last is the crossing points' pair (ST after the first).
   auto delay = [&](bool i_first) {
     const auto pairs = network.zone_edges(z, i_first);
-    double d = std::max(0.0, t[pairs.back().first] + st - t[pairs.back().second]);
-    for (std::size_t k = 0; k + 1 < pairs.size(); ++k) d = std::max(d, t[pairs[k].first] - t[pairs[k].second]);
+    const std::size_t first = i_first ? c.i : c.j, second = i_first ? c.j : c.i;
+    double d = std::max(0.0, t.at(first, pairs.back().first) + st - t.at(second, pairs.back().second));
+    for (std::size_t k = 0; k + 1 < pairs.size(); ++k) d = std::max(d, t.at(first, pairs[k].first) - t.at(second, pairs[k].second));
     return d;
   };
   const double dj = delay(true);   // i first: j waits
@@ -87,10 +97,10 @@ bool cpsm_passes_i_first(const TimingNetwork& network, std::size_t z, const Time
 /// The paper's own node model: first come, first served at a node, the larger float first on a
 /// tie.
 template <class Times>
-bool first_come_first_served(const TimingNetwork& network, std::size_t z, const Times& t,
+bool first_come_first_served(const TimingNetwork& network, const ConflictZone& c, std::size_t z, const Times& t,
                              double float_i, double float_j) {
   const auto crossing = network.zone_edges(z, true).back();  // (i's crossing node, j's)
-  const double ti = t[crossing.first], tj = t[crossing.second];
+  const double ti = t.at(c.i, crossing.first), tj = t.at(c.j, crossing.second);
   return ti < tj || (ti == tj && float_i >= float_j);
 }
 
@@ -203,8 +213,8 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
         const ConflictZone& c = zones[z];
         const double fi = robot_float(c.i), fj = robot_float(c.j);
         if (forced[z]) i_first[z] = forced_i_first[z];
-        else if (params.model == ConflictModel::kNodes) i_first[z] = first_come_first_served(network, z, t, fi, fj);
-        else i_first[z] = cpsm_passes_i_first(network, z, t, st, fi, fj);
+        else if (params.model == ConflictModel::kNodes) i_first[z] = first_come_first_served(network, c, z, t, fi, fj);
+        else i_first[z] = cpsm_passes_i_first(network, c, z, t, st, fi, fj);
       }
     });
     return i_first;
@@ -364,7 +374,11 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
         break;
       }
       const Solution& from = improved.ok ? improved : best;
-      Solution next = solve_network(decide(from.t));
+      std::vector<char> orders = decide(NodeTimes{from.t});
+      // The same orders give the same times (on a fleet the prioritized pass's orders are
+      // usually kept): no solve then.
+      if (orders == from.i_first) break;
+      Solution next = solve_network(orders);
       if (next.timed_out) {
         result.rounds_cut = true;
         break;
