@@ -60,4 +60,18 @@ void reserve_large(std::vector<T, A>& v, std::size_t n, bool populate = true) {
   v.swap(grown);
 }
 
+/// Hands the pages of v's storage past its size back to the system (they read as zeros if
+/// touched again): for an array filled to an upper bound and then compacted.
+template <class T, class A>
+void release_unused(std::vector<T, A>& v) {
+#if defined(__linux__)
+  constexpr std::uintptr_t kPage = 4096;
+  const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(v.data() + v.size()) + kPage - 1) & ~(kPage - 1);
+  const std::uintptr_t to = reinterpret_cast<std::uintptr_t>(v.data() + v.capacity()) & ~(kPage - 1);
+  if (to > from) (void)madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
+#else
+  (void)v;
+#endif
+}
+
 }  // namespace cpsm::detail

@@ -6,6 +6,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -106,6 +107,19 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // (both cores). Each edge end is given its node as the positions are merged (no search), first
   // as an index along its robot's timeline, then made global.
   constexpr std::size_t kNoSlot = std::numeric_limits<std::size_t>::max();
+  // All timelines in one array (fresh pages of one large array cost far less than those of a
+  // thousand small ones), each robot's written first at an upper bound on its length (its edge
+  // ends, start, end and holds), then moved down into place.
+  std::vector<std::size_t> bound(n + 1, 0);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
+    std::size_t b = 2 + (r < holds.size() ? holds[r].size() : 0);
+    for (const std::uint32_t z : zones_of(r)) b += zones[z].i_slices().size() + zones[z].j_slices().size() + 2;
+    bound[r + 1] = b;
+  });
+  for (std::size_t r = 0; r < n; ++r) bound[r + 1] += bound[r];
+  detail::reserve_large(positions_, bound[n]);
+  positions_.resize(bound[n]);
+  std::vector<std::size_t> length(n, 0);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     // Kept per thread: a fresh list per robot would be handed back to the system at the top of
     // the heap and touched anew (page faults) by the next robot.
@@ -129,19 +143,25 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
       for (const Hold& h : holds[r]) ends.push_back({std::clamp(h.s, 0.0, robots[r].length()), kNoSlot});
     }
     sort_by_position(ends);
-    Timeline& l = lines_[r];
-    l.s.reserve(ends.size());  // not shrunk after: pages never written are never touched
+    double* const line = positions_.data() + bound[r];
+    std::size_t count = 0;
     for (const auto& [x, slot] : ends) {
-      if (l.s.empty() || !same_position(l.s.back(), x)) l.s.push_back(x);
+      if (count == 0 || !same_position(line[count - 1], x)) line[count++] = x;
       if (slot == kNoSlot) continue;
       auto& pair = zone_edges_[slot / 2];
-      (slot % 2 ? pair.second : pair.first) = static_cast<std::uint32_t>(l.s.size() - 1);
+      (slot % 2 ? pair.second : pair.first) = static_cast<std::uint32_t>(count - 1);
     }
+    length[r] = count;
   });
-  for (Timeline& l : lines_) {
+  for (std::size_t r = 0; r < n; ++r) {
+    Timeline& l = lines_[r];
     l.offset = total_;
-    total_ += l.s.size();
+    if (total_ != bound[r]) std::memmove(positions_.data() + total_, positions_.data() + bound[r], length[r] * sizeof(double));
+    total_ += length[r];
   }
+  positions_.resize(total_);
+  detail::release_unused(positions_);
+  for (std::size_t r = 0; r < n; ++r) lines_[r].s = {positions_.data() + lines_[r].offset, length[r]};
   if (total_ >= std::numeric_limits<std::uint32_t>::max()) throw std::length_error("timing network too large");
   for (std::size_t z = 0; z < zones.size(); ++z) {
     for (const bool i_first : {true, false}) {
@@ -224,6 +244,9 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     has_edges_[v / 64] |= std::uint64_t{1} << (v % 64);
     edges_[edge_row[v + 1] - 1].tag |= kLastOfNode;
   }
+  // Its storage, already touched, becomes the first solve's counts (fresh pages cost more than
+  // filling them).
+  scratch_.remaining = std::move(edge_row);
 }
 
 std::size_t TimingNetwork::node(std::size_t r, double s) const { return lines_[r].index(s); }

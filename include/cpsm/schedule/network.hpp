@@ -35,6 +35,10 @@ class TimingNetwork {
   TimingNetwork(const std::vector<PathGeometry>& robots, const std::vector<MotionLimits>& limits,
                 const ConflictZones& zones,
                 const std::vector<std::vector<Hold>>& holds = {});
+  /// Its timelines are views into its own storage: moved, never copied.
+  TimingNetwork(const TimingNetwork&) = delete;
+  TimingNetwork& operator=(const TimingNetwork&) = delete;
+  TimingNetwork(TimingNetwork&&) noexcept = default;
 
   struct Solution {
     bool ok = false;                     ///< false: the orders wait on each other (a cycle)
@@ -112,7 +116,7 @@ class TimingNetwork {
 
  private:
   struct Timeline {
-    std::vector<double> s;        // sorted positions
+    std::span<const double> s;    // sorted positions (in positions_)
     std::vector<double> release;  // per position: may not leave before (empty: no holds)
     std::vector<char> hold;       // per position: held there (a stop) (empty: no holds)
     std::size_t offset = 0;       // network index of s[0]
@@ -122,6 +126,7 @@ class TimingNetwork {
   const std::vector<MotionLimits>& limits_;
   const ConflictZones& zones_;
   std::vector<Timeline> lines_;
+  std::vector<double> positions_;         // every robot's timeline, robot after robot
   std::size_t total_ = 0;
   std::vector<std::uint32_t> owner_;      // per node: its robot
   std::vector<NodePair> zone_edges_;      // per zone and side: its order edges, crossing last
