@@ -187,16 +187,20 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     }
   }
   for (std::size_t r = 0; r < n; ++r) any_accel_ |= static_cast<bool>(limits[r].max_accel);
-  detail::reserve_large(owner_, total_);
-  owner_.resize(total_);
+  starts_.resize(n + 1);
+  for (std::size_t r = 0; r < n; ++r) starts_[r] = static_cast<std::uint32_t>(lines_[r].offset);
+  starts_[n] = static_cast<std::uint32_t>(total_);
+  last_.assign((total_ + 63) / 64, 0);
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t v = lines_[r].offset + lines_[r].s.size() - 1;
+    last_[v / 64] |= std::uint64_t{1} << (v % 64);
+  }
   if (any_accel_) {
     detail::reserve_large(alone_, total_);
     alone_.resize(total_);
   }
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     const Timeline& l = lines_[r];
-    std::fill(owner_.begin() + static_cast<std::ptrdiff_t>(l.offset),
-              owner_.begin() + static_cast<std::ptrdiff_t>(l.offset + l.s.size()), static_cast<std::uint32_t>(r));
     if (!any_accel_) return;  // alone() is s / speed (profile_time_at at constant speed)
     for (std::size_t k = 0; k < l.s.size(); ++k) alone_[l.offset + k] = profile_time_at(l.s[k], robots[r].length(), limits[r]);
   });
@@ -217,7 +221,7 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
       const std::size_t b = zone_begin_[side], e = zone_begin_[side + 1];
       for (std::size_t k = b; k + 1 < e; ++k) f(zone_edges_[k].first, zone_edges_[k].second, side, kSliceEdge);
       const std::uint32_t second = zone_edges_[e - 1].second;
-      const bool at_start = second == lines_[owner_[second]].offset;
+      const bool at_start = second == lines_[r == zones[z].i ? zones[z].j : zones[z].i].offset;
       f(zone_edges_[e - 1].first, at_start ? second : second - 1, side, at_start ? kCrossingAtStart : kBeforeCrossing);
     }
   };
@@ -227,6 +231,8 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   });
   for (std::size_t v = 0; v < total_; ++v) edge_row[v + 1] += edge_row[v];
   detail::reserve_large(edges_, edge_row.back());
+  // A solve marks a count's top bit: fewer edges than that.
+  if (edge_row.back() >= kWaiting) throw std::length_error("timing network too large");
   edges_.resize(edge_row.back());
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     for_each_edge_of(r, [&](std::uint32_t from, std::uint32_t to, std::size_t side, EdgeKind kind) {
@@ -306,10 +312,11 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
     detail::reserve_large(chain_dt, total_);
     chain_dt.resize(total_);
     for (std::size_t r = 0; r < n; ++r) {
-      for (std::size_t v = lines_[r].offset + 1; v < end_node(r); ++v) chain_dt[v] = constant_speed_step(v);
+      for (std::size_t k = 1; k < lines_[r].s.size(); ++k) chain_dt[lines_[r].offset + k] = constant_speed_step(r, k);
     }
   }
-  auto step = [&](std::size_t v) { return any_accel_ ? chain_dt[v] : constant_speed_step(v); };
+  // Robot r's step into its node v.
+  auto step_of = [&](std::size_t r, std::size_t v) { return any_accel_ ? chain_dt[v] : constant_speed_step(r, v - lines_[r].offset); };
   auto time_legs = [&](std::size_t r) {
     const Timeline& l = lines_[r];
     const auto& stop = sol.stops[r];
@@ -373,6 +380,7 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
       cursor[r] = static_cast<std::uint32_t>(lines_[r].offset);
       edge_cursor[r] = robot_edges_[r];
       if (remaining[cursor[r]] == 0) work.push_back(static_cast<std::uint32_t>(r));
+      else remaining[cursor[r]] |= kWaiting;
     }
     while (!work.empty()) {
       const std::uint32_t r = work.back();
@@ -390,13 +398,20 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
           if (!active(e)) continue;
           const std::uint32_t h = e.head;
           const std::uint32_t kind = e.tag & 3;
-          const double weight = kind == kSliceEdge ? 0.0 : kind == kCrossingAtStart ? safe_time : safe_time - step(h + 1);
+          const double weight = kind == kSliceEdge          ? 0.0
+                                : kind == kCrossingAtStart ? safe_time
+                                                           : safe_time - step_of(head_robot(e), h + 1);
           sol.t[h] = std::max(sol.t[h], tv + weight);
-          if (--remaining[h] == 0 && h == cursor[owner_[h]]) work.push_back(owner_[h]);
+          // Its robot waits there (it marked the count): its turn now.
+          if (--remaining[h] == kWaiting) {
+            remaining[h] = 0;
+            work.push_back(static_cast<std::uint32_t>(head_robot(e)));
+          }
         }
       }
       cursor[r] = static_cast<std::uint32_t>(v);
       edge_cursor[r] = k;
+      if (v < end) remaining[v] |= kWaiting;
     }
     if (done < total_) {
       for (std::size_t r = 0; r < n; ++r) {
@@ -445,7 +460,6 @@ TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, s
   for (std::size_t r = 0; r < n; ++r) {
     if (limits_[r].max_accel || !lines_[r].hold.empty()) return sol;
   }
-  auto dt = [&](std::size_t v) { return constant_speed_step(v); };
   auto slack = [](double x) { return 1e-9 * std::max(1.0, std::abs(x)); };
   const bool crossing_edges = safe_time > 0 || !slices;
   for (std::size_t z = 0; z < zones_.size(); ++z) {
@@ -457,8 +471,9 @@ TimingNetwork::Solution TimingNetwork::adopt(const std::vector<char>& i_first, s
     }
     if (crossing_edges) {
       const auto [first, second] = pairs.back();
-      const bool at_start = second == lines_[owner_[second]].offset;
-      const double need = at_start ? t[first] + safe_time : t[first] + safe_time - dt(second);
+      const std::size_t robot = i_first[z] ? zones_[z].j : zones_[z].i;  // second's
+      const bool at_start = second == lines_[robot].offset;
+      const double need = at_start ? t[first] + safe_time : t[first] + safe_time - constant_speed_step(robot, second - lines_[robot].offset);
       const double have = at_start ? t[second] : t[second - 1];
       if (have < need - slack(need)) return sol;
     }

@@ -16,7 +16,7 @@ double tolerance(double x) { return 1e-9 * std::max(1.0, std::abs(x)); }
 
 }  // namespace
 
-std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
+std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std::vector<double> storage) {
   const TimingNetwork& net = in.network;
   const std::size_t n = in.robot_float.size(), total = net.node_count();
   const bool crossing_edges = in.safe_time > 0 || !in.slices;
@@ -54,7 +54,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in) {
 
   // Times of all robots timed so far; bounds of the robot being timed (indexed from its first
   // node).
-  std::vector<double> t, lower, deadline, self_alone;  // self_alone: the robot's times alone
+  std::vector<double> t = std::move(storage), lower, deadline, self_alone;  // self_alone: the robot's times alone
   reserve_large(t, total);
   t.assign(total, 0.0);
   std::vector<std::uint32_t> deadline_zone;

@@ -38,6 +38,7 @@ struct PriorityPassResult {
 };
 
 /// The orders, or none when forced orders contradict each other or the termination fired.
-std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in);
+/// `storage`: an array whose memory the result's times may take (none: fresh).
+std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std::vector<double> storage = {});
 
 }  // namespace cpsm::detail

@@ -63,9 +63,7 @@ struct NetworkChains {
   const TimingNetwork& network;
   std::size_t total;
   std::size_t next(std::size_t v) const { return network.next(v); }
-  std::size_t previous(std::size_t v) const {
-    return v > 0 && network.owner(v - 1) == network.owner(v) ? v - 1 : total;
-  }
+  std::size_t previous(std::size_t v) const { return network.previous(v); }
 };
 
 /// CPSM's passing order at a conflict zone (the paper's Step 4 of III.B with Cases 1-4: the
@@ -227,14 +225,18 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
   // When the float rule's orders wait on each other in a cycle, a prioritized pass gives the
   // orders (see below); on networks too large for the online order it is the only way, so there
   // it runs beside the float rule's solve, on the other core, and is dropped if not needed.
+  // Beyond kSideBySideNodes (some 4,000 crossing robots) it runs after the solve instead, in the
+  // solve's own times array: side by side, the two arrays of times were an eighth of the peak.
+  // The orders and times are the same either way.
   constexpr std::size_t kOnlineOrderNodes = 200'000;
+  constexpr std::size_t kSideBySideNodes = 50'000'000;
   std::vector<double> floats(n);
   for (std::size_t r = 0; r < n; ++r) floats[r] = robot_float(r);
   const detail::PriorityPassInput pass_input{network, zones, floats, forced, forced_i_first, slices, st, &termination};
   std::optional<detail::PriorityPassResult> by_priority;
   bool pass_done = false;
   Solution best;
-  if (total > kOnlineOrderNodes) {
+  if (total > kOnlineOrderNodes && total <= kSideBySideNodes) {
     tbb::parallel_invoke([&] { best = solve_network(decide(free_t)); },
                          [&] { by_priority = detail::priority_pass(pass_input); });
     pass_done = true;
@@ -253,12 +255,16 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
     return a.first < b.first - eps || (a.first <= b.first + eps && a.second < b.second - eps * 10);
   };
   if (!best.ok) {
-    network.recycle(std::move(best));  // its times are of no use now
+    // Its times are of no use now: the pass writes into them, or the next solve.
+    std::vector<double> storage;
+    if (pass_done) network.recycle(std::move(best));
+    else storage = std::move(best.t);
     best = Solution{};
+    if (total > kSideBySideNodes) network.release_work();  // memory binds there, not faults
     // The float rule made orders that wait on each other. Two ways to orders without a cycle:
     // (1) a prioritized pass (priority_pass.hpp): linear in the network, the critical robots
     // first, the others using the gaps between them;
-    if (!pass_done) by_priority = detail::priority_pass(pass_input);
+    if (!pass_done) by_priority = detail::priority_pass(pass_input, std::move(storage));
     if (termination.should_stop()) return timed_out("while ordering the robots");
     Solution prioritized;
     if (by_priority) {
@@ -279,7 +285,9 @@ ScheduleResult schedule_paths(const std::vector<PathGeometry>& robots, const std
       std::iota(initial.begin(), initial.end(), 0);
       {
         std::vector<double> alone(total);
-        for (std::size_t v = 0; v < total; ++v) alone[v] = free_t[v];
+        for (std::size_t r = 0; r < n; ++r) {
+          for (std::size_t v = network.first_node(r); v < network.end_node(r); ++v) alone[v] = free_t.at(r, v);
+        }
         std::stable_sort(initial.begin(), initial.end(), [&](std::size_t a, std::size_t b) { return alone[a] < alone[b]; });
       }
       const NetworkChains chains{network, total};

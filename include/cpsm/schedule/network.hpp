@@ -60,6 +60,9 @@ class TimingNetwork {
   /// Takes back a solution no longer needed: the next solve writes into its arrays (fresh
   /// arrays of a large network's size cost more in page faults than the solve itself).
   void recycle(Solution&& old) const;
+  /// Lets go of the work arrays kept between solves (and any recycled solution): the next
+  /// solve allocates them afresh.
+  void release_work() const { scratch_ = Scratch{}; }
 
   /// The solution for these orders when `t` already holds their earliest times (as the
   /// prioritized pass gives them at constant speed): checked against every constraint, with
@@ -80,7 +83,7 @@ class TimingNetwork {
   /// to rest over the whole path). Kept per node only where some robot has an acceleration
   /// limit; at constant speed it is the position over the speed (a fleet's network has millions
   /// of nodes).
-  double alone(std::size_t v) const { return alone(owner_[v], v); }
+  double alone(std::size_t v) const { return alone(owner(v), v); }
   /// The same when v is known to be a node of robot r.
   double alone(std::size_t r, std::size_t v) const {
     if (!alone_.empty()) return alone_[v];
@@ -88,13 +91,16 @@ class TimingNetwork {
   }
   /// The node of robot r at arc position s (s must be one of its timeline points).
   std::size_t node(std::size_t r, double s) const;
-  std::size_t owner(std::size_t node) const { return owner_[node]; }
+  /// The robot of a node (a search over the robots' first nodes: not kept per node).
+  std::size_t owner(std::size_t node) const {
+    return static_cast<std::size_t>(std::upper_bound(starts_.begin(), starts_.end(), node) - starts_.begin()) - 1;
+  }
   /// The arc position of a node along its robot's path.
   double position(std::size_t node) const;
   /// The next node of the same robot, or node_count() at its end.
-  std::size_t next(std::size_t node) const {
-    return node + 1 < total_ && owner_[node + 1] == owner_[node] ? node + 1 : total_;
-  }
+  std::size_t next(std::size_t node) const { return last_of_robot(node) ? total_ : node + 1; }
+  /// The previous node of the same robot, or node_count() at its start.
+  std::size_t previous(std::size_t node) const { return node == 0 || last_of_robot(node - 1) ? total_ : node - 1; }
   /// When robot r passes arc position s in `solution` (the next timeline point at or after s).
   double time_at(const Solution& solution, std::size_t r, double s) const;
   /// The order constraints of zone z for one side, as (from node, to node) pairs, the crossing
@@ -128,7 +134,9 @@ class TimingNetwork {
   std::vector<Timeline> lines_;
   std::vector<double> positions_;         // every robot's timeline, robot after robot
   std::size_t total_ = 0;
-  std::vector<std::uint32_t> owner_;      // per node: its robot
+  std::vector<std::uint32_t> starts_;     // per robot: its first node (robots + 1, the last total_)
+  std::vector<std::uint64_t> last_;       // per node, a bit: the last node of its robot
+  bool last_of_robot(std::size_t v) const { return last_[v / 64] >> (v % 64) & 1; }
   std::vector<NodePair> zone_edges_;      // per zone and side: its order edges, crossing last
   std::vector<std::uint32_t> zone_begin_;  // 2 * zones + 1 offsets into zone_edges_
   std::vector<std::size_t> zone_row_;     // per robot: its zones in zone_of_ (robots + 1 offsets)
@@ -143,12 +151,19 @@ class TimingNetwork {
   };
   enum EdgeKind : std::uint32_t { kSliceEdge = 0, kCrossingAtStart = 1, kBeforeCrossing = 2 };
   static constexpr std::uint32_t kLastOfNode = 4;
+  /// A solve's count of a node's edges still to come, marked while its robot waits there.
+  static constexpr std::uint32_t kWaiting = std::uint32_t{1} << 31;
   std::vector<OrderEdge> edges_;
   std::vector<std::uint32_t> robot_edges_;  // robots + 1 offsets into edges_
   std::vector<std::uint64_t> has_edges_;    // per node, a bit: some edge has its tail there
   bool any_accel_ = false;
+  /// The robot that comes second at the order edge's side (the edge's head is its node).
+  std::size_t head_robot(OrderEdge e) const {
+    const std::uint32_t side = e.tag >> 3;
+    const ConflictZone& c = zones_[side >> 1];
+    return (side & 1) == 0 ? c.j : c.i;
+  }
   /// The time robot owner(v) takes from node v - 1 to v at constant speed (any leg).
-  double constant_speed_step(std::size_t v) const { return std::max(0.0, alone(v) - alone(v - 1)); }
   /// The same for robot r's k-th point (k >= 1), without looking up the robot.
   double constant_speed_step(std::size_t r, std::size_t k) const {
     const std::size_t v = lines_[r].offset + k;
