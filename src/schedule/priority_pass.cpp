@@ -59,8 +59,9 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
   t.assign(total, 0.0);
   std::vector<std::uint32_t> deadline_zone;
   std::vector<char> timed(n, 0), second_only(in.zones.size(), 0);
-  auto start_of = [&](std::size_t v) { return v == net.first_node(net.owner(v)); };
-  auto dt = [&](std::size_t v) { return net.alone(v) - net.alone(v - 1); };
+  // Node v of robot r: its robot's first? The step into it at full speed?
+  auto start_of = [&](std::size_t r, std::size_t v) { return v == net.first_node(r); };
+  auto dt = [&](std::size_t r, std::size_t v) { return net.alone(r, v) - net.alone(r, v - 1); };
   // The constraints of one side of zone z on the robot being timed (`self`), each applied to
   // f(node of self, bound, is_deadline).
   auto side_constraints = [&](std::size_t z, bool self_first, std::size_t self, auto&& f) {
@@ -73,12 +74,13 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
     }
     if (!crossing_edges) return;
     const std::uint32_t fc = pairs.back().first, sc = pairs.back().second;
+    const std::size_t second = side_i ? in.zones[z].j : in.zones[z].i;  // sc's robot
     if (self_first) {
-      f(fc, start_of(sc) ? t[sc] - st : t[sc - 1] + dt(sc) - st, true);
-    } else if (start_of(sc)) {
+      f(fc, start_of(second, sc) ? t[sc] - st : t[sc - 1] + dt(second, sc) - st, true);
+    } else if (start_of(second, sc)) {
       f(sc, t[fc] + st, false);
     } else {
-      f(sc - 1, t[fc] + st - dt(sc), false);
+      f(sc - 1, t[fc] + st - dt(second, sc), false);
     }
   };
 

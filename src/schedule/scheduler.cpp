@@ -42,18 +42,15 @@ const char* to_string(OrderMethod method) {
 
 namespace {
 
-/// Each network node's time alone at full speed, indexed like an array of them; at(r, v) when
-/// v is known to be robot r's (no lookup of its robot).
+/// Each network node's time alone at full speed: at(r, v) for node v of robot r.
 struct AloneTimes {
   const TimingNetwork& network;
-  double operator[](std::size_t v) const { return network.alone(v); }
   double at(std::size_t r, std::size_t v) const { return network.alone(r, v); }
 };
 
-/// Times per node, the same interface.
+/// A schedule's times per node, the same interface.
 struct NodeTimes {
   const std::vector<double>& t;
-  double operator[](std::size_t v) const { return t[v]; }
   double at(std::size_t, std::size_t v) const { return t[v]; }
 };
 

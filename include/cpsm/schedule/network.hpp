@@ -163,8 +163,8 @@ class TimingNetwork {
     const ConflictZone& c = zones_[side >> 1];
     return (side & 1) == 0 ? c.j : c.i;
   }
-  /// The time robot owner(v) takes from node v - 1 to v at constant speed (any leg).
-  /// The same for robot r's k-th point (k >= 1), without looking up the robot.
+  /// The time robot r takes from its point k - 1 to its point k (k >= 1) at constant speed (any
+  /// leg).
   double constant_speed_step(std::size_t r, std::size_t k) const {
     const std::size_t v = lines_[r].offset + k;
     if (!alone_.empty()) return std::max(0.0, alone_[v] - alone_[v - 1]);
