@@ -3,8 +3,6 @@
 #include "large_arrays.hpp"
 
 #include <algorithm>
-#include <array>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <cstdint>
@@ -28,40 +26,54 @@ Path sub_path(const PathGeometry& g, double from, double to) {
 
 bool same_position(double a, double b) { return b - a <= 1e-12 * std::max(1.0, std::abs(b)); }
 
-/// Sorts by position (equal positions in any order: they become one node). A least-significant-
-/// digit radix sort on the positions' bits (flipped so that their order is that of the doubles,
-/// negative zero and tiny negative roundings included), a byte at a time, skipping the bytes in
-/// which all positions agree: a robot's timeline has thousands of positions, and a comparison
-/// sort of them was the network's largest cost.
+/// Sorts by position (equal positions in any order: they become one node). A bucket sort: a
+/// robot's timeline has thousands of positions spread along its path, so one bucket per position
+/// over [min, max] holds one or two, and the buckets are sorted one by one (insertion sort; a
+/// comparison sort where many positions fall in one). The bucket of x, floor((x - min) * scale),
+/// never decreases with x (rounding is monotonic), so the buckets in turn are in order. A
+/// comparison sort of the whole was the network's largest cost, and an eight-pass radix sort of
+/// the positions' bits after it about twice this.
 void sort_by_position(std::vector<std::pair<double, std::size_t>>& v) {
+  auto by_position = [](const auto& x, const auto& y) { return x.first < y.first; };
   if (v.size() < 64) {
-    std::sort(v.begin(), v.end());
+    std::sort(v.begin(), v.end(), by_position);
     return;
   }
-  using Item = std::pair<std::uint64_t, std::size_t>;
-  thread_local std::vector<Item> a, b;
-  a.resize(v.size());
-  b.resize(v.size());
-  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
-  std::array<std::array<std::uint32_t, 256>, 8> count{};
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const std::uint64_t bits = std::bit_cast<std::uint64_t>(v[k].first);
-    const std::uint64_t key = bits & kSign ? ~bits : bits | kSign;
-    a[k] = {key, v[k].second};
-    for (int d = 0; d < 8; ++d) ++count[d][(key >> (8 * d)) & 0xff];
+  double lo = v.front().first, hi = lo;
+  for (const auto& item : v) {
+    lo = std::min(lo, item.first);
+    hi = std::max(hi, item.first);
   }
-  for (int d = 0; d < 8; ++d) {
-    auto& c = count[d];
-    if (std::find(c.begin(), c.end(), static_cast<std::uint32_t>(v.size())) != c.end()) continue;  // one digit for all
-    std::uint32_t sum = 0;
-    for (auto& x : c) sum += std::exchange(x, sum);
-    for (const Item& it : a) b[c[(it.first >> (8 * d)) & 0xff]++] = it;
-    a.swap(b);
+  if (!(hi > lo) || !std::isfinite(hi - lo)) {
+    std::sort(v.begin(), v.end(), by_position);
+    return;
   }
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const std::uint64_t key = a[k].first;
-    v[k] = {std::bit_cast<double>(key & kSign ? key ^ kSign : ~key), a[k].second};
+  const std::size_t buckets = v.size();
+  const double scale = static_cast<double>(buckets) / (hi - lo);
+  auto bucket_of = [&](double x) { return std::min(buckets - 1, static_cast<std::size_t>((x - lo) * scale)); };
+  thread_local std::vector<std::uint32_t> start;
+  thread_local std::vector<std::pair<double, std::size_t>> out;
+  start.assign(buckets + 1, 0);
+  for (const auto& item : v) ++start[bucket_of(item.first) + 1];
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  out.resize(v.size());
+  for (const auto& item : v) out[start[bucket_of(item.first)]++] = item;  // start[b] becomes b's end
+  std::size_t begin = 0;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t end = start[b];
+    if (end - begin > 32) {
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(begin), out.begin() + static_cast<std::ptrdiff_t>(end), by_position);
+    } else {
+      for (std::size_t k = begin + 1; k < end; ++k) {
+        const auto item = out[k];
+        std::size_t m = k;
+        for (; m > begin && out[m - 1].first > item.first; --m) out[m] = out[m - 1];
+        out[m] = item;
+      }
+    }
+    begin = end;
   }
+  v.swap(out);
 }
 
 }  // namespace

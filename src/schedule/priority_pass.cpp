@@ -7,12 +7,21 @@
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <span>
 
 namespace cpsm::detail {
 
 namespace {
 
 double tolerance(double x) { return 1e-9 * std::max(1.0, std::abs(x)); }
+
+void prefetch(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
 
 }  // namespace
 
@@ -84,31 +93,78 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
     }
   };
 
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> agenda;  // (decision node, zone)
+  // The zones with robots already timed, by the node where the robot must choose, each with its
+  // two sides' constraints read once (the others' times stay fixed while this robot is timed):
+  // the attempts below read only these lists, not the other robots' scattered times.
+  struct Bound {
+    std::uint32_t node;  // of the robot being timed
+    double bound;        // a deadline on the side where it passes first, else a lower bound
+  };
+  struct Entry {
+    std::uint32_t decision, zone;
+    std::uint32_t first_begin, second_begin, second_end;  // its Bounds: [first_begin, second_begin) first
+  };
+  std::vector<Entry> agenda;
+  std::vector<Bound> bounds;
   for (std::size_t rank = 0; rank < priority.size(); ++rank) {
     if (in.termination && (rank & 15) == 0 && in.termination->should_stop()) return std::nullopt;
     const std::size_t k = priority[rank];
     const std::size_t v0 = net.first_node(k), v1 = net.end_node(k);
-    // The zones with robots already timed, by the node where the robot must choose.
     agenda.clear();
-    for (const std::size_t z : net.zones_of(k)) {
-      const std::size_t other = in.zones[z].i == k ? in.zones[z].j : in.zones[z].i;
-      if (!timed[other]) continue;
-      std::size_t d = v1;
-      for (const bool self_first : {true, false}) {
-        side_constraints(z, self_first, k, [&](std::size_t v, double, bool) { d = std::min(d, v); });
+    bounds.clear();
+    // Gathered a few dozen zones at a time, one level of indirection per sweep (the zone, where
+    // its pairs are, the pairs, the other robot's times), each sweep's loads started together:
+    // one zone after the other, each of the four waited on memory in turn (most of the pass).
+    const auto zones_of_k = net.zones_of(k);
+    constexpr std::size_t kChunk = 32;
+    for (std::size_t lo = 0; lo < zones_of_k.size(); lo += kChunk) {
+      const auto chunk = zones_of_k.subspan(lo, std::min(kChunk, zones_of_k.size() - lo));
+      for (const std::uint32_t z : chunk) prefetch(&in.zones[z]);
+      const std::size_t first_entry = agenda.size();
+      for (const std::uint32_t z : chunk) {
+        const std::size_t other = in.zones[z].i == k ? in.zones[z].j : in.zones[z].i;
+        if (!timed[other]) continue;
+        net.prefetch_zone_edges(z);
+        agenda.push_back({0, z, 0, 0, 0});
       }
-      agenda.push_back({static_cast<std::uint32_t>(d), static_cast<std::uint32_t>(z)});
+      const auto entries = std::span<Entry>(agenda).subspan(first_entry);
+      for (const Entry& e : entries) {
+        prefetch(net.zone_edges(e.zone, true).data());
+        prefetch(net.zone_edges(e.zone, false).data());
+      }
+      for (const Entry& e : entries) {
+        const bool self_is_i = in.zones[e.zone].i == k;
+        for (const bool side_i : {true, false}) {
+          // The other robot's end of each pair: the first when it passes first on this side.
+          const bool other_first = side_i != self_is_i;
+          for (const auto& [from, to] : net.zone_edges(e.zone, side_i)) prefetch(&t[other_first ? from : to]);
+        }
+      }
+      for (Entry& e : entries) {
+        std::size_t d = v1;
+        e.first_begin = static_cast<std::uint32_t>(bounds.size());
+        for (const bool self_first : {true, false}) {
+          if (!self_first) e.second_begin = static_cast<std::uint32_t>(bounds.size());
+          side_constraints(e.zone, self_first, k, [&](std::size_t v, double bound, bool) {
+            d = std::min(d, v);
+            bounds.push_back({static_cast<std::uint32_t>(v), bound});
+          });
+        }
+        e.second_end = static_cast<std::uint32_t>(bounds.size());
+        e.decision = static_cast<std::uint32_t>(d);
+      }
     }
-    std::sort(agenda.begin(), agenda.end());
+    std::sort(agenda.begin(), agenda.end(), [](const Entry& a, const Entry& b) {
+      return a.decision < b.decision || (a.decision == b.decision && a.zone < b.zone);
+    });
     self_alone.resize(v1 - v0);
     for (std::size_t v = v0; v < v1; ++v) self_alone[v - v0] = net.alone(k, v);
     bool settled = false;
     for (int attempt = 0; !settled; ++attempt) {
       if (attempt == 32) {
         // Too many firsts broken: every free choice left becomes "second" (always possible).
-        for (const auto& [d, z] : agenda) {
-          if (!in.forced[z]) second_only[z] = 1;
+        for (const Entry& e : agenda) {
+          if (!in.forced[e.zone]) second_only[e.zone] = 1;
         }
       }
       if (attempt > 33) return std::nullopt;
@@ -120,8 +176,9 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
       for (std::size_t v = v0; v < v1; ++v) {
         double base = v == v0 ? 0.0 : t[v - 1] + self_alone[v - v0] - self_alone[v - v0 - 1];
         base = std::max(base, lower[v - v0]);
-        for (; next < agenda.size() && agenda[next].first == v; ++next) {
-          const std::size_t z = agenda[next].second;
+        for (; next < agenda.size() && agenda[next].decision == v; ++next) {
+          const Entry& e = agenda[next];
+          const std::size_t z = e.zone;
           const bool self_is_i = in.zones[z].i == k;
           bool first;
           if (in.forced[z]) {
@@ -131,19 +188,26 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
           } else {
             // First, if the robot at full speed from here clears the zone before the other comes.
             first = true;
-            side_constraints(z, true, k, [&](std::size_t u, double bound, bool) {
-              if (base + self_alone[u - v0] - self_alone[v - v0] > bound - tolerance(bound)) first = false;
-            });
+            for (std::uint32_t b = e.first_begin; b < e.second_begin; ++b) {
+              const Bound& c = bounds[b];
+              if (base + self_alone[c.node - v0] - self_alone[v - v0] > c.bound - tolerance(c.bound)) first = false;
+            }
           }
           i_first[z] = first == self_is_i;
-          side_constraints(z, first, k, [&](std::size_t u, double bound, bool is_deadline) {
-            if (!is_deadline) {
-              lower[u - v0] = std::max(lower[u - v0], bound);
-            } else if (bound < deadline[u - v0]) {
-              deadline[u - v0] = bound;
-              deadline_zone[u - v0] = static_cast<std::uint32_t>(z);
+          if (first) {
+            for (std::uint32_t b = e.first_begin; b < e.second_begin; ++b) {
+              const Bound& c = bounds[b];
+              if (c.bound < deadline[c.node - v0]) {
+                deadline[c.node - v0] = c.bound;
+                deadline_zone[c.node - v0] = static_cast<std::uint32_t>(z);
+              }
             }
-          });
+          } else {
+            for (std::uint32_t b = e.second_begin; b < e.second_end; ++b) {
+              const Bound& c = bounds[b];
+              lower[c.node - v0] = std::max(lower[c.node - v0], c.bound);
+            }
+          }
           base = std::max(base, lower[v - v0]);
         }
         t[v] = base;

@@ -112,6 +112,15 @@ class TimingNetwork {
     const std::size_t side = 2 * z + (i_first ? 0 : 1);
     return {zone_edges_.data() + zone_begin_[side], zone_edges_.data() + zone_begin_[side + 1]};
   }
+  /// A hint for loops over many zones: starts loading where zone z's pairs are listed, so that
+  /// zone_edges(z, ·) a little later does not wait on memory.
+  void prefetch_zone_edges(std::size_t z) const {
+#if defined(__GNUC__)
+    __builtin_prefetch(zone_begin_.data() + 2 * z);
+#else
+    (void)z;
+#endif
+  }
   /// The zones of robot r, in zone order.
   std::span<const std::uint32_t> zones_of(std::size_t r) const {
     return {zone_of_.data() + zone_row_[r], zone_of_.data() + zone_row_[r + 1]};
