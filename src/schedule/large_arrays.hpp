@@ -60,6 +60,23 @@ void reserve_large(std::vector<T, A>& v, std::size_t n, bool populate = true) {
   v.swap(grown);
 }
 
+/// Starts loading the cache line of p, to be read (or written) soon: a hint, for loops whose
+/// loads are scattered over a large network (nothing where the compiler has no such builtin).
+inline void prefetch(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
+inline void prefetch_write(const void* p) {
+#if defined(__GNUC__)
+  __builtin_prefetch(p, 1);
+#else
+  (void)p;
+#endif
+}
+
 /// Hands the pages of v's storage past its size back to the system (they read as zeros if
 /// touched again): for an array filled to an upper bound and then compacted.
 template <class T, class A>

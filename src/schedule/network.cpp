@@ -7,6 +7,7 @@
 #include <cstring>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <utility>
 #include <tbb/parallel_for.h>
@@ -123,6 +124,18 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // thousand small ones), each robot's written first at an upper bound on its length (its edge
   // ends, start, end and holds), then moved down into place.
   std::vector<std::size_t> bound(n + 1, 0);
+  // A robot's zones with robots before it are scattered: in loops over them, the loads are
+  // started some zones ahead, the record first, then (once it has come) its slices and where
+  // its edges are.
+  auto prefetch_zone = [&](std::span<const std::uint32_t> mine, std::size_t m, bool slices) {
+    constexpr std::size_t kFar = 8, kNear = 4;
+    if (m + kFar < mine.size()) detail::prefetch(&zones[mine[m + kFar]]);
+    if (m + kNear < mine.size()) {
+      const std::uint32_t z = mine[m + kNear];
+      if (slices) detail::prefetch(zones[z].i_slices().data());
+      detail::prefetch(zone_begin_.data() + 2 * std::size_t{z});
+    }
+  };
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t r) {
     std::size_t b = 2 + (r < holds.size() ? holds[r].size() : 0);
     for (const std::uint32_t z : zones_of(r)) b += zones[z].i_slices().size() + zones[z].j_slices().size() + 2;
@@ -137,7 +150,12 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     // the heap and touched anew (page faults) by the next robot.
     thread_local std::vector<std::pair<double, std::size_t>> ends;
     ends.assign({{0.0, kNoSlot}});
-    for (const std::uint32_t z : zones_of(r)) {
+    const auto mine = zones_of(r);
+    for (std::size_t m = 0; m < mine.size(); ++m) {
+      // The zones with robots before r are scattered: their loads are started some zones
+      // ahead, the record first, then (once it has come) its slices and edge offsets.
+      prefetch_zone(mine, m, true);
+      const std::uint32_t z = mine[m];
       const ConflictZone& c = zones[z];
       for (const bool i_first : {true, false}) {
         const std::size_t begin = zone_begin_[2 * z + (i_first ? 0 : 1)];
@@ -228,7 +246,10 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // Each robot's edges are those of the sides it passes first: their tails are its nodes, so
   // robots count and fill disjoint parts of the rows (both cores), each in zone order.
   auto for_each_edge_of = [&](std::size_t r, auto&& f) {
-    for (const std::uint32_t z : zones_of(r)) {
+    const auto mine = zones_of(r);
+    for (std::size_t m = 0; m < mine.size(); ++m) {
+      prefetch_zone(mine, m, false);
+      const std::uint32_t z = mine[m];
       const std::size_t side = 2 * std::size_t{z} + (r == zones[z].i ? 0 : 1);
       const std::size_t b = zone_begin_[side], e = zone_begin_[side + 1];
       for (std::size_t k = b; k + 1 < e; ++k) f(zone_edges_[k].first, zone_edges_[k].second, side, kSliceEdge);
@@ -377,8 +398,11 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
     }
     detail::reserve_large(remaining, total_);
     remaining.assign(total_, 0);
-    for (const OrderEdge& e : edges_) {
-      if (active(e)) ++remaining[e.head];
+    // The heads are scattered over the network: each load is started some edges ahead.
+    constexpr std::size_t kAhead = 16;
+    for (std::size_t k = 0; k < edges_.size(); ++k) {
+      if (k + kAhead < edges_.size()) detail::prefetch_write(&remaining[edges_[k + kAhead].head]);
+      if (active(edges_[k])) ++remaining[edges_[k].head];
     }
     detail::reserve_large(sol.t, total_);
     sol.t.assign(total_, 0.0);
@@ -405,6 +429,10 @@ TimingNetwork::Solution TimingNetwork::solve(const std::vector<char>& i_first, b
         const double tv = sol.t[v];
         if (!(has_edges_[v / 64] >> (v % 64) & 1)) continue;
         for (bool last = false; !last; ++k) {
+          if (k + kAhead < edges_.size()) {
+            detail::prefetch_write(&sol.t[edges_[k + kAhead].head]);
+            detail::prefetch_write(&remaining[edges_[k + kAhead].head]);
+          }
           const OrderEdge e = edges_[k];
           last = e.tag & kLastOfNode;
           if (!active(e)) continue;

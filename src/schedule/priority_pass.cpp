@@ -15,14 +15,6 @@ namespace {
 
 double tolerance(double x) { return 1e-9 * std::max(1.0, std::abs(x)); }
 
-void prefetch(const void* p) {
-#if defined(__GNUC__)
-  __builtin_prefetch(p);
-#else
-  (void)p;
-#endif
-}
-
 }  // namespace
 
 std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std::vector<double> storage) {
@@ -119,7 +111,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
     constexpr std::size_t kChunk = 32;
     for (std::size_t lo = 0; lo < zones_of_k.size(); lo += kChunk) {
       const auto chunk = zones_of_k.subspan(lo, std::min(kChunk, zones_of_k.size() - lo));
-      for (const std::uint32_t z : chunk) prefetch(&in.zones[z]);
+      for (const std::uint32_t z : chunk) detail::prefetch(&in.zones[z]);
       const std::size_t first_entry = agenda.size();
       for (const std::uint32_t z : chunk) {
         const std::size_t other = in.zones[z].i == k ? in.zones[z].j : in.zones[z].i;
