@@ -2,6 +2,7 @@
 #include <cpsm/geometry/limits.hpp>
 
 #include "large_arrays.hpp"
+#include "near_range.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Boost.Geometry's R-tree, GCC 12
@@ -93,87 +94,7 @@ namespace bg = boost::geometry;
 using BPoint = bg::model::d2::point_xy<double>;
 using BBox = bg::model::box<BPoint>;
 
-double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return point_segment_distance(p, a, b); }
-
-/// The parameter interval of [p0, p1] whose points are closer than d to segment [a, b], if any,
-/// in closed form: the capsule around [a, b] is two discs and a rectangle, each cut by the line
-/// in one interval, and their union is one interval because the capsule is convex.
-bool near_interval(Vec2 p0, Vec2 p1, Vec2 a, Vec2 b, double d, double& lo, double& hi, double* best_t) {
-  const Vec2 v = p1 - p0;
-  double l = INFINITY, h = -INFINITY;
-  auto add = [&](double x, double y) {
-    x = std::max(x, 0.0);
-    y = std::min(y, 1.0);
-    if (x <= y) {
-      l = std::min(l, x);
-      h = std::max(h, y);
-    }
-  };
-  auto disc = [&](Vec2 c) {  // |p0 + t v - c|^2 < d^2
-    const Vec2 w = p0 - c;
-    const double A = dot(v, v), B = 2 * dot(v, w), C = dot(w, w) - d * d;
-    if (A == 0) {
-      if (C < 0) add(0, 1);
-      return;
-    }
-    const double disc = B * B - 4 * A * C;
-    if (disc <= 0) return;
-    const double root = std::sqrt(disc);
-    add((-B - root) / (2 * A), (-B + root) / (2 * A));
-  };
-  disc(a);
-  disc(b);
-  const Vec2 ab = b - a;
-  const double len = norm(ab);
-  if (len > 0) {
-    const Vec2 e = ab / len;
-    // along(t) = dot(p0 + t v - a, e) in [0, len]; across(t) = cross(e, p0 + t v - a) in (-d, d).
-    double x = -INFINITY, y = INFINITY;
-    auto linear = [&](double c0, double c1, double min, double max) {  // min <= c0 + c1 t <= max
-      if (c1 == 0) {
-        if (c0 < min || c0 > max) x = INFINITY;
-        return;
-      }
-      double t0 = (min - c0) / c1, t1 = (max - c0) / c1;
-      if (t0 > t1) std::swap(t0, t1);
-      x = std::max(x, t0);
-      y = std::min(y, t1);
-    };
-    linear(dot(p0 - a, e), dot(v, e), 0.0, len);
-    linear(cross(e, p0 - a), cross(e, v), -d, d);
-    if (x < y) add(x, y);
-  }
-  if (!(l <= h)) return false;
-  lo = l;
-  hi = h;
-  if (!best_t) return true;
-  // The closest point: the distance along the line is convex and piecewise smooth; its minimum
-  // is at an end, a projection of a or b, or the crossing.
-  auto dist = [&](double t) { return segment_distance(lerp(p0, p1, t), a, b); };
-  const double vv = dot(v, v);
-  double candidates[5] = {0.0, 1.0};
-  std::size_t count = 2;
-  if (vv > 0) {
-    candidates[count++] = std::clamp(dot(a - p0, v) / vv, 0.0, 1.0);
-    candidates[count++] = std::clamp(dot(b - p0, v) / vv, 0.0, 1.0);
-  }
-  const double den = cross(v, ab);
-  if (den != 0) {
-    const double t = cross(a - p0, ab) / den;
-    if (t >= 0 && t <= 1) candidates[count++] = t;
-  }
-  *best_t = 0;
-  double best = INFINITY;
-  for (std::size_t c = 0; c < count; ++c) {
-    const double t = candidates[c];
-    const double dd = dist(t);
-    if (dd < best) {
-      best = dd;
-      *best_t = t;
-    }
-  }
-  return true;
-}
+using detail::near_interval;
 
 struct Piece {  // a conflicting segment pair of robots i and j
   std::size_t si, sj;        // segment indices
@@ -205,21 +126,46 @@ void make_slices(const PathGeometry& self, const PathGeometry& other, const std:
                  bool self_is_i, double lo, double hi, double d, int max_slices, std::vector<ZoneSlice>& out) {
   const int k = limits::clamped_count(std::ceil((hi - lo) / std::max(d, 1e-12)), 1, max_slices);
   out.clear();
+  // Each piece's pair of straight moves, set up once for all the slices (one square root per
+  // slice and piece, where cutting a capsule for each slice took three and eight divisions);
+  // a robot standing still, or a segment of no length, is cut as a capsule.
+  thread_local std::vector<detail::SweptNearRange> swept;
+  thread_local std::vector<char> has_swept;
+  swept.clear();
+  has_swept.assign(pieces.size(), 0);
+  for (std::size_t q = 0; q < pieces.size(); ++q) {
+    const std::size_t ss = self_is_i ? pieces[q]->si : pieces[q]->sj, os = self_is_i ? pieces[q]->sj : pieces[q]->si;
+    const bool moving = self.path.size() > 1 && other.path.size() > 1 && self.arc[ss + 1] > self.arc[ss] &&
+                        other.arc[os + 1] > other.arc[os];
+    swept.emplace_back();
+    if (moving) {
+      swept.back() = {self.path[ss], self.path[ss + 1], other.path[os], other.path[os + 1], d};
+      has_swept[q] = 1;
+    }
+  }
   for (int n = 0; n < k; ++n) {
     const double from = lo + (hi - lo) * n / k, to = n + 1 == k ? hi : lo + (hi - lo) * (n + 1) / k;
-    double olo = INFINITY, ohi = -INFINITY;
-    for (const Piece* p : pieces) {
+    double olo = INFINITY;
+    bool near = false;
+    for (std::size_t q = 0; q < pieces.size(); ++q) {
+      const Piece* p = pieces[q];
       const std::size_t ss = self_is_i ? p->si : p->sj, os = self_is_i ? p->sj : p->si;
       const double sa = self.arc[ss], sb = self.arc[ss + 1];
       const double f = std::max(from, sa), t = std::min(to, sb);
       if (f > t) continue;
       double l, h;
-      if (other_range(self, ss, f, t, other, os, d, l, h)) {
-        olo = std::min(olo, l);
-        ohi = std::max(ohi, h);
+      if (has_swept[q]) {
+        const double len = sb - sa;
+        double low;
+        if (!swept[q].lowest(std::clamp((f - sa) / len, 0.0, 1.0), std::clamp((t - sa) / len, 0.0, 1.0), low)) continue;
+        l = other.arc[os] + low * (other.arc[os + 1] - other.arc[os]);
+      } else if (!other_range(self, ss, f, t, other, os, d, l, h)) {
+        continue;
       }
+      olo = std::min(olo, l);
+      near = true;
     }
-    if (olo <= ohi) out.push_back({to, olo});
+    if (near) out.push_back({to, olo});
   }
   // A slice says "the other does not reach other_from before self has reached to". One that
   // ends no later than a later slice whose other_from is no later is implied by it (both robots
