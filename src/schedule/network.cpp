@@ -128,7 +128,7 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
   // started some zones ahead, the record first, then (once it has come) its slices and where
   // its edges are.
   auto prefetch_zone = [&](std::span<const std::uint32_t> mine, std::size_t m, bool slices) {
-    constexpr std::size_t kFar = 8, kNear = 4;
+    constexpr std::size_t kFar = 16, kNear = 8;
     if (m + kFar < mine.size()) detail::prefetch(&zones[mine[m + kFar]]);
     if (m + kNear < mine.size()) {
       const std::uint32_t z = mine[m + kNear];
@@ -175,7 +175,10 @@ TimingNetwork::TimingNetwork(const std::vector<PathGeometry>& robots,
     sort_by_position(ends);
     double* const line = positions_.data() + bound[r];
     std::size_t count = 0;
-    for (const auto& [x, slot] : ends) {
+    for (std::size_t m = 0; m < ends.size(); ++m) {
+      // The edge ends are scattered over the zones: their stores are started some ahead.
+      if (m + 16 < ends.size() && ends[m + 16].second != kNoSlot) detail::prefetch_write(&zone_edges_[ends[m + 16].second / 2]);
+      const auto [x, slot] = ends[m];
       if (count == 0 || !same_position(line[count - 1], x)) line[count++] = x;
       if (slot == kNoSlot) continue;
       auto& pair = zone_edges_[slot / 2];
