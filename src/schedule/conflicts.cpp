@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <tuple>
 #include <numeric>
+#include <optional>
 
 namespace cpsm {
 
@@ -129,19 +130,14 @@ void make_slices(const PathGeometry& self, const PathGeometry& other, const std:
   // Each piece's pair of straight moves, set up once for all the slices (one square root per
   // slice and piece, where cutting a capsule for each slice took three and eight divisions);
   // a robot standing still, or a segment of no length, is cut as a capsule.
-  thread_local std::vector<detail::SweptNearRange> swept;
-  thread_local std::vector<char> has_swept;
+  thread_local std::vector<std::optional<detail::SweptNearRange>> swept;
   swept.clear();
-  has_swept.assign(pieces.size(), 0);
-  for (std::size_t q = 0; q < pieces.size(); ++q) {
-    const std::size_t ss = self_is_i ? pieces[q]->si : pieces[q]->sj, os = self_is_i ? pieces[q]->sj : pieces[q]->si;
+  for (const Piece* p : pieces) {
+    const std::size_t ss = self_is_i ? p->si : p->sj, os = self_is_i ? p->sj : p->si;
     const bool moving = self.path.size() > 1 && other.path.size() > 1 && self.arc[ss + 1] > self.arc[ss] &&
                         other.arc[os + 1] > other.arc[os];
     swept.emplace_back();
-    if (moving) {
-      swept.back() = {self.path[ss], self.path[ss + 1], other.path[os], other.path[os + 1], d};
-      has_swept[q] = 1;
-    }
+    if (moving) swept.back().emplace(self.path[ss], self.path[ss + 1], other.path[os], other.path[os + 1], d);
   }
   for (int n = 0; n < k; ++n) {
     const double from = lo + (hi - lo) * n / k, to = n + 1 == k ? hi : lo + (hi - lo) * (n + 1) / k;
@@ -154,10 +150,10 @@ void make_slices(const PathGeometry& self, const PathGeometry& other, const std:
       const double f = std::max(from, sa), t = std::min(to, sb);
       if (f > t) continue;
       double l, h;
-      if (has_swept[q]) {
+      if (swept[q]) {
         const double len = sb - sa;
         double low;
-        if (!swept[q].lowest(std::clamp((f - sa) / len, 0.0, 1.0), std::clamp((t - sa) / len, 0.0, 1.0), low)) continue;
+        if (!swept[q]->lowest(std::clamp((f - sa) / len, 0.0, 1.0), std::clamp((t - sa) / len, 0.0, 1.0), low)) continue;
         l = other.arc[os] + low * (other.arc[os + 1] - other.arc[os]);
       } else if (!other_range(self, ss, f, t, other, os, d, l, h)) {
         continue;

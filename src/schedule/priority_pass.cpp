@@ -64,24 +64,24 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
   auto start_of = [&](std::size_t r, std::size_t v) { return v == net.first_node(r); };
   auto dt = [&](std::size_t r, std::size_t v) { return net.alone(r, v) - net.alone(r, v - 1); };
   // The constraints of one side of zone z on the robot being timed (`self`), each applied to
-  // f(node of self, bound, is_deadline).
+  // f(node of self, bound): deadlines where self passes first, lower bounds where second.
   auto side_constraints = [&](std::size_t z, bool self_first, std::size_t self, auto&& f) {
     const bool side_i = (in.zones[z].i == self) == self_first;  // the side "i first"?
     const auto pairs = net.zone_edges(z, side_i);
     const std::size_t slice_pairs = in.slices ? pairs.size() - 1 : 0;
     for (std::size_t k = 0; k < slice_pairs; ++k) {
-      if (self_first) f(pairs[k].first, t[pairs[k].second], true);   // reach the tail before the other's head
-      else f(pairs[k].second, t[pairs[k].first], false);             // reach the head after the other's tail
+      if (self_first) f(pairs[k].first, t[pairs[k].second]);   // reach the tail before the other's head
+      else f(pairs[k].second, t[pairs[k].first]);             // reach the head after the other's tail
     }
     if (!crossing_edges) return;
     const std::uint32_t fc = pairs.back().first, sc = pairs.back().second;
     const std::size_t second = side_i ? in.zones[z].j : in.zones[z].i;  // sc's robot
     if (self_first) {
-      f(fc, start_of(second, sc) ? t[sc] - st : t[sc - 1] + dt(second, sc) - st, true);
+      f(fc, start_of(second, sc) ? t[sc] - st : t[sc - 1] + dt(second, sc) - st);
     } else if (start_of(second, sc)) {
-      f(sc, t[fc] + st, false);
+      f(sc, t[fc] + st);
     } else {
-      f(sc - 1, t[fc] + st - dt(second, sc), false);
+      f(sc - 1, t[fc] + st - dt(second, sc));
     }
   };
 
@@ -137,7 +137,7 @@ std::optional<PriorityPassResult> priority_pass(const PriorityPassInput& in, std
         e.first_begin = static_cast<std::uint32_t>(bounds.size());
         for (const bool self_first : {true, false}) {
           if (!self_first) e.second_begin = static_cast<std::uint32_t>(bounds.size());
-          side_constraints(e.zone, self_first, k, [&](std::size_t v, double bound, bool) {
+          side_constraints(e.zone, self_first, k, [&](std::size_t v, double bound) {
             d = std::min(d, v);
             bounds.push_back({static_cast<std::uint32_t>(v), bound});
           });
