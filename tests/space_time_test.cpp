@@ -1,6 +1,8 @@
 // The space-time planner: the closed-form overlap times against brute force, and the families
 // of cases where robots must make room for each other (every plan through the verifier).
 #include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/path.hpp>
+#include <cpsm/plan/timing.hpp>
 #include <cpsm/solve.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
@@ -609,6 +611,98 @@ TEST(SpaceTime, AutoIsNoWorseThanCpsmAloneAndTakesTheSpaceTimePlanWhereItPays) {
                              a.makespan / lb_makespan, a.soc / lb_sum, c.makespan / lb_makespan, c.soc / lb_sum);
   }
   EXPECT_GE(better, 4) << "auto kept CPSM's waiting where the space-time planner does better";
+}
+
+}  // namespace
+}  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
+/// The trajectories of a space-time result through the verifier.
+VerifyReport verified_space_time(const Scenario& s, const SpaceTimeResult& r) {
+  std::vector<RobotPath> paths(s.robots.size());
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    paths[i].path = traced_path(r.trajectories[i]);
+    paths[i].length = path_length(paths[i].path);
+    paths[i].method = "space-time";
+    paths[i].status = PlanStatus::kFeasible;
+  }
+  return verify_plan(timed_plan(s, paths, r.trajectories, "space-time", ""));
+}
+
+TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
+  // Dense maps where prioritized planning has (almost) no time: the lattice planner's plan is
+  // taken, the improvement starts from it and only lowers its sum, and every plan passes the
+  // verifier.
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+    scenes::MapfParams p;
+    p.robots = family == scenes::MapFamily::kWarehouse ? 150 : 300;
+    const Scenario s = scenes::mapf_scene(family, p);
+    const Environments envs = build_environments(s, {});
+    SpaceTimeParams params;
+    params.prioritized_share = 1e-9;
+    params.lns_iterations = 0;
+    const Termination limit = Termination::after_seconds(60);
+    SpaceTimeMaps maps;
+    const SpaceTimeResult first = plan_space_time(s, envs, params, limit, limit, nullptr, {}, nullptr, &maps);
+    ASSERT_EQ(first.status, SpaceTimeStatus::kSolved) << s.source << ": " << first.message;
+    EXPECT_TRUE(first.lattice_plan) << s.source;
+    EXPECT_EQ(first.lattice_outcome, "solved") << s.source;
+    const VerifyReport report = verified_space_time(s, first);
+    EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
+    params.lns_iterations = 10;
+    const SpaceTimeResult better = plan_space_time(s, envs, params, limit, limit, &first.trajectories, {}, nullptr, &maps);
+    ASSERT_EQ(better.status, SpaceTimeStatus::kSolved) << s.source;
+    EXPECT_LE(better.sum_of_arrivals, first.sum_of_arrivals * (1 + 1e-12)) << s.source;
+    const VerifyReport improved = verified_space_time(s, better);
+    EXPECT_TRUE(improved.ok()) << s.source << ": " << (improved.ok() ? "" : improved.violations.front().message);
+    // Off, it does not run (and prioritized planning has its whole time).
+    params.lattice = false;
+    params.lns_iterations = 0;
+    const SpaceTimeResult without = plan_space_time(s, envs, params, Termination::after_seconds(0.05), limit, nullptr, {}, nullptr, &maps);
+    EXPECT_TRUE(without.lattice_outcome.empty()) << s.source;
+    EXPECT_FALSE(without.lattice_plan) << s.source;
+  }
+}
+
+TEST(SpaceTime, LatticeStandsAsideWhereItDoesNotApply) {
+  // Acceleration limits, starts off the cells' centres: the lattice planner says why it does
+  // not apply, and prioritized planning plans as before.
+  scenes::MapfParams p;
+  p.robots = 12;
+  Scenario accel = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  accel.robots[2].max_accel = 2.0;
+  Scenario off = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  off.robots[4].start.x += 0.04;
+  for (const Scenario* s : {&accel, &off}) {
+    const Environments envs = build_environments(*s, {});
+    const SpaceTimeResult r = plan_space_time(*s, envs, SpaceTimeParams{}, {}, {}, nullptr, {}, nullptr);
+    ASSERT_EQ(r.status, SpaceTimeStatus::kSolved) << r.message;
+    EXPECT_EQ(r.lattice_outcome.rfind("not applicable: ", 0), 0u) << r.lattice_outcome;
+    EXPECT_FALSE(r.lattice_plan);
+  }
+  SpaceTimeParams bad;
+  bad.lattice_share = 0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.prioritized_share = 1.5;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(SpaceTime, ThousandRobotsOnTheRoomMapWithinTheDefaultLimitSlow) {
+  // Issue 10's goal: 1,000 robots of radius 0.4 on the 64 x 64 room map, solved by the front
+  // door (auto) within the default time limit, verified.
+  scenes::MapfParams p;
+  p.robots = 1000;
+  p.min_radius = p.max_radius = 0.4;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  ASSERT_EQ(s.robots.size(), 1000u);
+  const Outcome o = solve_checked(s, CoordinationMethod::kAuto);
+  EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+  EXPECT_LT(o.seconds, kDefaultTimeLimit * 1.05);
+  ASSERT_TRUE(o.result.space_time);
+  EXPECT_TRUE(o.result.space_time->lattice_plan);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cpsm/seed.hpp>
 #include <cpsm/plan/timing.hpp>
 
+#include "lattice.hpp"
 #include "motion_overlap.hpp"
 
 #include <algorithm>
@@ -28,6 +29,10 @@ void SpaceTimeParams::validate() const {
   if (neighbourhood < 1) throw std::invalid_argument("SpaceTimeParams.neighbourhood must be >= 1");
   if (max_expansions < 1000) throw std::invalid_argument("SpaceTimeParams.max_expansions must be >= 1000");
   if (ramp_slices < 1) throw std::invalid_argument("SpaceTimeParams.ramp_slices must be >= 1");
+  if (!(lattice_share > 0 && lattice_share <= 1)) throw std::invalid_argument("SpaceTimeParams.lattice_share must be in (0, 1]");
+  if (!(prioritized_share > 0 && prioritized_share <= 1)) {
+    throw std::invalid_argument("SpaceTimeParams.prioritized_share must be in (0, 1]");
+  }
   if (!(lookup_window >= 0) || !std::isfinite(lookup_window)) {
     throw std::invalid_argument("SpaceTimeParams.lookup_window must be finite and >= 0");
   }
@@ -50,6 +55,16 @@ using detail::Segment;
 using detail::unsafe_at;
 using detail::unsafe_departures;
 constexpr double kInf = detail::kForever;
+
+std::string lattice_outcome(const lattice::Result& r) {
+  switch (r.outcome) {
+    case lattice::Outcome::kSolved: return "solved";
+    case lattice::Outcome::kNotApplicable: return "not applicable: " + r.why;
+    case lattice::Outcome::kNotFound: return "not found";
+    case lattice::Outcome::kTimeout: return "timeout";
+  }
+  return "?";
+}
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1192,310 +1207,344 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     current = *initial;
     for (std::size_t i = 0; i < n; ++i) reservations.set(static_cast<std::uint32_t>(i), segments_of(current[i], robots[i].radius, static_cast<std::uint32_t>(i)));
   } else {
-    // The priority order: robots whose start lies on many others' shortest paths first (they
-    // must leave early), those whose goal does last (parked there, they block the way); then
-    // the longer trip first. Paths are the roadmap's shortest, followed from the start downhill.
-    std::vector<std::vector<Vec2>> shortest(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const RobotGraph& g = robots[i].graph;
-      std::uint32_t v = g.start;
-      shortest[i].push_back(g.point(v));
-      for (std::size_t guard = 0; v != g.goal && guard < g.size(); ++guard) {
-        std::uint32_t next = v;
-        double best = g.to_goal[v];
-        g.for_each_edge(v, [&](const RoadmapEdge& e) {
-          const double d = g.to_goal[e.to] + e.length;
-          if (d < best - 1e-9 || (d <= best + 1e-9 && next == v && g.to_goal[e.to] < g.to_goal[v])) {
-            best = d;
-            next = e.to;
-          }
-        });
-        if (next == v) break;
-        v = next;
+    // On a lattice (every start and goal on one, wider than the largest robot, no acceleration
+    // limits: the MAPF benchmark maps), LaCAM's plan first, within its share of the time: a
+    // fallback where prioritized planning below fails or runs out of its own share (dense
+    // rooms, 1,000 robots), and kept where its sum of arrival times is lower.
+    std::optional<lattice::Result> grid;
+    if (params.lattice && n > 1) {
+      const auto t_lattice = std::chrono::steady_clock::now();
+      lattice::Params lp;
+      lp.seed = params.seed;
+      grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
+      result.lattice_seconds = since(t_lattice);
+      result.lattice_outcome = lattice_outcome(*grid);
+      if (grid->outcome != lattice::Outcome::kSolved) grid.reset();
+    }
+    const Termination prioritized_share = grid ? required.within(params.prioritized_share * required.remaining_seconds()) : required;
+    auto prioritized = [&](const Termination& required) -> std::optional<SpaceTimeResult> {
+      // The priority order: robots whose start lies on many others' shortest paths first (they
+      // must leave early), those whose goal does last (parked there, they block the way); then
+      // the longer trip first. Paths are the roadmap's shortest, followed from the start downhill.
+      std::vector<std::vector<Vec2>> shortest(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const RobotGraph& g = robots[i].graph;
+        std::uint32_t v = g.start;
         shortest[i].push_back(g.point(v));
-      }
-    }
-    Reservations paths_index(scenario.workspace.bounds, std::max(2 * spacing, 1e-9), n);
-    for (std::size_t i = 0; i < n; ++i) {
-      std::vector<Segment> segs;
-      for (std::size_t k = 0; k + 1 < shortest[i].size(); ++k) {
-        segs.push_back({0.0, 1.0, shortest[i][k], shortest[i][k + 1] - shortest[i][k], robots[i].radius, static_cast<std::uint32_t>(i)});
-      }
-      if (segs.empty()) segs.push_back({0.0, 1.0, shortest[i][0], {}, robots[i].radius, static_cast<std::uint32_t>(i)});
-      paths_index.set(static_cast<std::uint32_t>(i), segs);
-    }
-    // Who must go before whom: a robot whose route passes another's goal before that one (which
-    // parks there for ever), a robot whose start lies on another's route before that one (it
-    // must leave first). The order is a topological order of these, cycles broken at the robot
-    // with the fewest unmet "before"s; among the free, the one with the most robots after it,
-    // then the longer trip.
-    std::vector<std::vector<std::uint32_t>> after(n);  // i before each of after[i]
-    std::vector<int> before_count(n, 0);
-    auto robots_over = [&](std::size_t i, Vec2 p) {
-      std::vector<std::uint32_t> out;
-      std::vector<char> seen(n, 0);
-      const double r = robots[i].radius + pad;
-      paths_index.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, none, [&](const Segment& seg) {
-        if (seg.robot == i || seen[seg.robot]) return;
-        if (point_segment_distance(p, seg.p0, seg.p0 + seg.v) < robots[i].radius + seg.radius) {
-          seen[seg.robot] = 1;
-          out.push_back(seg.robot);
-        }
-      });
-      std::sort(out.begin(), out.end());
-      return out;
-    };
-    for (std::size_t j = 0; j < n; ++j) {
-      for (std::uint32_t i : robots_over(j, scenario.robots[j].goal)) after[i].push_back(static_cast<std::uint32_t>(j));
-      for (std::uint32_t i : robots_over(j, scenario.robots[j].start)) after[j].push_back(i);
-    }
-    for (auto& list : after) {
-      std::sort(list.begin(), list.end());
-      list.erase(std::unique(list.begin(), list.end()), list.end());
-      for (std::uint32_t j : list) ++before_count[j];
-    }
-    std::vector<std::uint32_t> order;
-    std::vector<char> placed(n, 0);
-    auto better = [&](std::uint32_t a, std::uint32_t b) {
-      if (after[a].size() != after[b].size()) return after[a].size() > after[b].size();
-      if (robots[a].lower_bound != robots[b].lower_bound) return robots[a].lower_bound > robots[b].lower_bound;
-      return a < b;
-    };
-    while (order.size() < n) {
-      std::optional<std::uint32_t> pick;
-      for (std::uint32_t i = 0; i < n; ++i) {
-        if (placed[i]) continue;
-        if (!pick || before_count[i] < before_count[*pick] || (before_count[i] == before_count[*pick] && better(i, *pick))) pick = i;
-      }
-      placed[*pick] = 1;
-      order.push_back(*pick);
-      for (std::uint32_t j : after[*pick]) --before_count[j];
-    }
-    std::mt19937_64 rng(mix_seed(params.seed, 0x5157));
-    bool solved = false;
-    for (int attempt = 0; attempt <= params.restarts && !solved; ++attempt) {
-      if (attempt > 0) ++result.restarts;
-      // Robots not planned yet wait at their starts.
-      std::vector<char> waiting(n, 1);
-      // Robot i is not placed (any more): it waits at its start, for ever as far as the others know.
-      auto wait_at_start = [&](std::uint32_t i) {
-        waiting[i] = 1;
-        reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
-      };
-      for (std::uint32_t i = 0; i < n; ++i) wait_at_start(i);
-      std::optional<std::uint32_t> failed;
-      std::vector<char> planned_now(n, 0);
-      // Making room, where robot i finds no plan around everyone: i is planned as if the robots
-      // parked at their goals were not there (and through the waiting robots' starts); each
-      // parked robot in its way then steps aside (leaves its goal before i comes, waits where
-      // it is out of everyone's way, comes back), or failing that is planned again from its
-      // start, around everyone. Corridors, aisles and mazes are full of goals on others' only
-      // ways. Where a parked robot cannot make room, nothing changes and i waits at its start
-      // again.
-      auto make_room = [&](std::uint32_t i, bool& cut) {
-        reservations.clear(i);
-        waiting[i] = 0;
-        planner.ignore_resting = planned_now;
-        std::optional<Trajectory> t = planner.plan(i, waiting, required, cut);
-        planner.ignore_resting.clear();
-        if (!t) {
-          wait_at_start(i);
-          return false;
-        }
-        reservations.set(i, segments_of(*t, robots[i].radius, i));
-        std::vector<std::uint32_t> parked;
-        for (std::uint32_t j : planner.colliding_with(i, *t)) {
-          if (planned_now[j]) parked.push_back(j);
-        }
-        std::vector<std::pair<std::uint32_t, Trajectory>> saved;
-        bool ok = true;
-        for (std::uint32_t j : parked) {
-          saved.push_back({j, current[j]});
-          reservations.clear(j);
-          const Trajectory& old = current[j];
-          const double arrived = old.back().t;
-          std::optional<Trajectory> moved;
-          // Step aside from the goal at the time it arrived, around everyone (the waiting robots
-          // too, then through their starts); failing that, a new trajectory from the start.
-          for (const std::vector<char>* skip : {&none, &waiting}) {
-            if (moved || cut) break;
-            auto tail = planner.plan(j, *skip, required, cut, std::pair{robots[j].graph.goal, arrived});
-            if (tail) {
-              Trajectory joined(old.begin(), old.end() - 1);
-              joined.insert(joined.end(), tail->begin(), tail->end());
-              moved = std::move(joined);
+        for (std::size_t guard = 0; v != g.goal && guard < g.size(); ++guard) {
+          std::uint32_t next = v;
+          double best = g.to_goal[v];
+          g.for_each_edge(v, [&](const RoadmapEdge& e) {
+            const double d = g.to_goal[e.to] + e.length;
+            if (d < best - 1e-9 || (d <= best + 1e-9 && next == v && g.to_goal[e.to] < g.to_goal[v])) {
+              best = d;
+              next = e.to;
             }
-          }
-          for (const std::vector<char>* skip : {&none, &waiting}) {
-            if (moved || cut) break;
-            const bool cut_off = skip == &none && !planner.reachable_past_resting(j, none, robots[j].graph.start);
-            result.searches_skipped += cut_off;
-            if (cut_off && params.skip_cut_off_searches) continue;
-            moved = planner.plan(j, *skip, required, cut);
-            result.cut_off_but_found += cut_off && moved;
-          }
-          if (!moved) {
-            ok = false;
-            break;
-          }
-          current[j] = std::move(*moved);
-          reservations.set(j, segments_of(current[j], robots[j].radius, j));
-        }
-        if (ok) {
-          current[i] = std::move(*t);
-          if (!parked.empty()) {
-            ++result.made_room;
-            result.stepped_aside += parked.size();
-          }
-          return true;
-        }
-        for (auto& [j, old] : saved) {
-          current[j] = std::move(old);
-          reservations.set(j, segments_of(current[j], robots[j].radius, j));
-        }
-        wait_at_start(i);
-        return false;
-      };
-      auto place = [&](std::uint32_t i, bool& cut) {
-        reservations.clear(i);
-        waiting[i] = 0;
-        std::optional<Trajectory> t;
-        const bool cut_off = !planner.reachable_past_resting(i, none, robots[i].graph.start);
-        result.searches_skipped += cut_off;
-        if (!cut_off || !params.skip_cut_off_searches) {
-          t = planner.plan(i, none, required, cut);
-          result.cut_off_but_found += cut_off && t;
-        }
-        if (!t && !cut) t = planner.plan(i, waiting, required, cut);  // through the waiting robots' starts
-        if (t) {
-          current[i] = std::move(*t);
-          reservations.set(i, segments_of(current[i], robots[i].radius, i));
-          return true;
-        }
-        wait_at_start(i);  // not placed
-        return false;
-      };
-      // The planned robots in i's way: parked (for ever) on its route, or running over its start.
-      auto in_the_way = [&](std::uint32_t i, const std::vector<char>& planned_now) {
-        std::vector<char> hit(n, 0);
-        const std::vector<Vec2>& route = shortest[i];
-        for (std::size_t q = 0; q < route.size(); ++q) {
-          const Vec2 a = route[q], b = q + 1 < route.size() ? route[q + 1] : route[q];
-          const double r = robots[i].radius + pad;
-          const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
-          reservations.query(box, none, [&](const Segment& seg) {
-            if (!planned_now[seg.robot] || hit[seg.robot] || std::isfinite(seg.t1)) return;
-            if (point_segment_distance(seg.p0, a, b) < robots[i].radius + seg.radius + pad) hit[seg.robot] = 1;
           });
+          if (next == v) break;
+          v = next;
+          shortest[i].push_back(g.point(v));
         }
-        const Vec2 p = scenario.robots[i].start;
-        const double r = robots[i].radius + pad;
-        reservations.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, none, [&](const Segment& seg) {
-          if (!planned_now[seg.robot] || hit[seg.robot]) return;
-          if (unsafe_at(p, seg, robots[i].radius + seg.radius + pad)) hit[seg.robot] = 1;
-        });
+      }
+      Reservations paths_index(scenario.workspace.bounds, std::max(2 * spacing, 1e-9), n);
+      for (std::size_t i = 0; i < n; ++i) {
+        std::vector<Segment> segs;
+        for (std::size_t k = 0; k + 1 < shortest[i].size(); ++k) {
+          segs.push_back({0.0, 1.0, shortest[i][k], shortest[i][k + 1] - shortest[i][k], robots[i].radius, static_cast<std::uint32_t>(i)});
+        }
+        if (segs.empty()) segs.push_back({0.0, 1.0, shortest[i][0], {}, robots[i].radius, static_cast<std::uint32_t>(i)});
+        paths_index.set(static_cast<std::uint32_t>(i), segs);
+      }
+      // Who must go before whom: a robot whose route passes another's goal before that one (which
+      // parks there for ever), a robot whose start lies on another's route before that one (it
+      // must leave first). The order is a topological order of these, cycles broken at the robot
+      // with the fewest unmet "before"s; among the free, the one with the most robots after it,
+      // then the longer trip.
+      std::vector<std::vector<std::uint32_t>> after(n);  // i before each of after[i]
+      std::vector<int> before_count(n, 0);
+      auto robots_over = [&](std::size_t i, Vec2 p) {
         std::vector<std::uint32_t> out;
-        for (std::uint32_t k = 0; k < n; ++k) {
-          if (hit[k]) out.push_back(k);
-        }
+        std::vector<char> seen(n, 0);
+        const double r = robots[i].radius + pad;
+        paths_index.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, none, [&](const Segment& seg) {
+          if (seg.robot == i || seen[seg.robot]) return;
+          if (point_segment_distance(p, seg.p0, seg.p0 + seg.v) < robots[i].radius + seg.radius) {
+            seen[seg.robot] = 1;
+            out.push_back(seg.robot);
+          }
+        });
+        std::sort(out.begin(), out.end());
         return out;
       };
-      for (std::size_t k = 0; k < n && !failed; ++k) {
-        const std::uint32_t i = order[k];
-        if (progress) progress({"space-time", k, n});
-        bool cut = false;
-        bool ok = place(i, cut);
-        if (!ok && !cut) ok = make_room(i, cut);
-        if (!ok && !cut) {
-          // Priority inversion before a restart: the robots in its way step back, it is placed,
-          // and they are placed again after it (they may now wait for it).
-          std::vector<std::uint32_t> blockers = in_the_way(i, planned_now);
-          if (!blockers.empty() && blockers.size() <= 4 * static_cast<std::size_t>(params.neighbourhood)) {
-            std::vector<Trajectory> saved;
-            for (std::uint32_t b : blockers) {
-              saved.push_back(current[b]);
-              planned_now[b] = 0;
-              wait_at_start(b);
-            }
-            ok = place(i, cut);
-            for (std::size_t q = 0; ok && !cut && q < blockers.size(); ++q) {
-              ok = place(blockers[q], cut);
-              if (ok) planned_now[blockers[q]] = 1;
-            }
-            if (!ok && !cut) {
-              // Back as it was, and a restart.
-              for (std::size_t q = 0; q < blockers.size(); ++q) {
-                current[blockers[q]] = saved[q];
-                planned_now[blockers[q]] = 1;
-                waiting[blockers[q]] = 0;
-                reservations.set(blockers[q], segments_of(saved[q], robots[blockers[q]].radius, blockers[q]));
-              }
-              wait_at_start(i);
-            }
-          }
+      for (std::size_t j = 0; j < n; ++j) {
+        for (std::uint32_t i : robots_over(j, scenario.robots[j].goal)) after[i].push_back(static_cast<std::uint32_t>(j));
+        for (std::uint32_t i : robots_over(j, scenario.robots[j].start)) after[j].push_back(i);
+      }
+      for (auto& list : after) {
+        std::sort(list.begin(), list.end());
+        list.erase(std::unique(list.begin(), list.end()), list.end());
+        for (std::uint32_t j : list) ++before_count[j];
+      }
+      std::vector<std::uint32_t> order;
+      std::vector<char> placed(n, 0);
+      auto better = [&](std::uint32_t a, std::uint32_t b) {
+        if (after[a].size() != after[b].size()) return after[a].size() > after[b].size();
+        if (robots[a].lower_bound != robots[b].lower_bound) return robots[a].lower_bound > robots[b].lower_bound;
+        return a < b;
+      };
+      while (order.size() < n) {
+        std::optional<std::uint32_t> pick;
+        for (std::uint32_t i = 0; i < n; ++i) {
+          if (placed[i]) continue;
+          if (!pick || before_count[i] < before_count[*pick] || (before_count[i] == before_count[*pick] && better(i, *pick))) pick = i;
         }
-        if (!ok && !cut && params.repair_collisions) {
-          // Placed where it meets the fewest robots (the waiting ones ignored, as above), or
-          // alone on the map when that search runs out of states; repaired below.
+        placed[*pick] = 1;
+        order.push_back(*pick);
+        for (std::uint32_t j : after[*pick]) --before_count[j];
+      }
+      std::mt19937_64 rng(mix_seed(params.seed, 0x5157));
+      bool solved = false;
+      for (int attempt = 0; attempt <= params.restarts && !solved; ++attempt) {
+        if (attempt > 0) ++result.restarts;
+        // Robots not planned yet wait at their starts.
+        std::vector<char> waiting(n, 1);
+        // Robot i is not placed (any more): it waits at its start, for ever as far as the others know.
+        auto wait_at_start = [&](std::uint32_t i) {
+          waiting[i] = 1;
+          reservations.set(i, {{0.0, kInf, scenario.robots[i].start, {}, robots[i].radius, i}});
+        };
+        for (std::uint32_t i = 0; i < n; ++i) wait_at_start(i);
+        std::optional<std::uint32_t> failed;
+        std::vector<char> planned_now(n, 0);
+        // Making room, where robot i finds no plan around everyone: i is planned as if the robots
+        // parked at their goals were not there (and through the waiting robots' starts); each
+        // parked robot in its way then steps aside (leaves its goal before i comes, waits where
+        // it is out of everyone's way, comes back), or failing that is planned again from its
+        // start, around everyone. Corridors, aisles and mazes are full of goals on others' only
+        // ways. Where a parked robot cannot make room, nothing changes and i waits at its start
+        // again.
+        auto make_room = [&](std::uint32_t i, bool& cut) {
           reservations.clear(i);
           waiting[i] = 0;
-          std::optional<Trajectory> t = planner.plan_soft(i, waiting, required, cut, params.max_expansions);
-          if (!t && !cut) t = planner.plan(i, everyone, required, cut);
+          planner.ignore_resting = planned_now;
+          std::optional<Trajectory> t = planner.plan(i, waiting, required, cut);
+          planner.ignore_resting.clear();
+          if (!t) {
+            wait_at_start(i);
+            return false;
+          }
+          reservations.set(i, segments_of(*t, robots[i].radius, i));
+          std::vector<std::uint32_t> parked;
+          for (std::uint32_t j : planner.colliding_with(i, *t)) {
+            if (planned_now[j]) parked.push_back(j);
+          }
+          std::vector<std::pair<std::uint32_t, Trajectory>> saved;
+          bool ok = true;
+          for (std::uint32_t j : parked) {
+            saved.push_back({j, current[j]});
+            reservations.clear(j);
+            const Trajectory& old = current[j];
+            const double arrived = old.back().t;
+            std::optional<Trajectory> moved;
+            // Step aside from the goal at the time it arrived, around everyone (the waiting robots
+            // too, then through their starts); failing that, a new trajectory from the start.
+            for (const std::vector<char>* skip : {&none, &waiting}) {
+              if (moved || cut) break;
+              auto tail = planner.plan(j, *skip, required, cut, std::pair{robots[j].graph.goal, arrived});
+              if (tail) {
+                Trajectory joined(old.begin(), old.end() - 1);
+                joined.insert(joined.end(), tail->begin(), tail->end());
+                moved = std::move(joined);
+              }
+            }
+            for (const std::vector<char>* skip : {&none, &waiting}) {
+              if (moved || cut) break;
+              const bool cut_off = skip == &none && !planner.reachable_past_resting(j, none, robots[j].graph.start);
+              result.searches_skipped += cut_off;
+              if (cut_off && params.skip_cut_off_searches) continue;
+              moved = planner.plan(j, *skip, required, cut);
+              result.cut_off_but_found += cut_off && moved;
+            }
+            if (!moved) {
+              ok = false;
+              break;
+            }
+            current[j] = std::move(*moved);
+            reservations.set(j, segments_of(current[j], robots[j].radius, j));
+          }
+          if (ok) {
+            current[i] = std::move(*t);
+            if (!parked.empty()) {
+              ++result.made_room;
+              result.stepped_aside += parked.size();
+            }
+            return true;
+          }
+          for (auto& [j, old] : saved) {
+            current[j] = std::move(old);
+            reservations.set(j, segments_of(current[j], robots[j].radius, j));
+          }
+          wait_at_start(i);
+          return false;
+        };
+        auto place = [&](std::uint32_t i, bool& cut) {
+          reservations.clear(i);
+          waiting[i] = 0;
+          std::optional<Trajectory> t;
+          const bool cut_off = !planner.reachable_past_resting(i, none, robots[i].graph.start);
+          result.searches_skipped += cut_off;
+          if (!cut_off || !params.skip_cut_off_searches) {
+            t = planner.plan(i, none, required, cut);
+            result.cut_off_but_found += cut_off && t;
+          }
+          if (!t && !cut) t = planner.plan(i, waiting, required, cut);  // through the waiting robots' starts
           if (t) {
             current[i] = std::move(*t);
             reservations.set(i, segments_of(current[i], robots[i].radius, i));
-            ++result.placed_colliding;
-            ok = true;
-          } else {
-            wait_at_start(i);
+            return true;
+          }
+          wait_at_start(i);  // not placed
+          return false;
+        };
+        // The planned robots in i's way: parked (for ever) on its route, or running over its start.
+        auto in_the_way = [&](std::uint32_t i, const std::vector<char>& planned_now) {
+          std::vector<char> hit(n, 0);
+          const std::vector<Vec2>& route = shortest[i];
+          for (std::size_t q = 0; q < route.size(); ++q) {
+            const Vec2 a = route[q], b = q + 1 < route.size() ? route[q + 1] : route[q];
+            const double r = robots[i].radius + pad;
+            const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
+            reservations.query(box, none, [&](const Segment& seg) {
+              if (!planned_now[seg.robot] || hit[seg.robot] || std::isfinite(seg.t1)) return;
+              if (point_segment_distance(seg.p0, a, b) < robots[i].radius + seg.radius + pad) hit[seg.robot] = 1;
+            });
+          }
+          const Vec2 p = scenario.robots[i].start;
+          const double r = robots[i].radius + pad;
+          reservations.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, none, [&](const Segment& seg) {
+            if (!planned_now[seg.robot] || hit[seg.robot]) return;
+            if (unsafe_at(p, seg, robots[i].radius + seg.radius + pad)) hit[seg.robot] = 1;
+          });
+          std::vector<std::uint32_t> out;
+          for (std::uint32_t k = 0; k < n; ++k) {
+            if (hit[k]) out.push_back(k);
+          }
+          return out;
+        };
+        for (std::size_t k = 0; k < n && !failed; ++k) {
+          const std::uint32_t i = order[k];
+          if (progress) progress({"space-time", k, n});
+          bool cut = false;
+          bool ok = place(i, cut);
+          if (!ok && !cut) ok = make_room(i, cut);
+          if (!ok && !cut) {
+            // Priority inversion before a restart: the robots in its way step back, it is placed,
+            // and they are placed again after it (they may now wait for it).
+            std::vector<std::uint32_t> blockers = in_the_way(i, planned_now);
+            if (!blockers.empty() && blockers.size() <= 4 * static_cast<std::size_t>(params.neighbourhood)) {
+              std::vector<Trajectory> saved;
+              for (std::uint32_t b : blockers) {
+                saved.push_back(current[b]);
+                planned_now[b] = 0;
+                wait_at_start(b);
+              }
+              ok = place(i, cut);
+              for (std::size_t q = 0; ok && !cut && q < blockers.size(); ++q) {
+                ok = place(blockers[q], cut);
+                if (ok) planned_now[blockers[q]] = 1;
+              }
+              if (!ok && !cut) {
+                // Back as it was, and a restart.
+                for (std::size_t q = 0; q < blockers.size(); ++q) {
+                  current[blockers[q]] = saved[q];
+                  planned_now[blockers[q]] = 1;
+                  waiting[blockers[q]] = 0;
+                  reservations.set(blockers[q], segments_of(saved[q], robots[blockers[q]].radius, blockers[q]));
+                }
+                wait_at_start(i);
+              }
+            }
+          }
+          if (!ok && !cut && params.repair_collisions) {
+            // Placed where it meets the fewest robots (the waiting ones ignored, as above), or
+            // alone on the map when that search runs out of states; repaired below.
+            reservations.clear(i);
+            waiting[i] = 0;
+            std::optional<Trajectory> t = planner.plan_soft(i, waiting, required, cut, params.max_expansions);
+            if (!t && !cut) t = planner.plan(i, everyone, required, cut);
+            if (t) {
+              current[i] = std::move(*t);
+              reservations.set(i, segments_of(current[i], robots[i].radius, i));
+              ++result.placed_colliding;
+              ok = true;
+            } else {
+              wait_at_start(i);
+            }
+          }
+          if (cut) return timed_out(i, fmt::format("the time limit ran out while prioritized planning placed robot {} of {}", k + 1, n));
+          if (!ok) {
+            failed = i;
+            break;
+          }
+          planned_now[i] = 1;
+        }
+        if (!failed && result.placed_colliding > 0) {
+          result.planning_seconds = since(t0);
+          const auto t_repair = std::chrono::steady_clock::now();
+          const std::optional<std::uint32_t> left = repair(planner, reservations, current, robots, params, spacing, required, progress, result);
+          result.repair_seconds = since(t_repair);
+          if (left) {
+            return timed_out(*left, fmt::format("no plan found within the time limit: prioritized planning placed {} robot(s) "
+                                                "where they collide, and after {} repair(s) robots still collide ({} among them); "
+                                                "this does not prove that no plan exists",
+                                                result.placed_colliding, result.repair_iterations, scenario.robots[*left].name));
           }
         }
-        if (cut) return timed_out(i, fmt::format("the time limit ran out while prioritized planning placed robot {} of {}", k + 1, n));
-        if (!ok) {
-          failed = i;
+        if (!failed) {
+          solved = true;
           break;
         }
-        planned_now[i] = 1;
-      }
-      if (!failed && result.placed_colliding > 0) {
-        result.planning_seconds = since(t0);
-        const auto t_repair = std::chrono::steady_clock::now();
-        const std::optional<std::uint32_t> left = repair(planner, reservations, current, robots, params, spacing, required, progress, result);
-        result.repair_seconds = since(t_repair);
-        if (left) {
-          return timed_out(*left, fmt::format("no plan found within the time limit: prioritized planning placed {} robot(s) "
-                                              "where they collide, and after {} repair(s) robots still collide ({} among them); "
-                                              "this does not prove that no plan exists",
-                                              result.placed_colliding, result.repair_iterations, scenario.robots[*left].name));
+        result.failed_robot = *failed;
+        // First in the order, it failed with the map to itself (the waiting robots ignored): no
+        // order can help. With few robots, no more orders than there are.
+        const auto at_front = order.front() == *failed;
+        const std::size_t orders = n == 1 ? 1 : n == 2 ? 2 : n == 3 ? 6 : n == 4 ? 24 : std::numeric_limits<std::size_t>::max();
+        if (at_front) break;
+        if (static_cast<std::size_t>(attempt) + 1 >= orders) break;
+        // Again, with the robot that failed first (MAPF's "priority promotion"); when it was first
+        // already, the others in a random order behind it.
+        const auto at = std::find(order.begin(), order.end(), *failed);
+        if (at == order.begin()) {
+          std::shuffle(order.begin() + 1, order.end(), rng);
+        } else {
+          std::rotate(order.begin(), at, at + 1);
         }
       }
-      if (!failed) {
-        solved = true;
-        break;
+      if (result.placed_colliding == 0) result.planning_seconds = since(t0);
+      if (!solved) {
+        result.status = SpaceTimeStatus::kNotFound;
+        result.message = fmt::format(
+            "prioritized planning found no plan for {} after {} restart(s) (this does not prove that none exists)",
+            scenario.robots[result.failed_robot].name, result.restarts);
+        return result;
       }
-      result.failed_robot = *failed;
-      // First in the order, it failed with the map to itself (the waiting robots ignored): no
-      // order can help. With few robots, no more orders than there are.
-      const auto at_front = order.front() == *failed;
-      const std::size_t orders = n == 1 ? 1 : n == 2 ? 2 : n == 3 ? 6 : n == 4 ? 24 : std::numeric_limits<std::size_t>::max();
-      if (at_front) break;
-      if (static_cast<std::size_t>(attempt) + 1 >= orders) break;
-      // Again, with the robot that failed first (MAPF's "priority promotion"); when it was first
-      // already, the others in a random order behind it.
-      const auto at = std::find(order.begin(), order.end(), *failed);
-      if (at == order.begin()) {
-        std::shuffle(order.begin() + 1, order.end(), rng);
-      } else {
-        std::rotate(order.begin(), at, at + 1);
-      }
-    }
-    if (result.placed_colliding == 0) result.planning_seconds = since(t0);
-    if (!solved) {
+      return std::nullopt;
+    };
+    t0 = std::chrono::steady_clock::now();
+    std::optional<SpaceTimeResult> failed = prioritized(prioritized_share);
+    auto sum_of = [](const std::vector<Trajectory>& ts) {
+      double sum = 0;
+      for (const Trajectory& t : ts) sum += t.empty() ? 0.0 : t.back().t;
+      return sum;
+    };
+    if (failed && !grid) return *failed;
+    if (grid && (failed || sum_of(grid->trajectories) < sum_of(current))) {
       result.status = SpaceTimeStatus::kNotFound;
-      result.message = fmt::format(
-          "prioritized planning found no plan for {} after {} restart(s) (this does not prove that none exists)",
-          scenario.robots[result.failed_robot].name, result.restarts);
-      return result;
+      result.message.clear();
+      result.failed_robot = 0;
+      result.lattice_plan = true;
+      current = std::move(grid->trajectories);
+      for (std::uint32_t i = 0; i < n; ++i) reservations.set(i, segments_of(current[i], robots[i].radius, i));
     }
     result.planned.assign(n, true);
   }

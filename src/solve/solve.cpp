@@ -714,6 +714,9 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->repair_kept = fresh.repair_kept;
       improved->planning_seconds = fresh.planning_seconds;
       improved->repair_seconds = fresh.repair_seconds;
+      improved->lattice_outcome = fresh.lattice_outcome;
+      improved->lattice_plan = fresh.lattice_plan;
+      improved->lattice_seconds = fresh.lattice_seconds;
     }
   }
   space_time_seconds += since(t0);

@@ -89,6 +89,16 @@ struct SpaceTimeParams {
   /// the search can still arrive there. >= 0; 0: every lookup over all time, at once. Exact:
   /// the same plans for every value.
   double lookup_window = 8.0;
+  /// Where every start and goal lies on one square lattice wider than the largest robot and no
+  /// robot has an acceleration limit (the MAPF benchmark maps, MovingAI instances), plan the
+  /// robots on that lattice first, all in step (LaCAM over PIBT, Okumura 2023), within
+  /// `lattice_share` of the time left: a plan kept where prioritized planning fails or runs out
+  /// of `prioritized_share` of the time then left (dense maps: 1,000 robots on a 64 x 64 room
+  /// map), or where its sum of arrival times is lower.
+  bool lattice = true;
+  /// Shares of the time left, in (0, 1].
+  double lattice_share = 0.25;
+  double prioritized_share = 0.5;
   /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
   int ramp_slices = 4;
   std::uint64_t seed = 1;
@@ -122,6 +132,11 @@ struct SpaceTimeResult {
   std::size_t colliding_pairs = 0;   ///< pairs of robots that collided before the repair
   std::size_t repair_iterations = 0; ///< groups the repair replanned
   std::size_t repair_kept = 0;       ///< of those, kept
+  /// The lattice planner (SpaceTimeParams::lattice): "solved", "not applicable: why",
+  /// "not found", "timeout", or empty where it did not run.
+  std::string lattice_outcome;
+  bool lattice_plan = false;         ///< the plan before the improvement is the lattice planner's
+  double lattice_seconds = 0;        ///< wall time of the lattice planner
   std::size_t lns_iterations = 0;    ///< neighbourhoods replanned
   std::size_t lns_improvements = 0;  ///< of those, kept
   bool improvement_cut = false;      ///< the improvement's termination fired

@@ -1,0 +1,529 @@
+#include "lattice.hpp"
+
+#include <cpsm/geometry/environment.hpp>
+#include <cpsm/geometry/shapes.hpp>
+#include <cpsm/seed.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <variant>
+#include <deque>
+#include <random>
+#include <unordered_set>
+
+namespace cpsm::lattice {
+namespace {
+
+constexpr std::int32_t kNone = -1;
+constexpr std::int32_t kUnreached = std::numeric_limits<std::int32_t>::max();
+
+/// The greatest common divisor of two non-negative lengths, up to `tol`.
+double common_divisor(double a, double b, double tol) {
+  if (a < b) std::swap(a, b);
+  for (int guard = 0; b > tol && guard < 200; ++guard) {
+    double r = std::fmod(a, b);
+    if (r > b - tol) r = 0;
+    a = b;
+    b = r;
+  }
+  return a;
+}
+
+/// The free vertices of the lattice and the steps between them.
+struct Grid {
+  Vec2 origin;
+  double h = 0;
+  std::int64_t i0 = 0, j0 = 0, nx = 0, ny = 0;
+  std::vector<std::int32_t> index;  // per lattice point: its free vertex, or kNone
+  std::vector<std::int64_t> cell;   // per free vertex: its lattice point
+  std::vector<std::uint8_t> moves;  // per free vertex: bit d set when step d is free (+x, -x, +y, -y)
+
+  static constexpr int kDx[4] = {1, -1, 0, 0};
+  static constexpr int kDy[4] = {0, 0, 1, -1};
+
+  std::size_t size() const { return cell.size(); }
+  Vec2 point(std::int32_t v) const {
+    const std::int64_t c = cell[v];
+    return {origin.x + static_cast<double>(i0 + c % nx) * h, origin.y + static_cast<double>(j0 + c / nx) * h};
+  }
+  /// The vertex one step in direction d from v (v must have that step).
+  std::int32_t step(std::int32_t v, int d) const {
+    const std::int64_t c = cell[v];
+    return index[static_cast<std::size_t>(c + kDx[d] + kDy[d] * nx)];
+  }
+  /// The direction of the step from u to its neighbour v.
+  int direction(std::int32_t u, std::int32_t v) const {
+    const std::int64_t d = cell[v] - cell[u];
+    return d == 1 ? 0 : d == -1 ? 1 : d == nx ? 2 : 3;
+  }
+};
+
+struct Located {
+  std::int32_t start = kNone, goal = kNone;
+};
+
+/// PIBT as LaCAM's configuration generator: from one configuration (a vertex per robot) the next,
+/// with some robots' next vertices fixed in advance (LaCAM's constraints) and the others chosen
+/// by PIBT in priority order.
+class Pibt {
+ public:
+  Pibt(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
+       bool side_following, std::uint64_t seed)
+      : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following), rng_(seed) {
+    const std::size_t n = robots_.size();
+    next_.assign(n, kNone);
+    occupied_now_.assign(grid_.size(), kNone);
+    occupied_next_.assign(grid_.size(), kNone);
+    held_.assign(grid_.size(), 0);
+  }
+
+  /// The configuration after `from`: robot fixed[k].first to fixed[k].second, the others by
+  /// PIBT in `order`. False where the fixed moves clash, or a robot finds no vertex.
+  bool next(const std::vector<std::int32_t>& from, const std::vector<std::int32_t>& order,
+            const std::vector<std::pair<std::int32_t, std::int32_t>>& fixed, std::vector<std::int32_t>& to) {
+    cur_ = &from;
+    const std::size_t n = robots_.size();
+    for (std::size_t i = 0; i < n; ++i) occupied_now_[from[i]] = static_cast<std::int32_t>(i);
+    bool ok = true;
+    for (const auto& [i, v] : fixed) {
+      if (occupied_next_[v] != kNone) {
+        ok = false;
+        break;
+      }
+      next_[i] = v;
+      occupied_next_[v] = i;
+    }
+    for (std::size_t q = 0; ok && q < n; ++q) {
+      const std::int32_t i = order[q];
+      if (next_[i] == kNone && !choose(i, kNone)) ok = false;
+    }
+    // The whole step checked once more: no two robots at one vertex, no swaps, and a robot
+    // entering an occupied vertex only behind its robot, as allowed (the fixed moves are not
+    // chosen with these in view).
+    for (std::size_t i = 0; ok && i < n; ++i) {
+      const std::int32_t u = from[i], v = next_[i];
+      if (v == kNone || occupied_next_[v] != static_cast<std::int32_t>(i)) {
+        ok = false;
+        break;
+      }
+      if (v == u) continue;
+      if (!(grid_.moves[u] & (1u << grid_.direction(u, v)))) ok = false;
+      const std::int32_t k = occupied_now_[v];
+      if (k != kNone && (next_[k] == u || next_[k] == v || !may_follow(u, v, next_[k]))) ok = false;
+    }
+    if (ok) to.assign(next_.begin(), next_.end());
+    for (std::size_t i = 0; i < n; ++i) {
+      occupied_now_[from[i]] = kNone;
+      if (next_[i] != kNone) occupied_next_[next_[i]] = kNone;
+      next_[i] = kNone;
+    }
+    return ok;
+  }
+
+ private:
+  /// PIBT(i, parent): robot i's next vertex, best first; a robot in the way inherits i's priority
+  /// and moves first. False (i stays) when no vertex works out. Where robots may not follow
+  /// others at right angles, a pushed robot may still step aside, but i then waits for the next
+  /// step; and while i waits for the robots it pushes, none of them may take i's vertex (no
+  /// rotations), so that i can always stay where it is.
+  bool choose(std::int32_t i, std::int32_t parent) {
+    const std::vector<std::int32_t>& cur = *cur_;
+    const std::int32_t here = cur[i];
+    std::int32_t candidates[5];
+    int count = 0;
+    candidates[count++] = here;
+    const std::uint8_t moves = grid_.moves[here];
+    for (int d = 0; d < 4; ++d) {
+      if (moves & (1u << d)) candidates[count++] = grid_.step(here, d);
+    }
+    // Ties broken at random (PIBT's remedy against robots that block each other for ever).
+    std::shuffle(candidates, candidates + count, rng_);
+    const std::vector<std::int32_t>& to_goal = dist_[i];
+    std::stable_sort(candidates, candidates + count, [&](std::int32_t a, std::int32_t b) { return to_goal[a] < to_goal[b]; });
+    for (int c = 0; c < count; ++c) {
+      const std::int32_t v = candidates[c];
+      if (occupied_next_[v] != kNone || held_[v]) continue;
+      if (parent != kNone && v == cur[parent]) continue;  // a swap
+      const std::int32_t k = occupied_now_[v];
+      if (k != kNone && k != i && next_[k] != kNone) {
+        // k has chosen already (it leaves v: else v would be taken): no swap, and following it
+        // only where allowed.
+        if (next_[k] == here || !may_follow(here, v, next_[k])) continue;
+      }
+      occupied_next_[v] = i;
+      next_[i] = v;
+      if (k != kNone && k != i && next_[k] == kNone) {
+        if (!side_following_) held_[here] = 1;
+        const bool moved = choose(k, i);
+        held_[here] = 0;
+        if (!moved) continue;  // k stays at v (and holds it)
+        if (!may_follow(here, v, next_[k])) {
+          // k stepped aside at right angles: v is free from the next step on, not now.
+          occupied_next_[v] = kNone;
+          next_[i] = kNone;
+          continue;
+        }
+      }
+      return true;
+    }
+    if (occupied_next_[here] != kNone && occupied_next_[here] != i && (parent == kNone || occupied_next_[here] != parent)) {
+      return false;  // a fixed move takes i's vertex: no step
+    }
+    next_[i] = here;
+    occupied_next_[here] = i;
+    return false;
+  }
+
+  /// Whether a robot may move from u into v while the robot there moves on to w.
+  bool may_follow(std::int32_t u, std::int32_t v, std::int32_t w) const {
+    if (side_following_) return true;
+    return grid_.direction(u, v) == grid_.direction(v, w);
+  }
+
+  const Grid& grid_;
+  const std::vector<Located>& robots_;
+  const std::vector<std::vector<std::int32_t>>& dist_;
+  bool side_following_;
+  std::mt19937_64 rng_;
+  const std::vector<std::int32_t>* cur_ = nullptr;
+  std::vector<std::int32_t> next_, occupied_now_, occupied_next_;
+  std::vector<char> held_;  // vertices the robots being pushed may not take
+};
+
+/// LaCAM (Okumura, "LaCAM: search-based algorithm for quick multi-agent pathfinding", AAAI 2023):
+/// a depth-first search over configurations whose successors PIBT generates lazily, one at a
+/// time, under a growing tree of constraints (robot r's next vertex is v): complete where PIBT
+/// alone cycles (corridors, trees), and PIBT's speed where it does not.
+class Lacam {
+ public:
+  Lacam(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
+        bool side_following, std::uint64_t seed, std::size_t max_stored)
+      : grid_(grid), robots_(robots), dist_(dist), pibt_(grid, robots, dist, side_following, seed), rng_(mix_seed(seed, 1)),
+        max_stored_(max_stored) {}
+
+  /// The configurations from the starts to the goals, or nothing (`outcome` says why).
+  std::vector<std::vector<std::int32_t>> solve(const Termination& termination, Outcome& outcome) {
+    const std::size_t n = robots_.size();
+    std::vector<std::int32_t> start(n), goal(n);
+    std::int32_t longest = 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      start[i] = robots_[i].start;
+      goal[i] = robots_[i].goal;
+      longest = std::max(longest, dist_[i][start[i]]);
+    }
+    std::vector<double> priority(n);
+    // The fractional part: a robot far from its goal first among equals (Okumura et al.).
+    for (std::size_t i = 0; i < n; ++i) priority[i] = static_cast<double>(dist_[i][start[i]]) / (longest + 1.0);
+    add(std::move(start), kNone, std::move(priority));
+    std::vector<std::int32_t> open{0};
+    std::vector<std::pair<std::int32_t, std::int32_t>> fixed;
+    std::vector<std::int32_t> to;
+    std::size_t generated = 0;
+    while (!open.empty()) {
+      if ((++generated & 15) == 0 && termination.should_stop()) {
+        outcome = Outcome::kTimeout;
+        return {};
+      }
+      const std::int32_t id = open.back();
+      Node& node = nodes_[id];
+      if (node.config == goal) {
+        outcome = Outcome::kSolved;
+        std::vector<std::vector<std::int32_t>> out;
+        for (std::int32_t k = id; k != kNone; k = nodes_[k].parent) out.push_back(nodes_[k].config);
+        std::reverse(out.begin(), out.end());
+        return out;
+      }
+      if (node.tree.empty()) {
+        open.pop_back();
+        release(node);
+        continue;
+      }
+      const std::int32_t c = node.tree.front();
+      node.tree.pop_front();
+      const Constraint constraint = constraints_[c];
+      if (constraint.depth < n) {
+        // The constraint's children: the next robot in the order, each of its next vertices.
+        const std::int32_t r = node.order[constraint.depth];
+        const std::int32_t here = node.config[r];
+        std::int32_t choices[5];
+        int count = 0;
+        choices[count++] = here;
+        for (int d = 0; d < 4; ++d) {
+          if (grid_.moves[here] & (1u << d)) choices[count++] = grid_.step(here, d);
+        }
+        std::shuffle(choices, choices + count, rng_);
+        for (int q = 0; q < count; ++q) {
+          constraints_.push_back({c, r, choices[q], constraint.depth + 1});
+          node.tree.push_back(static_cast<std::int32_t>(constraints_.size() - 1));
+        }
+      }
+      fixed.clear();
+      for (std::int32_t k = c; constraints_[k].depth > 0; k = constraints_[k].parent) {
+        fixed.push_back({constraints_[k].who, constraints_[k].where});
+      }
+      if (!pibt_.next(node.config, node.order, fixed, to)) continue;
+      if (seen_.count(to)) continue;
+      if (stored_ + n > max_stored_) {
+        outcome = Outcome::kNotFound;
+        return {};
+      }
+      std::vector<double> priority = node.priority;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (to[i] == goal[i]) {
+          priority[i] -= std::floor(priority[i]);
+        } else {
+          priority[i] += 1;
+        }
+      }
+      add(to, id, std::move(priority));
+      open.push_back(static_cast<std::int32_t>(nodes_.size() - 1));
+    }
+    outcome = Outcome::kNotFound;  // every configuration the lattice's rules reach, searched
+    return {};
+  }
+
+ private:
+  struct Constraint {
+    std::int32_t parent = kNone, who = kNone, where = kNone;
+    std::size_t depth = 0;
+  };
+  struct Node {
+    std::vector<std::int32_t> config, order;
+    std::vector<double> priority;
+    std::int32_t parent = kNone;
+    std::deque<std::int32_t> tree;  // constraints still to try, breadth first
+  };
+  struct Hash {
+    std::size_t operator()(const std::vector<std::int32_t>& c) const {
+      std::uint64_t h = 0x9e3779b97f4a7c15ull;
+      for (std::int32_t v : c) h = (h ^ static_cast<std::uint64_t>(v)) * 0x100000001b3ull;
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
+
+  void add(std::vector<std::int32_t> config, std::int32_t parent, std::vector<double> priority) {
+    Node node;
+    node.order.resize(config.size());
+    std::iota(node.order.begin(), node.order.end(), 0);
+    std::stable_sort(node.order.begin(), node.order.end(), [&](std::int32_t a, std::int32_t b) { return priority[a] > priority[b]; });
+    node.config = std::move(config);
+    node.priority = std::move(priority);
+    node.parent = parent;
+    constraints_.push_back({kNone, kNone, kNone, 0});
+    node.tree.push_back(static_cast<std::int32_t>(constraints_.size() - 1));
+    seen_.insert(node.config);
+    stored_ += node.config.size();
+    nodes_.push_back(std::move(node));
+  }
+  /// A node off the stack keeps its configuration (for the way back) and drops the rest.
+  void release(Node& node) {
+    std::vector<std::int32_t>().swap(node.order);
+    std::vector<double>().swap(node.priority);
+    std::deque<std::int32_t>().swap(node.tree);
+  }
+
+  const Grid& grid_;
+  const std::vector<Located>& robots_;
+  const std::vector<std::vector<std::int32_t>>& dist_;
+  Pibt pibt_;
+  std::mt19937_64 rng_;
+  std::size_t max_stored_;
+  std::size_t stored_ = 0;
+  std::vector<Node> nodes_;
+  std::vector<Constraint> constraints_;
+  std::unordered_set<std::vector<std::int32_t>, Hash> seen_;
+};
+
+}  // namespace
+
+Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& termination) {
+  Result result;
+  const std::vector<Robot>& robots = scenario.robots;
+  const std::size_t n = robots.size();
+  auto not_applicable = [&](std::string why) {
+    result.outcome = Outcome::kNotApplicable;
+    result.why = std::move(why);
+    return result;
+  };
+  if (n == 0) return not_applicable("no robots");
+  double r_max = 0, v_min = std::numeric_limits<double>::infinity();
+  for (const Robot& r : robots) {
+    if (r.path) return not_applicable("a robot has a given path");
+    if (r.max_accel && *r.max_accel > 0) return not_applicable("a robot has an acceleration limit");
+    r_max = std::max(r_max, r.radius);
+    v_min = std::min(v_min, r.max_speed);
+  }
+  // The lattice: through robot 0's start, its spacing the largest that every start and goal
+  // lies on (a common divisor of their offsets) and, where that is still wider than the robots,
+  // that the obstacles' corners fit too (on a map of cells, the cell: two robots alone in a
+  // corridor would else see a lattice of two vertices).
+  const Box& bounds = scenario.workspace.bounds;
+  const double extent = std::max({bounds.max.x - bounds.min.x, bounds.max.y - bounds.min.y, 1e-300});
+  const double tol = 1e-9 * extent;
+  const Vec2 origin = robots[0].start;
+  auto fold = [&](double h, double offset) { return offset <= tol ? h : h == 0 ? offset : common_divisor(h, offset, 1e3 * tol); };
+  double h = 0;
+  for (const Robot& r : robots) {
+    for (const Vec2 p : {r.start, r.goal}) h = fold(fold(h, std::abs(p.x - origin.x)), std::abs(p.y - origin.y));
+  }
+  if (!(h > 0)) return not_applicable("every start and goal is one point");
+  double with_corners = h;
+  std::optional<Vec2> corner0;
+  for (const Shape& shape : scenario.workspace.obstacles) {
+    if (std::holds_alternative<CircleShape>(shape)) continue;
+    for (const Vec2 q : shape_ring(shape, 8)) {
+      if (!corner0) corner0 = q;
+      with_corners = fold(fold(with_corners, std::abs(q.x - corner0->x)), std::abs(q.y - corner0->y));
+    }
+  }
+  if (with_corners > 2 * r_max * (1 + 1e-6)) h = with_corners;
+  for (const Robot& r : robots) {
+    for (const Vec2 p : {r.start, r.goal}) {
+      for (const double offset : {p.x - origin.x, p.y - origin.y}) {
+        if (std::abs(offset - std::round(offset / h) * h) > 1e-6 * h) return not_applicable("the starts and goals lie on no lattice");
+      }
+    }
+  }
+  if (!(h > 2 * r_max * (1 + 1e-6))) {
+    return not_applicable(fmt::format("the lattice of the starts and goals (spacing {:g}) is no wider than the largest robot ({:g})", h, 2 * r_max));
+  }
+  Grid grid;
+  grid.origin = origin;
+  grid.h = h;
+  const double lo_i = std::ceil((bounds.min.x - origin.x) / h - 1e-9), hi_i = std::floor((bounds.max.x - origin.x) / h + 1e-9);
+  const double lo_j = std::ceil((bounds.min.y - origin.y) / h - 1e-9), hi_j = std::floor((bounds.max.y - origin.y) / h + 1e-9);
+  if (!(hi_i >= lo_i && hi_j >= lo_j) || (hi_i - lo_i + 1) * (hi_j - lo_j + 1) > static_cast<double>(params.max_vertices)) {
+    return not_applicable("the lattice has too many vertices");
+  }
+  grid.i0 = static_cast<std::int64_t>(lo_i);
+  grid.j0 = static_cast<std::int64_t>(lo_j);
+  grid.nx = static_cast<std::int64_t>(hi_i - lo_i) + 1;
+  grid.ny = static_cast<std::int64_t>(hi_j - lo_j) + 1;
+  grid.index.assign(static_cast<std::size_t>(grid.nx * grid.ny), kNone);
+  const ExactObstacles obstacles(scenario.workspace);
+  // Clearance for the largest robot (a point robot: a disc a hair wide).
+  const double clearance = std::max(r_max, 1e-9 * h);
+  auto at = [&](std::int64_t c) {
+    return Vec2{origin.x + static_cast<double>(grid.i0 + c % grid.nx) * h, origin.y + static_cast<double>(grid.j0 + c / grid.nx) * h};
+  };
+  for (std::int64_t c = 0; c < grid.nx * grid.ny; ++c) {
+    if ((c & 1023) == 0 && termination.should_stop()) {
+      result.outcome = Outcome::kTimeout;
+      return result;
+    }
+    const Vec2 p = at(c);
+    if (obstacles.disc_clear(p, p, clearance, 0.0)) {
+      grid.index[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(grid.cell.size());
+      grid.cell.push_back(c);
+    }
+  }
+  grid.moves.assign(grid.size(), 0);
+  for (std::size_t v = 0; v < grid.size(); ++v) {
+    const std::int64_t c = grid.cell[v];
+    const std::int64_t i = c % grid.nx, j = c / grid.nx;
+    for (int d = 0; d < 4; ++d) {
+      const std::int64_t ii = i + Grid::kDx[d], jj = j + Grid::kDy[d];
+      if (ii < 0 || jj < 0 || ii >= grid.nx || jj >= grid.ny) continue;
+      const std::int64_t cc = ii + jj * grid.nx;
+      if (grid.index[static_cast<std::size_t>(cc)] == kNone) continue;
+      if (obstacles.disc_clear(at(c), at(cc), clearance, 0.0)) grid.moves[v] |= static_cast<std::uint8_t>(1u << d);
+    }
+  }
+  result.vertices = grid.size();
+  result.spacing = h;
+  if (static_cast<double>(n) * static_cast<double>(grid.size()) > static_cast<double>(params.max_table)) {
+    return not_applicable("the distance tables would be too large");
+  }
+  std::vector<Located> located(n);
+  auto vertex_of = [&](Vec2 p) {
+    const std::int64_t i = std::llround((p.x - origin.x) / h) - grid.i0, j = std::llround((p.y - origin.y) / h) - grid.j0;
+    if (i < 0 || j < 0 || i >= grid.nx || j >= grid.ny) return kNone;
+    return grid.index[static_cast<std::size_t>(i + j * grid.nx)];
+  };
+  std::vector<std::int32_t> goal_owner(grid.size(), kNone), start_owner(grid.size(), kNone);
+  for (std::size_t k = 0; k < n; ++k) {
+    located[k] = {vertex_of(robots[k].start), vertex_of(robots[k].goal)};
+    if (located[k].start == kNone || located[k].goal == kNone) return not_applicable(fmt::format("{}'s start or goal is not clear for the largest robot", robots[k].name));
+    if (start_owner[located[k].start] != kNone || goal_owner[located[k].goal] != kNone) return not_applicable("two robots share a start or a goal");
+    start_owner[located[k].start] = goal_owner[located[k].goal] = static_cast<std::int32_t>(k);
+  }
+  // Distances to each goal, in steps (breadth-first).
+  std::vector<std::vector<std::int32_t>> dist(n);
+  std::int32_t longest = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (termination.should_stop()) {
+      result.outcome = Outcome::kTimeout;
+      return result;
+    }
+    std::vector<std::int32_t>& d = dist[k];
+    d.assign(grid.size(), kUnreached);
+    std::vector<std::int32_t> queue{located[k].goal};
+    d[located[k].goal] = 0;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::int32_t u = queue[q];
+      for (int dir = 0; dir < 4; ++dir) {
+        if (!(grid.moves[u] & (1u << dir))) continue;
+        const std::int32_t w = grid.step(u, dir);
+        if (d[w] != kUnreached) continue;
+        d[w] = d[u] + 1;
+        queue.push_back(w);
+      }
+    }
+    if (d[located[k].start] == kUnreached) return not_applicable(fmt::format("the lattice joins no way from {}'s start to its goal", robots[k].name));
+    longest = std::max(longest, d[located[k].start]);
+  }
+  // Side following (a robot entering the vertex another leaves at right angles) keeps discs
+  // apart only when the diameters fit within h / sqrt(2).
+  result.side_following = 2 * r_max < h / std::sqrt(2.0) * (1 - 1e-6);
+  Lacam lacam(grid, located, dist, result.side_following, mix_seed(params.seed, 0x9b1b7), params.max_stored);
+  Outcome outcome = Outcome::kNotFound;
+  const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
+  if (outcome != Outcome::kSolved) {
+    result.outcome = outcome;
+    if (outcome == Outcome::kNotFound) result.why = "LaCAM found no way on the lattice within its memory";
+    return result;
+  }
+  // Each robot's positions, as (step, vertex) at every move's end (and the start).
+  std::vector<std::vector<std::pair<std::int64_t, std::int32_t>>> moves(n);
+  for (std::size_t k = 0; k < n; ++k) moves[k].push_back({0, located[k].start});
+  const auto steps = static_cast<std::int64_t>(configs.size()) - 1;
+  for (std::int64_t t = 1; t <= steps; ++t) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (configs[t][k] != moves[k].back().second) moves[k].push_back({t, configs[t][k]});
+    }
+  }
+  result.steps = static_cast<std::size_t>(steps);
+  // Every robot at the slowest one's speed (a hair under it, against rounding).
+  const double tau = h / v_min * (1 + 1e-12);
+  result.step_time = tau;
+  result.trajectories.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& m = moves[k];
+    Trajectory& out = result.trajectories[k];
+    auto position = [&](std::int32_t v) {
+      if (v == located[k].start) return robots[k].start;
+      if (v == located[k].goal) return robots[k].goal;
+      return grid.point(v);
+    };
+    out.push_back({0.0, position(m[0].second)});
+    for (std::size_t q = 1; q < m.size(); ++q) {
+      const std::int64_t departed = m[q].first - 1;
+      // A wait before the move, unless the robot arrived at the step before.
+      if (departed > m[q - 1].first) out.push_back({static_cast<double>(departed) * tau, position(m[q - 1].second)});
+      // The move straight on from the previous one, at the same speed: the knot between is not needed.
+      const bool straight_on = q >= 2 && departed == m[q - 1].first &&
+                               grid.direction(m[q - 2].second, m[q - 1].second) == grid.direction(m[q - 1].second, m[q].second) &&
+                               out.size() >= 2 && m[q - 1].second != located[k].start && m[q - 1].second != located[k].goal;
+      if (straight_on) out.pop_back();
+      out.push_back({static_cast<double>(m[q].first) * tau, position(m[q].second)});
+    }
+  }
+  result.outcome = Outcome::kSolved;
+  return result;
+}
+
+}  // namespace cpsm::lattice

@@ -1,0 +1,64 @@
+#pragma once
+// Many robots on a lattice: where every start and goal lies on one square lattice whose spacing
+// exceeds the largest robot's diameter (the MAPF benchmark maps, MovingAI instances, any map of
+// unit cells), robots can be moved one lattice step at a time, all in step, by PIBT: Priority
+// Inheritance with Backtracking (Okumura, Machida, Defago, Tamura, "Priority inheritance with
+// backtracking for iterative multi-agent path finding", IJCAI 2019 / Artificial Intelligence
+// 2022). Each step, robots choose their next vertex in priority order (the longer a robot has
+// been away from its goal, the higher); a robot that wants a vertex another occupies lends that
+// one its priority, which then moves first, and backtracks when it cannot. PIBT scales to
+// thousands of robots on dense maps, where planning one robot after another (prioritized
+// planning) runs out of room or time.
+//
+// Continuous-time safety, not only at the lattice's vertices: every robot moves one step in the
+// same time (the slowest robot's), at constant speed. Two robots on distinct vertices, moving or
+// not, never come closer than the spacing h, with one exception: a robot entering the vertex
+// another leaves at right angles comes within h / sqrt(2). So a robot may follow another into its
+// vertex only straight on, unless the diameters fit within h / sqrt(2); swaps are never allowed.
+// Robots with an acceleration limit are left to the other planners (they cannot change speed at
+// once at each step).
+#include <cpsm/geometry/trajectory.hpp>
+#include <cpsm/plan/termination.hpp>
+#include <cpsm/scenario/scenario.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cpsm::lattice {
+
+struct Params {
+  /// Seed of the tie-breaks among equally good vertices (PIBT's randomness).
+  std::uint64_t seed = 1;
+  /// Most lattice vertices, >= 1; a finer lattice is not tried.
+  std::size_t max_vertices = 4'000'000;
+  /// Most entries of the robots' distance tables (robots x vertices), >= 1.
+  std::size_t max_table = 200'000'000;
+  /// Most vertex entries LaCAM's search may store (configurations x robots), >= 1.
+  std::size_t max_stored = 50'000'000;
+};
+
+enum class Outcome {
+  kSolved,         ///< every robot at its goal, trajectories below
+  kNotApplicable,  ///< no lattice carries this scenario (`why` says what)
+  kNotFound,       ///< the search's memory ran out first, or it searched every configuration
+  kTimeout,        ///< the termination fired first
+};
+
+struct Result {
+  Outcome outcome = Outcome::kNotApplicable;
+  std::vector<Trajectory> trajectories;  ///< per robot, when solved
+  std::string why;                       ///< for kNotApplicable / kNotFound
+  double spacing = 0;                    ///< the lattice's spacing h
+  double step_time = 0;                  ///< seconds per step
+  std::size_t vertices = 0;              ///< free lattice vertices
+  std::size_t steps = 0;                 ///< steps until every robot was at its goal
+  bool side_following = false;           ///< robots may follow others at right angles
+};
+
+/// Plans every robot of `scenario` on the lattice its starts and goals lie on (see above).
+/// Deterministic for a seed; checks `termination` once a step.
+Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& termination);
+
+}  // namespace cpsm::lattice

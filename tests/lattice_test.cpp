@@ -1,0 +1,234 @@
+// The lattice planner (LaCAM over PIBT, src/plan/lattice.hpp): every plan it returns passes the
+// continuous-time verifier, across the MAPF map families, fleet sizes up to 1,000, radii from 0
+// to 0.49 cell (with and without following at right angles), robots starting on each other's
+// goals, maps scaled and moved; and it declines what it cannot carry.
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/path.hpp>
+#include <cpsm/plan/timing.hpp>
+#include <cpsm/verify/verify.hpp>
+#include <gtest/gtest.h>
+#include "plan/lattice.hpp"
+#include "scenes.hpp"
+#include <fmt/format.h>
+#include <random>
+#include <variant>
+
+namespace cpsm {
+namespace {
+
+VerifyReport verified(const Scenario& s, const std::vector<Trajectory>& trajectories) {
+  std::vector<RobotPath> paths(s.robots.size());
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    paths[i].path = traced_path(trajectories[i]);
+    paths[i].length = path_length(paths[i].path);
+    paths[i].method = "lattice";
+    paths[i].status = PlanStatus::kFeasible;
+  }
+  return verify_plan(timed_plan(s, paths, trajectories, "lattice", ""));
+}
+
+#define EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r)                                                              \
+  do {                                                                                                       \
+    ASSERT_EQ((r).outcome, lattice::Outcome::kSolved) << (s).source << ": " << (r).why;                      \
+    const VerifyReport report_ = verified((s), (r).trajectories);                                            \
+    EXPECT_TRUE(report_.ok()) << (s).source << ": " << (report_.ok() ? "" : report_.violations.front().message); \
+  } while (0)
+
+scenes::MapfParams params(int robots, double radius_min, double radius_max, std::uint64_t seed = 1) {
+  scenes::MapfParams p;
+  p.robots = robots;
+  p.min_radius = radius_min;
+  p.max_radius = radius_max;
+  p.seed = seed;
+  return p;
+}
+
+/// Every robot's goal another's start (a random permutation without fixed points): each starts
+/// in another's way.
+Scenario goals_on_starts(Scenario s, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const std::size_t n = s.robots.size();
+  std::vector<std::size_t> perm(n);
+  for (std::size_t i = 0; i < n; ++i) perm[i] = (i + 1) % n;  // a cycle, then shuffled in pairs
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const std::size_t j = k + rng() % (n - k);
+    if (perm[k] != j && perm[j] != k) std::swap(perm[k], perm[j]);
+  }
+  std::vector<Vec2> starts;
+  for (const Robot& r : s.robots) starts.push_back(r.start);
+  for (std::size_t i = 0; i < n; ++i) s.robots[i].goal = starts[perm[i]];
+  s.source += "-goals-on-starts";
+  return s;
+}
+
+/// The scenario with every coordinate and length times `k`, moved by `shift`.
+Scenario scaled(Scenario s, double k, Vec2 shift) {
+  auto map = [&](Vec2 p) { return Vec2{p.x * k + shift.x, p.y * k + shift.y}; };
+  s.workspace.bounds = {map(s.workspace.bounds.min), map(s.workspace.bounds.max)};
+  for (Shape& shape : s.workspace.obstacles) {
+    if (auto* r = std::get_if<RectangleShape>(&shape)) {
+      r->min = map(r->min);
+      r->max = map(r->max);
+    } else if (auto* c = std::get_if<CircleShape>(&shape)) {
+      c->center = map(c->center);
+      c->radius *= k;
+    } else if (auto* p = std::get_if<PolygonShape>(&shape)) {
+      for (Vec2& q : p->points) q = map(q);
+    }
+  }
+  for (Robot& r : s.robots) {
+    r.start = map(r.start);
+    r.goal = map(r.goal);
+    r.radius *= k;
+    r.max_speed *= k;
+  }
+  s.source += fmt::format("-x{}", k);
+  return s;
+}
+
+TEST(Lattice, MapFamiliesAndFleetSizesVerified) {
+  struct Case {
+    scenes::MapFamily family;
+    int robots;
+    double radius_min, radius_max;
+    double loops;
+  };
+  const std::vector<Case> cases = {
+      {scenes::MapFamily::kRoom, 20, 0.4, 0.49, 0},     {scenes::MapFamily::kRoom, 100, 0.4, 0.4, 0},
+      {scenes::MapFamily::kRoom, 400, 0.4, 0.49, 0},    {scenes::MapFamily::kRoom, 300, 0.0, 0.0, 0},
+      {scenes::MapFamily::kRoom, 300, 0.3, 0.35, 0},    {scenes::MapFamily::kRandom, 100, 0.4, 0.49, 0},
+      {scenes::MapFamily::kRandom, 400, 0.4, 0.4, 0},   {scenes::MapFamily::kWarehouse, 200, 0.4, 0.49, 0},
+      {scenes::MapFamily::kMaze, 20, 0.4, 0.49, 0},     {scenes::MapFamily::kMaze, 60, 0.4, 0.49, 0.1},
+  };
+  for (const Case& c : cases) {
+    for (const std::uint64_t seed : {1, 2}) {
+      scenes::MapfParams p = params(c.robots, c.radius_min, c.radius_max, seed);
+      p.maze_loops = c.loops;
+      const Scenario s = scenes::mapf_scene(c.family, p);
+      const lattice::Result r = lattice::plan_pibt(s, {}, {});
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+      EXPECT_EQ(r.spacing, 1.0) << s.source;
+      // Following at right angles only where two diameters fit within h / sqrt(2).
+      EXPECT_EQ(r.side_following, c.radius_max < 0.3535) << s.source;
+    }
+  }
+}
+
+TEST(Lattice, ThousandRobotsOnDenseMapsVerified) {
+  // Where prioritized planning runs out of room: 1,000 robots of radius 0.4 on the 64 x 64
+  // room map (30% of its cells) and on the random one.
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom}) {
+    const Scenario s = scenes::mapf_scene(family, params(1000, 0.4, 0.4));
+    ASSERT_EQ(s.robots.size(), 1000u);
+    const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(60));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+  }
+}
+
+TEST(Lattice, RobotsStartingOnEachOthersGoals) {
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+    for (const int robots : {2, 30, 300}) {
+      const Scenario s = goals_on_starts(scenes::mapf_scene(family, params(robots, 0.4, 0.49, 3)), 7);
+      const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(60));
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    }
+  }
+}
+
+TEST(Lattice, ScaledAndMovedMapsVerified) {
+  // Units: cells of 0.05 (a ROS map in metres), 1 and 25, the map far from the origin.
+  const Scenario base = scenes::mapf_scene(scenes::MapFamily::kRoom, params(150, 0.4, 0.49, 4));
+  for (const double k : {0.05, 25.0}) {
+    const Scenario s = scaled(base, k, {-1234.5, 987.25});
+    const lattice::Result r = lattice::plan_pibt(s, {}, {});
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    EXPECT_NEAR(r.spacing, k, 1e-9 * k) << s.source;
+    // The step takes a cell at the slowest robot's speed (here k per second): a second.
+    EXPECT_NEAR(r.step_time, 1.0, 1e-9) << s.source;
+  }
+}
+
+TEST(Lattice, OneCellCorridorWithAPocket) {
+  // Two robots swap ends of a corridor one cell wide with one pocket cell beside its middle:
+  // one must wait in the pocket. Without the map's cells the lattice of the two robots' ends
+  // alone would be two vertices.
+  for (const double radius : {0.0, 0.3, 0.45}) {
+    Scenario s;
+    s.source = fmt::format("pocket-corridor-r{}", radius);
+    s.workspace.bounds = {{0, 0}, {9, 3}};
+    s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {9, 1}});
+    s.workspace.obstacles.push_back(RectangleShape{{0, 2}, {4, 3}});
+    s.workspace.obstacles.push_back(RectangleShape{{5, 2}, {9, 3}});
+    s.robots.push_back(scenes::make_robot("a", {0.5, 1.5}, {8.5, 1.5}, radius));
+    s.robots.push_back(scenes::make_robot("b", {8.5, 1.5}, {0.5, 1.5}, radius));
+    const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(10));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    // Eight steps each alone; one waits in the pocket for the other to pass (no more than 3x).
+    EXPECT_GE(r.steps, 9u) << s.source;
+    EXPECT_LE(r.steps, 24u) << s.source;
+  }
+}
+
+TEST(Lattice, DeclinesWhatNoLatticeCarries) {
+  const Scenario base = scenes::mapf_scene(scenes::MapFamily::kRoom, params(20, 0.4, 0.4));
+  {
+    Scenario s = base;
+    s.robots[3].max_accel = 0.5;
+    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+    s.robots[3].max_accel = 0.0;  // 0: no limit
+    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kSolved);
+  }
+  {
+    Scenario s = base;
+    s.robots[5].goal.x += 0.25;  // off the cells' centres
+    const lattice::Result r = lattice::plan_pibt(s, {}, {});
+    EXPECT_EQ(r.outcome, lattice::Outcome::kNotApplicable);
+    EXPECT_NE(r.why.find("lattice"), std::string::npos) << r.why;
+  }
+  {
+    Scenario s = base;
+    s.robots[0].radius = 0.5;  // discs as wide as the cells
+    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+  }
+  {
+    Scenario s = base;
+    s.robots[1].path = std::vector<Vec2>{s.robots[1].start, s.robots[1].goal};
+    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+  }
+  {
+    // Two robots in a closed tube too narrow to pass: every configuration searched, none found.
+    Scenario s;
+    s.workspace.bounds = {{0, 0}, {60, 20}};
+    s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {60, 8}});
+    s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
+    s.robots.push_back(scenes::make_robot("a", {10, 10}, {50, 10}, 1.5));
+    s.robots.push_back(scenes::make_robot("b", {50, 10}, {10, 10}, 1.5));
+    EXPECT_EQ(lattice::plan_pibt(s, {}, Termination::after_seconds(10)).outcome, lattice::Outcome::kNotFound);
+  }
+}
+
+TEST(Lattice, SameSeedSameTrajectories) {
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(300, 0.4, 0.49, 5));
+  lattice::Params p;
+  p.seed = 9;
+  const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
+  ASSERT_EQ(a.outcome, lattice::Outcome::kSolved);
+  ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+  for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+    ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size());
+    for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) {
+      EXPECT_EQ(a.trajectories[i][k].t, b.trajectories[i][k].t);
+      EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p);
+    }
+  }
+}
+
+TEST(Lattice, StopsWhenTold) {
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(1000, 0.4, 0.4));
+  std::atomic<bool> stop{true};
+  const lattice::Result r = lattice::plan_pibt(s, {}, Termination{}.with_cancel(&stop));
+  EXPECT_EQ(r.outcome, lattice::Outcome::kTimeout);
+}
+
+}  // namespace
+}  // namespace cpsm
