@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include "plan/lattice.hpp"
 #include "scenes.hpp"
+#include <chrono>
 #include <fmt/format.h>
 #include <random>
 #include <variant>
@@ -98,7 +99,7 @@ TEST(Lattice, MapFamiliesAndFleetSizesVerified) {
       {scenes::MapFamily::kRoom, 400, 0.4, 0.49, 0},    {scenes::MapFamily::kRoom, 300, 0.0, 0.0, 0},
       {scenes::MapFamily::kRoom, 300, 0.3, 0.35, 0},    {scenes::MapFamily::kRandom, 100, 0.4, 0.49, 0},
       {scenes::MapFamily::kRandom, 400, 0.4, 0.4, 0},   {scenes::MapFamily::kWarehouse, 200, 0.4, 0.49, 0},
-      {scenes::MapFamily::kMaze, 20, 0.4, 0.49, 0},     {scenes::MapFamily::kMaze, 60, 0.4, 0.49, 0.1},
+      {scenes::MapFamily::kMaze, 20, 0.4, 0.49, 0},     {scenes::MapFamily::kMaze, 100, 0.4, 0.49, 0.1},
   };
   for (const Case& c : cases) {
     for (const std::uint64_t seed : {1, 2}) {

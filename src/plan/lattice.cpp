@@ -5,6 +5,7 @@
 #include <cpsm/seed.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -144,10 +145,29 @@ class Pibt {
     std::shuffle(candidates, candidates + count, rng_);
     const std::vector<std::int32_t>& to_goal = dist_[i];
     std::stable_sort(candidates, candidates + count, [&](std::int32_t a, std::int32_t b) { return to_goal[a] < to_goal[b]; });
+    // LaCAM2's swap (Okumura, IJCAI 2023): where i and the robot in its way must pass each other
+    // in a corridor, i backs away towards the nearest place to pass and pulls the other along.
+    std::int32_t swapper = kNone;
+    if (candidates[0] != here) {
+      const std::int32_t j = occupied_now_[candidates[0]];
+      if (j != kNone && next_[j] == kNone && swap_required(i, j, here, cur[j]) && swap_possible(cur[j], here)) {
+        swapper = j;
+      } else {
+        // Or a robot behind i must pass it to where i wants to go (LaCAM2's "clear").
+        for (int d = 0; d < 4 && swapper == kNone; ++d) {
+          if (!(moves & (1u << d))) continue;
+          const std::int32_t u = grid_.step(here, d), k = occupied_now_[u];
+          if (k == kNone || u == candidates[0] || next_[k] != kNone) continue;
+          if (swap_required(k, i, here, candidates[0]) && swap_possible(candidates[0], here)) swapper = k;
+        }
+      }
+    }
+    if (swapper != kNone) std::reverse(candidates, candidates + count);
     for (int c = 0; c < count; ++c) {
       const std::int32_t v = candidates[c];
       if (occupied_next_[v] != kNone || held_[v]) continue;
       if (parent != kNone && v == cur[parent]) continue;  // a swap
+      if (swapper != kNone && v == cur[swapper]) continue;
       const std::int32_t k = occupied_now_[v];
       if (k != kNone && k != i && next_[k] != kNone) {
         // k has chosen already (it leaves v: else v would be taken): no swap, and following it
@@ -168,6 +188,13 @@ class Pibt {
           continue;
         }
       }
+      // The pull: the robot to pass follows i into its vertex (straight on, unless robots may
+      // follow at right angles; else it comes a step later).
+      if (c == 0 && swapper != kNone && next_[swapper] == kNone && occupied_next_[here] == kNone && !held_[here] &&
+          may_follow(cur[swapper], here, v)) {
+        next_[swapper] = here;
+        occupied_next_[here] = swapper;
+      }
       return true;
     }
     if (occupied_next_[here] != kNone && occupied_next_[here] != i && (parent == kNone || occupied_next_[here] != parent)) {
@@ -175,6 +202,52 @@ class Pibt {
     }
     next_[i] = here;
     occupied_next_[here] = i;
+    return false;
+  }
+
+  /// From `from` into `at`: the ways on (not back, and not into a dead end where a robot sits
+  /// at its own goal), one of them in `on`.
+  int ways_on(std::int32_t from, std::int32_t at, std::int32_t& on) const {
+    int count = 0;
+    for (int d = 0; d < 4; ++d) {
+      if (!(grid_.moves[at] & (1u << d))) continue;
+      const std::int32_t u = grid_.step(at, d);
+      if (u == from) continue;
+      const std::int32_t a = occupied_now_[u];
+      if (std::popcount(grid_.moves[u]) == 1 && a != kNone && robots_[a].goal == u) continue;
+      on = u;
+      ++count;
+    }
+    return count;
+  }
+  /// Whether the pusher (at v_pusher, wanting the puller's v_puller) and the puller must pass
+  /// each other: along the corridor beyond the puller there is no place to pass while the
+  /// pusher's way runs on through it, and each wants the other's side.
+  bool swap_required(std::int32_t pusher, std::int32_t puller, std::int32_t v_pusher, std::int32_t v_puller) const {
+    const std::vector<std::int32_t>& dp = dist_[pusher];
+    const std::vector<std::int32_t>& dq = dist_[puller];
+    for (std::size_t guard = 0; guard < grid_.size() && dp[v_puller] < dp[v_pusher]; ++guard) {
+      std::int32_t on = kNone;
+      const int ways = ways_on(v_pusher, v_puller, on);
+      if (ways >= 2) return false;  // room to pass there
+      if (ways == 0) break;
+      v_pusher = v_puller;
+      v_puller = on;
+    }
+    return dq[v_pusher] < dq[v_puller] && (dp[v_pusher] == 0 || dp[v_puller] < dp[v_pusher]);
+  }
+  /// Whether the puller, backing away from the pusher, reaches a place to pass (a vertex with
+  /// two ways on) before a dead end.
+  bool swap_possible(std::int32_t v_pusher, std::int32_t v_puller) const {
+    const std::int32_t origin = v_pusher;
+    for (std::size_t guard = 0; guard < grid_.size() && v_puller != origin; ++guard) {
+      std::int32_t on = kNone;
+      const int ways = ways_on(v_pusher, v_puller, on);
+      if (ways >= 2) return true;
+      if (ways == 0) return false;
+      v_pusher = v_puller;
+      v_puller = on;
+    }
     return false;
   }
 

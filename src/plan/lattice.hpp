@@ -8,7 +8,11 @@
 // been away from its goal, the higher); a robot that wants a vertex another occupies lends that
 // one its priority, which then moves first, and backtracks when it cannot. PIBT scales to
 // thousands of robots on dense maps, where planning one robot after another (prioritized
-// planning) runs out of room or time.
+// planning) runs out of room or time. PIBT alone can cycle for ever (two robots facing each
+// other in a corridor); LaCAM (Okumura, AAAI 2023) searches over configurations depth first,
+// with PIBT generating each successor under constraints (robot r's next vertex is v) added one
+// at a time, which makes the whole complete; and PIBT's swap (LaCAM2, Okumura, IJCAI 2023)
+// lets a robot back away to the nearest place to pass, pulling the other along.
 //
 // Continuous-time safety, not only at the lattice's vertices: every robot moves one step in the
 // same time (the slowest robot's), at constant speed. Two robots on distinct vertices, moving or
