@@ -44,6 +44,13 @@ scenes::MapfParams params(int robots, double radius_min, double radius_max, std:
   return p;
 }
 
+/// LaCAM's plan alone (the improvement has its own test).
+lattice::Params quick() {
+  lattice::Params p;
+  p.lns_iterations = 0;
+  return p;
+}
+
 /// Every robot's goal another's start (a random permutation without fixed points): each starts
 /// in another's way.
 Scenario goals_on_starts(Scenario s, std::uint64_t seed) {
@@ -106,7 +113,7 @@ TEST(Lattice, MapFamiliesAndFleetSizesVerified) {
       scenes::MapfParams p = params(c.robots, c.radius_min, c.radius_max, seed);
       p.maze_loops = c.loops;
       const Scenario s = scenes::mapf_scene(c.family, p);
-      const lattice::Result r = lattice::plan_pibt(s, {}, {});
+      const lattice::Result r = lattice::plan_pibt(s, quick(), {});
       EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
       EXPECT_EQ(r.spacing, 1.0) << s.source;
       // Following at right angles only where two diameters fit within h / sqrt(2).
@@ -121,7 +128,7 @@ TEST(Lattice, ThousandRobotsOnDenseMapsVerified) {
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom}) {
     const Scenario s = scenes::mapf_scene(family, params(1000, 0.4, 0.4));
     ASSERT_EQ(s.robots.size(), 1000u);
-    const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(60));
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
   }
 }
@@ -130,7 +137,7 @@ TEST(Lattice, RobotsStartingOnEachOthersGoals) {
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
     for (const int robots : {2, 30, 300}) {
       const Scenario s = goals_on_starts(scenes::mapf_scene(family, params(robots, 0.4, 0.49, 3)), 7);
-      const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(60));
+      const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
       EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
     }
   }
@@ -141,7 +148,7 @@ TEST(Lattice, ScaledAndMovedMapsVerified) {
   const Scenario base = scenes::mapf_scene(scenes::MapFamily::kRoom, params(150, 0.4, 0.49, 4));
   for (const double k : {0.05, 25.0}) {
     const Scenario s = scaled(base, k, {-1234.5, 987.25});
-    const lattice::Result r = lattice::plan_pibt(s, {}, {});
+    const lattice::Result r = lattice::plan_pibt(s, quick(), {});
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
     EXPECT_NEAR(r.spacing, k, 1e-9 * k) << s.source;
     // The step takes a cell at the slowest robot's speed (here k per second): a second.
@@ -162,7 +169,7 @@ TEST(Lattice, OneCellCorridorWithAPocket) {
     s.workspace.obstacles.push_back(RectangleShape{{5, 2}, {9, 3}});
     s.robots.push_back(scenes::make_robot("a", {0.5, 1.5}, {8.5, 1.5}, radius));
     s.robots.push_back(scenes::make_robot("b", {8.5, 1.5}, {0.5, 1.5}, radius));
-    const lattice::Result r = lattice::plan_pibt(s, {}, Termination::after_seconds(10));
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(10));
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
     // Eight steps each alone; one waits in the pocket for the other to pass (no more than 3x).
     EXPECT_GE(r.steps, 9u) << s.source;
@@ -175,26 +182,26 @@ TEST(Lattice, DeclinesWhatNoLatticeCarries) {
   {
     Scenario s = base;
     s.robots[3].max_accel = 0.5;
-    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+    EXPECT_EQ(lattice::plan_pibt(s, quick(), {}).outcome, lattice::Outcome::kNotApplicable);
     s.robots[3].max_accel = 0.0;  // 0: no limit
-    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kSolved);
+    EXPECT_EQ(lattice::plan_pibt(s, quick(), {}).outcome, lattice::Outcome::kSolved);
   }
   {
     Scenario s = base;
     s.robots[5].goal.x += 0.25;  // off the cells' centres
-    const lattice::Result r = lattice::plan_pibt(s, {}, {});
+    const lattice::Result r = lattice::plan_pibt(s, quick(), {});
     EXPECT_EQ(r.outcome, lattice::Outcome::kNotApplicable);
     EXPECT_NE(r.why.find("lattice"), std::string::npos) << r.why;
   }
   {
     Scenario s = base;
     s.robots[0].radius = 0.5;  // discs as wide as the cells
-    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+    EXPECT_EQ(lattice::plan_pibt(s, quick(), {}).outcome, lattice::Outcome::kNotApplicable);
   }
   {
     Scenario s = base;
     s.robots[1].path = std::vector<Vec2>{s.robots[1].start, s.robots[1].goal};
-    EXPECT_EQ(lattice::plan_pibt(s, {}, {}).outcome, lattice::Outcome::kNotApplicable);
+    EXPECT_EQ(lattice::plan_pibt(s, quick(), {}).outcome, lattice::Outcome::kNotApplicable);
   }
   {
     // Two robots in a closed tube too narrow to pass: every configuration searched, none found.
@@ -204,13 +211,13 @@ TEST(Lattice, DeclinesWhatNoLatticeCarries) {
     s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
     s.robots.push_back(scenes::make_robot("a", {10, 10}, {50, 10}, 1.5));
     s.robots.push_back(scenes::make_robot("b", {50, 10}, {10, 10}, 1.5));
-    EXPECT_EQ(lattice::plan_pibt(s, {}, Termination::after_seconds(10)).outcome, lattice::Outcome::kNotFound);
+    EXPECT_EQ(lattice::plan_pibt(s, quick(), Termination::after_seconds(10)).outcome, lattice::Outcome::kNotFound);
   }
 }
 
 TEST(Lattice, SameSeedSameTrajectories) {
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(300, 0.4, 0.49, 5));
-  lattice::Params p;
+  lattice::Params p = quick();
   p.seed = 9;
   const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
   ASSERT_EQ(a.outcome, lattice::Outcome::kSolved);
@@ -224,10 +231,36 @@ TEST(Lattice, SameSeedSameTrajectories) {
   }
 }
 
+TEST(Lattice, ImprovementLowersTheSumAndStaysVerified) {
+  // MAPF-LNS on the lattice: fewer arrival steps in all than LaCAM's plan, never more, on each
+  // family; verified; the same trajectories twice (a fixed number of neighbourhoods).
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+    const Scenario s = scenes::mapf_scene(family, params(150, 0.4, 0.49, 6));
+    lattice::Params p;
+    p.lns_iterations = 150;
+    const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, a);
+    std::size_t steps = 0;
+    for (const Trajectory& t : a.trajectories) steps += static_cast<std::size_t>(std::llround(t.back().t / a.step_time));
+    EXPECT_LT(steps, a.lacam_sum) << s.source;
+    EXPECT_GT(a.lns_kept, 0u) << s.source;
+    p.lns_iterations = 0;
+    const lattice::Result plain = lattice::plan_pibt(s, p, {});
+    std::size_t plain_steps = 0;
+    for (const Trajectory& t : plain.trajectories) plain_steps += static_cast<std::size_t>(std::llround(t.back().t / plain.step_time));
+    EXPECT_EQ(plain_steps, a.lacam_sum) << s.source;
+    ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+    for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+      ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size());
+      for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p);
+    }
+  }
+}
+
 TEST(Lattice, StopsWhenTold) {
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(1000, 0.4, 0.4));
   std::atomic<bool> stop{true};
-  const lattice::Result r = lattice::plan_pibt(s, {}, Termination{}.with_cancel(&stop));
+  const lattice::Result r = lattice::plan_pibt(s, quick(), Termination{}.with_cancel(&stop));
   EXPECT_EQ(r.outcome, lattice::Outcome::kTimeout);
 }
 

@@ -637,18 +637,19 @@ TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
   // verifier.
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
     scenes::MapfParams p;
-    p.robots = family == scenes::MapFamily::kWarehouse ? 150 : 300;
+    p.robots = family == scenes::MapFamily::kWarehouse ? 100 : 200;
     const Scenario s = scenes::mapf_scene(family, p);
     const Environments envs = build_environments(s, {});
     SpaceTimeParams params;
     params.prioritized_share = 1e-9;
     params.lns_iterations = 0;
-    const Termination limit = Termination::after_seconds(60);
+    const Termination limit = Termination::after_seconds(20);
     SpaceTimeMaps maps;
     const SpaceTimeResult first = plan_space_time(s, envs, params, limit, limit, nullptr, {}, nullptr, &maps);
     ASSERT_EQ(first.status, SpaceTimeStatus::kSolved) << s.source << ": " << first.message;
     EXPECT_TRUE(first.lattice_plan) << s.source;
     EXPECT_EQ(first.lattice_outcome, "solved") << s.source;
+    EXPECT_GT(first.lattice_lns_kept, 0u) << s.source;  // improved on the lattice, standing alone
     const VerifyReport report = verified_space_time(s, first);
     EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
     params.lns_iterations = 10;

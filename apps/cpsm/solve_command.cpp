@@ -89,6 +89,8 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"lattice", st.lattice_outcome},
                              {"lattice_plan", st.lattice_plan},
                              {"lattice_seconds", st.lattice_seconds},
+                             {"lattice_lns_iterations", st.lattice_lns_iterations},
+                             {"lattice_lns_kept", st.lattice_lns_kept},
                              {"lns_iterations", st.lns_iterations},
                              {"lns_improvements", st.lns_improvements},
                              {"roadmap_seconds", st.roadmap_seconds},

@@ -39,6 +39,12 @@ struct Params {
   std::size_t max_vertices = 4'000'000;
   /// Most entries of the robots' distance tables (robots x vertices), >= 1.
   std::size_t max_table = 200'000'000;
+  /// The improvement of LaCAM's plan (MAPF-LNS in discrete time on the lattice): most
+  /// neighbourhoods, >= 0 (0: none); it ends after `lns_stall` in a row gained nothing, >= 1;
+  /// robots replanned together, >= 1.
+  int lns_iterations = 2000;
+  int lns_stall = 200;
+  std::size_t neighbourhood = 8;
   /// Most vertex entries LaCAM's search may store (configurations x robots), >= 1.
   std::size_t max_stored = 50'000'000;
 };
@@ -58,6 +64,8 @@ struct Result {
   double step_time = 0;                  ///< seconds per step
   std::size_t vertices = 0;              ///< free lattice vertices
   std::size_t steps = 0;                 ///< steps until every robot was at its goal
+  std::size_t lacam_steps = 0, lacam_sum = 0;  ///< LaCAM's plan before the improvement: steps, sum of arrival steps
+  std::size_t lns_iterations = 0, lns_kept = 0;  ///< the improvement's neighbourhoods, and those kept
   bool side_following = false;           ///< robots may follow others at right angles
 };
 

@@ -1216,6 +1216,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       const auto t_lattice = std::chrono::steady_clock::now();
       lattice::Params lp;
       lp.seed = params.seed;
+      lp.lns_iterations = 0;  // improved below only where it is kept
       grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
       result.lattice_seconds = since(t_lattice);
       result.lattice_outcome = lattice_outcome(*grid);
@@ -1543,6 +1544,21 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       result.message.clear();
       result.failed_robot = 0;
       result.lattice_plan = true;
+      if (failed) {
+        // Where it stands alone, LaCAM's plan improved on the lattice first (MAPF-LNS in
+        // discrete time: thousands of neighbourhoods where the space-time search does tens),
+        // again within the lattice's share of the time left.
+        const auto t_lattice = std::chrono::steady_clock::now();
+        lattice::Params lp;
+        lp.seed = params.seed;
+        lattice::Result better = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
+        result.lattice_seconds += since(t_lattice);
+        if (better.outcome == lattice::Outcome::kSolved) {
+          result.lattice_lns_iterations = better.lns_iterations;
+          result.lattice_lns_kept = better.lns_kept;
+          grid = std::move(better);
+        }
+      }
       current = std::move(grid->trajectories);
       for (std::uint32_t i = 0; i < n; ++i) reservations.set(i, segments_of(current[i], robots[i].radius, i));
     }

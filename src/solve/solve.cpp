@@ -717,6 +717,8 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->lattice_outcome = fresh.lattice_outcome;
       improved->lattice_plan = fresh.lattice_plan;
       improved->lattice_seconds = fresh.lattice_seconds;
+      improved->lattice_lns_iterations = fresh.lattice_lns_iterations;
+      improved->lattice_lns_kept = fresh.lattice_lns_kept;
     }
   }
   space_time_seconds += since(t0);

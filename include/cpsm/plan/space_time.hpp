@@ -137,6 +137,9 @@ struct SpaceTimeResult {
   std::string lattice_outcome;
   bool lattice_plan = false;         ///< the plan before the improvement is the lattice planner's
   double lattice_seconds = 0;        ///< wall time of the lattice planner
+  /// Where the lattice plan stands alone (prioritized planning failed or ran out): its
+  /// improvement on the lattice, neighbourhoods replanned and kept.
+  std::size_t lattice_lns_iterations = 0, lattice_lns_kept = 0;
   std::size_t lns_iterations = 0;    ///< neighbourhoods replanned
   std::size_t lns_improvements = 0;  ///< of those, kept
   bool improvement_cut = false;      ///< the improvement's termination fired
