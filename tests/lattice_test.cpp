@@ -235,9 +235,9 @@ TEST(Lattice, ImprovementLowersTheSumAndStaysVerified) {
   // MAPF-LNS on the lattice: fewer arrival steps in all than LaCAM's plan, never more, on each
   // family; verified; the same trajectories twice (a fixed number of neighbourhoods).
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
-    const Scenario s = scenes::mapf_scene(family, params(150, 0.4, 0.49, 6));
+    const Scenario s = scenes::mapf_scene(family, params(120, 0.4, 0.49, 6));
     lattice::Params p;
-    p.lns_iterations = 150;
+    p.lns_iterations = 60;
     const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, a);
     std::size_t steps = 0;

@@ -643,7 +643,7 @@ TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
     SpaceTimeParams params;
     params.prioritized_share = 1e-9;
     params.lns_iterations = 0;
-    const Termination limit = Termination::after_seconds(20);
+    const Termination limit = Termination::after_seconds(8);
     SpaceTimeMaps maps;
     const SpaceTimeResult first = plan_space_time(s, envs, params, limit, limit, nullptr, {}, nullptr, &maps);
     ASSERT_EQ(first.status, SpaceTimeStatus::kSolved) << s.source << ": " << first.message;

@@ -618,7 +618,7 @@ class LatticeLns {
     std::size_t expansions = 0;
     while (!open.empty()) {
       if ((++expansions & 1023) == 0 && termination.should_stop()) return false;
-      if (expansions > 4 * grid_.size() + 100000) return false;
+      if (expansions > kMaxExpansions + 20 * grid_.size()) return false;
       const auto [f, back, v] = open.top();
       open.pop();
       const std::size_t t = horizon_ - back;
@@ -643,6 +643,9 @@ class LatticeLns {
   }
 
   static constexpr std::size_t kMaxEntries = 16'000'000;
+  // A search's states: on room-400 a cap of 113,000 left 4 of 5 neighbourhoods failed (64 of
+  // 385 kept in 20 s, sum 52,042 -> 45,542 steps); with a million, 304 of 390 (-> 32,873).
+  static constexpr std::size_t kMaxExpansions = 1'000'000;
   const Grid& grid_;
   const std::vector<Located>& robots_;
   const std::vector<std::vector<std::int32_t>>& dist_;
