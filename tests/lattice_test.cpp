@@ -2,9 +2,6 @@
 // continuous-time verifier, across the MAPF map families, fleet sizes up to 1,000, radii from 0
 // to 0.49 cell (with and without following at right angles), robots starting on each other's
 // goals, maps scaled and moved; and it declines what it cannot carry.
-#include <cpsm/plan/assemble.hpp>
-#include <cpsm/plan/path.hpp>
-#include <cpsm/plan/timing.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 #include "plan/lattice.hpp"
@@ -18,14 +15,7 @@ namespace cpsm {
 namespace {
 
 VerifyReport verified(const Scenario& s, const std::vector<Trajectory>& trajectories) {
-  std::vector<RobotPath> paths(s.robots.size());
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    paths[i].path = traced_path(trajectories[i]);
-    paths[i].length = path_length(paths[i].path);
-    paths[i].method = "lattice";
-    paths[i].status = PlanStatus::kFeasible;
-  }
-  return verify_plan(timed_plan(s, paths, trajectories, "lattice", ""));
+  return scenes::verify_trajectories(s, trajectories, "lattice");
 }
 
 #define EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r)                                                              \
@@ -205,12 +195,7 @@ TEST(Lattice, DeclinesWhatNoLatticeCarries) {
   }
   {
     // Two robots in a closed tube too narrow to pass: every configuration searched, none found.
-    Scenario s;
-    s.workspace.bounds = {{0, 0}, {60, 20}};
-    s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {60, 8}});
-    s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
-    s.robots.push_back(scenes::make_robot("a", {10, 10}, {50, 10}, 1.5));
-    s.robots.push_back(scenes::make_robot("b", {50, 10}, {10, 10}, 1.5));
+    const Scenario s = scenes::closed_tube_scene();
     EXPECT_EQ(lattice::plan_pibt(s, quick(), Termination::after_seconds(10)).outcome, lattice::Outcome::kNotFound);
   }
 }

@@ -1,8 +1,6 @@
 // The space-time planner: the closed-form overlap times against brute force, and the families
 // of cases where robots must make room for each other (every plan through the verifier).
 #include <cpsm/plan/assemble.hpp>
-#include <cpsm/plan/path.hpp>
-#include <cpsm/plan/timing.hpp>
 #include <cpsm/solve.hpp>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
@@ -331,12 +329,7 @@ TEST(SpaceTime, MapfFamiliesSlow) {
 TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
   // A closed tube too narrow for two, both robots inside it, each to the other's end: no plan
   // exists. Refused within the limit, both named, "not found" rather than a proof.
-  Scenario s;
-  s.workspace.bounds = {{0, 0}, {60, 20}};
-  s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {60, 8}});
-  s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
-  s.robots.push_back(scenes::make_robot("a", {10, 10}, {50, 10}, 1.5));
-  s.robots.push_back(scenes::make_robot("b", {50, 10}, {10, 10}, 1.5));
+  const Scenario s = scenes::closed_tube_scene();
   validate(s);
   const Outcome o = solve_checked(s, CoordinationMethod::kAuto, 10.0);
   EXPECT_EQ(o.result.status, SolveStatus::kNoSchedule);
@@ -399,14 +392,7 @@ TEST(SpaceTime, RoadmapsKeptBetweenRunsGiveTheSamePlans) {
 /// The plan `a` through the verifier, and `b` the same trajectories to the last bit (with the
 /// same robots made room for and placed colliding).
 void expect_verified_and_the_same(const Scenario& s, const SpaceTimeResult& a, const SpaceTimeResult& b) {
-  std::vector<RobotPath> paths(s.robots.size());
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    paths[i].path = traced_path(a.trajectories[i]);
-    paths[i].length = path_length(paths[i].path);
-    paths[i].method = "space-time";
-    paths[i].status = PlanStatus::kFeasible;
-  }
-  const VerifyReport report = verify_plan(timed_plan(s, paths, a.trajectories, "space-time", ""));
+  const VerifyReport report = scenes::verify_trajectories(s, a.trajectories, "space-time");
   EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
   EXPECT_EQ(a.made_room, b.made_room) << s.source;
   EXPECT_EQ(a.placed_colliding, b.placed_colliding) << s.source;
@@ -619,18 +605,6 @@ TEST(SpaceTime, AutoIsNoWorseThanCpsmAloneAndTakesTheSpaceTimePlanWhereItPays) {
 namespace cpsm {
 namespace {
 
-/// The trajectories of a space-time result through the verifier.
-VerifyReport verified_space_time(const Scenario& s, const SpaceTimeResult& r) {
-  std::vector<RobotPath> paths(s.robots.size());
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    paths[i].path = traced_path(r.trajectories[i]);
-    paths[i].length = path_length(paths[i].path);
-    paths[i].method = "space-time";
-    paths[i].status = PlanStatus::kFeasible;
-  }
-  return verify_plan(timed_plan(s, paths, r.trajectories, "space-time", ""));
-}
-
 TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
   // Dense maps where prioritized planning has (almost) no time: the lattice planner's plan is
   // taken, the improvement starts from it and only lowers its sum, and every plan passes the
@@ -650,13 +624,13 @@ TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
     EXPECT_TRUE(first.lattice_plan) << s.source;
     EXPECT_EQ(first.lattice_outcome, "solved") << s.source;
     EXPECT_GT(first.lattice_lns_kept, 0u) << s.source;  // improved on the lattice, standing alone
-    const VerifyReport report = verified_space_time(s, first);
+    const VerifyReport report = scenes::verify_trajectories(s, first.trajectories, "space-time");
     EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
     params.lns_iterations = 10;
     const SpaceTimeResult better = plan_space_time(s, envs, params, limit, limit, &first.trajectories, {}, nullptr, &maps);
     ASSERT_EQ(better.status, SpaceTimeStatus::kSolved) << s.source;
     EXPECT_LE(better.sum_of_arrivals, first.sum_of_arrivals * (1 + 1e-12)) << s.source;
-    const VerifyReport improved = verified_space_time(s, better);
+    const VerifyReport improved = scenes::verify_trajectories(s, better.trajectories, "space-time");
     EXPECT_TRUE(improved.ok()) << s.source << ": " << (improved.ok() ? "" : improved.violations.front().message);
     // Off, it does not run (and prioritized planning has its whole time).
     params.lattice = false;

@@ -1,6 +1,8 @@
 #include "scenes.hpp"
 
 #include <cpsm/geometry/environment.hpp>
+#include <cpsm/plan/assemble.hpp>
+#include <cpsm/plan/path.hpp>
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/plan/timing.hpp>
 #include <cpsm/plan/visibility_planner.hpp>
@@ -646,6 +648,29 @@ LowerBounds lower_bounds(const Scenario& s) {
     b.sum += t;
   }
   return b;
+}
+
+Scenario closed_tube_scene() {
+  Scenario s;
+  s.source = "closed-tube";
+  s.workspace.bounds = {{0, 0}, {60, 20}};
+  s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {60, 8}});
+  s.workspace.obstacles.push_back(RectangleShape{{0, 12}, {60, 20}});
+  s.robots.push_back(make_robot("a", {10, 10}, {50, 10}, 1.5));
+  s.robots.push_back(make_robot("b", {50, 10}, {10, 10}, 1.5));
+  return s;
+}
+
+VerifyReport verify_trajectories(const Scenario& scenario, const std::vector<Trajectory>& trajectories,
+                                 const std::string& method) {
+  std::vector<RobotPath> paths(scenario.robots.size());
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    paths[i].path = traced_path(trajectories[i]);
+    paths[i].length = path_length(paths[i].path);
+    paths[i].method = method;
+    paths[i].status = PlanStatus::kFeasible;
+  }
+  return verify_plan(timed_plan(scenario, paths, trajectories, method, ""));
 }
 
 }  // namespace cpsm::scenes

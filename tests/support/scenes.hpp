@@ -2,10 +2,14 @@
 // Seeded scene generators shared by the tests and the benchmarks (not part of the library: they
 // use the planners to accept scenes, which the scenario layer must not depend on): random cluttered fields like the paper's
 // 300x200 environment, U-traps that PSO's monotone encoding cannot leave, many-robot scenes.
+#include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/io/plan_file.hpp>
+#include <cpsm/verify/verify.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace cpsm::scenes {
 
@@ -104,6 +108,15 @@ struct MapfParams {
 };
 Scenario mapf_scene(MapFamily family, const MapfParams& params);
 const char* to_string(MapFamily family);
+
+/// A closed tube 60 long and 4 wide (robots of radius 1.5, too narrow for two), both robots
+/// inside it, each to the other's end: no plan exists.
+Scenario closed_tube_scene();
+
+/// The plan of these trajectories (one per robot, their traced paths as the robots' paths,
+/// marked as made by `method`) through the continuous-time verifier.
+VerifyReport verify_trajectories(const Scenario& scenario, const std::vector<Trajectory>& trajectories,
+                                 const std::string& method);
 
 /// Two rooms 20 x 20 joined by a door of `door_width` in a wall `wall` thick; robot a starts in
 /// the left room on b's goal line, b in the right room on a's: they must pass in the door.
