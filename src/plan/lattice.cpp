@@ -643,9 +643,11 @@ class LatticeLns {
   }
 
   static constexpr std::size_t kMaxEntries = 16'000'000;
-  // A search's states: on room-400 a cap of 113,000 left 4 of 5 neighbourhoods failed (64 of
-  // 385 kept in 20 s, sum 52,042 -> 45,542 steps); with a million, 304 of 390 (-> 32,873).
-  static constexpr std::size_t kMaxExpansions = 1'000'000;
+  // A search's states (plus 20 per vertex). Measured in 20 s of improvement (sum of arrival
+  // steps from LaCAM's): room-400 52,042 -> 45,542 at 113,000, -> 30,730 at 250,000, -> 32,873
+  // at a million; warehouse-400 60,927 -> 49,323, 51,518, 57,634 (long aisles: costly
+  // searches, few neighbourhoods); a search that fails costs its whole cap.
+  static constexpr std::size_t kMaxExpansions = 250'000;
   const Grid& grid_;
   const std::vector<Located>& robots_;
   const std::vector<std::vector<std::int32_t>>& dist_;
