@@ -623,7 +623,8 @@ TEST(SpaceTime, LatticePlanWhereThePrioritizedPassRunsOutOfTime) {
     ASSERT_EQ(first.status, SpaceTimeStatus::kSolved) << s.source << ": " << first.message;
     EXPECT_TRUE(first.lattice_plan) << s.source;
     EXPECT_EQ(first.lattice_outcome, "solved") << s.source;
-    EXPECT_GT(first.lattice_lns_kept, 0u) << s.source;  // improved on the lattice, standing alone
+    // (Its improvement on the lattice, standing alone, is time-bounded here: its gains are pinned
+    // by Lattice.ImprovementLowersTheSumAndStaysVerified.)
     const VerifyReport report = scenes::verify_trajectories(s, first.trajectories, "space-time");
     EXPECT_TRUE(report.ok()) << s.source << ": " << (report.ok() ? "" : report.violations.front().message);
     params.lns_iterations = 10;
