@@ -196,7 +196,9 @@ TEST(Lattice, DeclinesWhatNoLatticeCarries) {
   {
     // Two robots in a closed tube too narrow to pass: every configuration searched, none found.
     const Scenario s = scenes::closed_tube_scene();
-    EXPECT_EQ(lattice::plan_pibt(s, quick(), Termination::after_seconds(10)).outcome, lattice::Outcome::kNotFound);
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(10));
+    EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound);
+    EXPECT_NE(r.why.find("every configuration"), std::string::npos) << r.why;
   }
 }
 

@@ -342,8 +342,10 @@ class Lacam {
       }
       if (!pibt_.next(node.config, node.order, fixed, to)) continue;
       if (seen_.count(to)) continue;
-      if (stored_ + n > max_stored_) {
+      // Configurations and constraints (six entries each) within the memory allowed.
+      if (stored_ + n + 6 * constraints_.size() > max_stored_) {
         outcome = Outcome::kNotFound;
+        out_of_memory_ = true;
         return {};
       }
       std::vector<double> priority = node.priority;
@@ -411,6 +413,9 @@ class Lacam {
   std::vector<Node> nodes_;
   std::vector<Constraint> constraints_;
   std::unordered_set<std::vector<std::int32_t>, Hash> seen_;
+
+ public:
+  bool out_of_memory_ = false;  ///< kNotFound because the memory allowed ran out (else: all searched)
 };
 
 /// MAPF-LNS (Li, Chen, Harabor, Stuckey, Koenig, "Anytime multi-agent path finding via large
@@ -706,10 +711,18 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     }
   }
   if (with_corners > 2 * r_max * (1 + 1e-6)) h = with_corners;
+  // The divisor's rounding undone: the largest offset a whole number of spacings.
+  double largest = 0;
+  for (const Robot& r : robots) {
+    for (const Vec2 p : {r.start, r.goal}) largest = std::max({largest, std::abs(p.x - origin.x), std::abs(p.y - origin.y)});
+  }
+  if (largest > 0 && std::round(largest / h) >= 1) h = largest / std::round(largest / h);
+  // Starts and goals on the lattice within a tenth of the verifier's slack (1e-8 of the extent):
+  // the trajectories begin and end exactly there, the others pass the lattice's points.
   for (const Robot& r : robots) {
     for (const Vec2 p : {r.start, r.goal}) {
       for (const double offset : {p.x - origin.x, p.y - origin.y}) {
-        if (std::abs(offset - std::round(offset / h) * h) > 1e-6 * h) return not_applicable("the starts and goals lie on no lattice");
+        if (std::abs(offset - std::round(offset / h) * h) > tol) return not_applicable("the starts and goals lie on no lattice");
       }
     }
   }
@@ -809,7 +822,10 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
   if (outcome != Outcome::kSolved) {
     result.outcome = outcome;
-    if (outcome == Outcome::kNotFound) result.why = "LaCAM found no way on the lattice within its memory";
+    if (outcome == Outcome::kNotFound) {
+      result.why = lacam.out_of_memory_ ? "LaCAM found no way on the lattice within its memory"
+                                        : "no way on the lattice: LaCAM searched every configuration its step rules reach";
+    }
     return result;
   }
   // Each robot's path: its vertex at every step until its last arrival at its goal.

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
+#include <numeric>
 #include <queue>
 #include <random>
 #include <stdexcept>
@@ -1534,9 +1535,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     t0 = std::chrono::steady_clock::now();
     std::optional<SpaceTimeResult> failed = prioritized(prioritized_share);
     auto sum_of = [](const std::vector<Trajectory>& ts) {
-      double sum = 0;
-      for (const Trajectory& t : ts) sum += t.empty() ? 0.0 : t.back().t;
-      return sum;
+      return std::accumulate(ts.begin(), ts.end(), 0.0, [](double sum, const Trajectory& t) { return sum + arrival_of(t); });
     };
     if (failed && !grid) return *failed;
     if (grid && (failed || sum_of(grid->trajectories) < sum_of(current))) {
