@@ -41,6 +41,13 @@ lattice::Params quick() {
   return p;
 }
 
+/// The repair alone: LaCAM gives way at once.
+lattice::Params repair_only() {
+  lattice::Params p = quick();
+  p.lacam_successors = 1;
+  return p;
+}
+
 /// Every robot's goal another's start (a random permutation without fixed points): each starts
 /// in another's way.
 Scenario goals_on_starts(Scenario s, std::uint64_t seed) {
@@ -118,8 +125,20 @@ TEST(Lattice, ThousandRobotsOnDenseMapsVerified) {
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom}) {
     const Scenario s = scenes::mapf_scene(family, params(1000, 0.4, 0.4));
     ASSERT_EQ(s.robots.size(), 1000u);
-    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
+    lattice::Params p = quick();
+    p.repair_when_solved = false;  // LaCAM's plan (the repair's: below)
+    const lattice::Result r = lattice::plan_pibt(s, p, Termination::after_seconds(60));
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+  }
+}
+
+TEST(Lattice, RepairOnAThousandRobotsSlow) {
+  // The repair alone with 1,000 robots on the room and random maps (20 s and 6 s here).
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom}) {
+    const Scenario s = scenes::mapf_scene(family, params(1000, 0.4, 0.4));
+    const lattice::Result r = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(300));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    EXPECT_TRUE(r.repaired) << s.source;
   }
 }
 
@@ -203,24 +222,30 @@ TEST(Lattice, DeclinesWhatNoLatticeCarries) {
 }
 
 TEST(Lattice, SameSeedSameTrajectories) {
-  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(300, 0.4, 0.49, 5));
-  lattice::Params p = quick();
-  p.seed = 9;
-  const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
-  ASSERT_EQ(a.outcome, lattice::Outcome::kSolved);
-  ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
-  for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
-    ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size());
-    for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) {
-      EXPECT_EQ(a.trajectories[i][k].t, b.trajectories[i][k].t);
-      EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p);
+  // LaCAM and the repair on a room map, the repair alone on a perfect maze.
+  const std::pair<Scenario, lattice::Params> runs[] = {
+      {scenes::mapf_scene(scenes::MapFamily::kRoom, params(300, 0.4, 0.49, 5)), quick()},
+      {scenes::mapf_scene(scenes::MapFamily::kMaze, params(40, 0.4, 0.49, 5)), repair_only()},
+  };
+  for (auto [s, p] : runs) {
+    p.seed = 9;
+    const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
+    ASSERT_EQ(a.outcome, lattice::Outcome::kSolved) << s.source << ": " << a.why;
+    ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+    for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+      ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size());
+      for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) {
+        EXPECT_EQ(a.trajectories[i][k].t, b.trajectories[i][k].t);
+        EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p);
+      }
     }
   }
 }
 
 TEST(Lattice, ImprovementLowersTheSumAndStaysVerified) {
-  // MAPF-LNS on the lattice: fewer arrival steps in all than LaCAM's plan, never more, on each
-  // family; verified; the same trajectories twice (a fixed number of neighbourhoods).
+  // MAPF-LNS on the lattice: fewer arrival steps in all than the plan it starts from (LaCAM's
+  // or the repair's), never more, on each family; verified; the same trajectories twice (a
+  // fixed number of neighbourhoods).
   for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
     const Scenario s = scenes::mapf_scene(family, params(120, 0.4, 0.49, 6));
     lattice::Params p;
@@ -229,18 +254,109 @@ TEST(Lattice, ImprovementLowersTheSumAndStaysVerified) {
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, a);
     std::size_t steps = 0;
     for (const Trajectory& t : a.trajectories) steps += static_cast<std::size_t>(std::llround(t.back().t / a.step_time));
-    EXPECT_LT(steps, a.lacam_sum) << s.source;
+    const std::size_t before = a.repaired ? a.repair_sum : a.lacam_sum;
+    EXPECT_LT(steps, before) << s.source;
     EXPECT_GT(a.lns_kept, 0u) << s.source;
     p.lns_iterations = 0;
     const lattice::Result plain = lattice::plan_pibt(s, p, {});
     std::size_t plain_steps = 0;
     for (const Trajectory& t : plain.trajectories) plain_steps += static_cast<std::size_t>(std::llround(t.back().t / plain.step_time));
-    EXPECT_EQ(plain_steps, a.lacam_sum) << s.source;
+    EXPECT_EQ(plain_steps, before) << s.source;
     ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
     for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
       ASSERT_EQ(a.trajectories[i].size(), b.trajectories[i].size());
       for (std::size_t k = 0; k < a.trajectories[i].size(); ++k) EXPECT_EQ(a.trajectories[i][k].p, b.trajectories[i][k].p);
     }
+  }
+}
+
+TEST(Lattice, RepairAloneAcrossFamiliesVerified) {
+  // MAPF-LNS2 on the lattice, from scratch: prioritized planning with collisions counted, then
+  // neighbourhoods repaired until none is left. Every family, radius 0 to 0.49 (with and
+  // without following at right angles), perfect mazes and mazes with loops, robots starting on
+  // each other's goals; every plan verified in continuous time.
+  struct Case {
+    scenes::MapFamily family;
+    int robots;
+    double radius_min, radius_max, loops;
+    bool goals_on_starts;
+  };
+  const std::vector<Case> cases = {
+      {scenes::MapFamily::kRoom, 100, 0.4, 0.49, 0, false},     {scenes::MapFamily::kRoom, 60, 0.0, 0.0, 0, false},
+      {scenes::MapFamily::kRoom, 60, 0.3, 0.35, 0, false},      {scenes::MapFamily::kRandom, 100, 0.4, 0.49, 0, false},
+      {scenes::MapFamily::kWarehouse, 50, 0.4, 0.49, 0, false}, {scenes::MapFamily::kMaze, 20, 0.4, 0.49, 0, false},
+      {scenes::MapFamily::kMaze, 60, 0.4, 0.49, 0.1, false},    {scenes::MapFamily::kRoom, 30, 0.4, 0.49, 0, true},
+      {scenes::MapFamily::kRandom, 30, 0.4, 0.49, 0, true},
+  };
+  for (const Case& c : cases) {
+    for (const std::uint64_t seed : {1, 2}) {
+      scenes::MapfParams p = params(c.robots, c.radius_min, c.radius_max, seed);
+      p.maze_loops = c.loops;
+      Scenario s = scenes::mapf_scene(c.family, p);
+      if (c.goals_on_starts) s = goals_on_starts(s, seed + 10);
+      const lattice::Result r = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60));
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+      EXPECT_TRUE(r.repaired) << s.source;
+      EXPECT_EQ(r.repair_collisions, 0u) << s.source;
+      EXPECT_EQ(r.lacam_sum, 0u) << s.source;
+      EXPECT_EQ(r.steps, r.repair_steps) << s.source;
+    }
+  }
+}
+
+TEST(Lattice, RepairKeptOnlyWhereItsSumIsLower) {
+  // Where LaCAM solves too, the repair's plan is kept only where its sum of arrival steps is
+  // lower; told not to, LaCAM's plan stands.
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+    for (const int robots : {40, 300}) {
+      const Scenario s = scenes::mapf_scene(family, params(robots, 0.4, 0.49, 5));
+      const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+      ASSERT_GT(r.lacam_sum, 0u) << s.source;
+      if (r.repaired) {
+        EXPECT_LT(r.repair_sum, r.lacam_sum) << s.source;
+      } else if (r.repair_sum > 0) {
+        EXPECT_GE(r.repair_sum, r.lacam_sum) << s.source;
+      }
+      lattice::Params no_repair = quick();
+      no_repair.repair_when_solved = false;
+      const lattice::Result plain = lattice::plan_pibt(s, no_repair, Termination::after_seconds(60));
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, plain);
+      EXPECT_FALSE(plain.repaired) << s.source;
+      EXPECT_EQ(plain.repair_iterations, 0u) << s.source;
+      EXPECT_EQ(plain.lacam_sum, r.lacam_sum) << s.source;
+    }
+  }
+}
+
+TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {
+  // The corridor with one pocket: one robot must wait in the pocket while the other waits a
+  // step, which robots planned one after another never find. The repair alone gives up after
+  // its stall, quickly, saying so (not "infeasible"); LaCAM solves it (above).
+  Scenario s;
+  s.source = "pocket-corridor-repair";
+  s.workspace.bounds = {{0, 0}, {9, 3}};
+  s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {9, 1}});
+  s.workspace.obstacles.push_back(RectangleShape{{0, 2}, {4, 3}});
+  s.workspace.obstacles.push_back(RectangleShape{{5, 2}, {9, 3}});
+  s.robots.push_back(scenes::make_robot("a", {0.5, 1.5}, {8.5, 1.5}, 0.45));
+  s.robots.push_back(scenes::make_robot("b", {8.5, 1.5}, {0.5, 1.5}, 0.45));
+  const auto t0 = std::chrono::steady_clock::now();
+  const lattice::Result r = lattice::plan_pibt(s, repair_only(), {});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound);
+  EXPECT_EQ(r.repair_iterations, static_cast<std::size_t>(repair_only().repair_stall));
+  EXPECT_NE(r.why.find("repair left 1 collisions"), std::string::npos) << r.why;
+}
+
+TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {
+  // A perfect 128 x 128 maze (a tree of corridors one cell wide) with 100 robots: LaCAM runs
+  // out of its successors, the repair finishes.
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, seed));
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    EXPECT_TRUE(r.repaired) << s.source;
   }
 }
 

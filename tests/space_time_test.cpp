@@ -326,6 +326,20 @@ TEST(SpaceTime, MapfFamiliesSlow) {
   }
 }
 
+TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
+  // A perfect 128 x 128 maze (every corridor one cell wide, no loops) with 100 robots of mixed
+  // radii, the paper's method first: solved within the default limit, by the lattice planner's
+  // repair (prioritized planning leaves pairs colliding there).
+  scenes::MapfParams p;
+  p.robots = 100;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+  const Outcome o = solve_checked(s, CoordinationMethod::kAuto);
+  EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+  ASSERT_TRUE(o.result.space_time);
+  EXPECT_TRUE(o.result.space_time->lattice_plan);
+  EXPECT_GT(o.result.space_time->lattice_repair_iterations, 0u);
+}
+
 TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
   // A closed tube too narrow for two, both robots inside it, each to the other's end: no plan
   // exists. Refused within the limit, both named, "not found" rather than a proof.

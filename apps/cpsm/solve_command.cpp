@@ -91,6 +91,7 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"lattice_seconds", st.lattice_seconds},
                              {"lattice_lns_iterations", st.lattice_lns_iterations},
                              {"lattice_lns_kept", st.lattice_lns_kept},
+                             {"lattice_repair_iterations", st.lattice_repair_iterations},
                              {"lns_iterations", st.lns_iterations},
                              {"lns_improvements", st.lns_improvements},
                              {"roadmap_seconds", st.roadmap_seconds},

@@ -15,7 +15,9 @@
 #include <deque>
 #include <queue>
 #include <random>
+#include <stdexcept>
 #include <tuple>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace cpsm::lattice {
@@ -276,9 +278,9 @@ class Pibt {
 class Lacam {
  public:
   Lacam(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
-        bool side_following, std::uint64_t seed, std::size_t max_stored)
+        bool side_following, std::uint64_t seed, std::size_t max_stored, std::size_t max_successors)
       : grid_(grid), robots_(robots), dist_(dist), pibt_(grid, robots, dist, side_following, seed), rng_(mix_seed(seed, 1)),
-        max_stored_(max_stored) {}
+        max_stored_(max_stored), max_successors_(max_successors) {}
 
   /// The configurations from the starts to the goals, or nothing (`outcome` says why).
   std::vector<std::vector<std::int32_t>> solve(const Termination& termination, Outcome& outcome) {
@@ -339,6 +341,11 @@ class Lacam {
       fixed.clear();
       for (std::int32_t k = c; constraints_[k].depth > 0; k = constraints_[k].parent) {
         fixed.push_back({constraints_[k].who, constraints_[k].where});
+      }
+      if (++successors_ > max_successors_) {
+        outcome = Outcome::kNotFound;
+        out_of_memory_ = true;
+        return {};
       }
       if (!pibt_.next(node.config, node.order, fixed, to)) continue;
       if (seen_.count(to)) continue;
@@ -408,14 +415,15 @@ class Lacam {
   const std::vector<std::vector<std::int32_t>>& dist_;
   Pibt pibt_;
   std::mt19937_64 rng_;
-  std::size_t max_stored_;
-  std::size_t stored_ = 0;
+  std::size_t max_stored_, max_successors_;
+  std::size_t stored_ = 0, successors_ = 0;
   std::vector<Node> nodes_;
   std::vector<Constraint> constraints_;
   std::unordered_set<std::vector<std::int32_t>, Hash> seen_;
 
  public:
-  bool out_of_memory_ = false;  ///< kNotFound because the memory allowed ran out (else: all searched)
+  bool out_of_memory_ = false;  ///< kNotFound because the memory or the successors allowed ran out (else: all searched)
+  std::size_t successors() const { return successors_; }
 };
 
 /// MAPF-LNS (Li, Chen, Harabor, Stuckey, Koenig, "Anytime multi-agent path finding via large
@@ -668,6 +676,435 @@ class LatticeLns {
   std::size_t iterations_ = 0, kept_ = 0;
 };
 
+/// MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, "MAPF-LNS2: Fast repairing for multi-agent path
+/// finding via large neighborhood search", AAAI 2022) on the lattice, for where LaCAM does not
+/// finish (a perfect maze: every corridor one robot wide, robots meeting head on must back away
+/// into a branch): every robot first gets the path with the fewest collisions against those
+/// planned before it, then groups of robots around a collision are replanned so, and a group's
+/// new paths are kept where the collisions do not grow, until none is left. A collision is a
+/// break of PIBT's step rules (two robots at a vertex, a swap, following at right angles where
+/// not allowed). Each search is safe-interval path planning with collisions counted, not
+/// forbidden (in the spirit of LNS2's SIPPS): a vertex's time line splits into runs, free or
+/// taken, and a robot waits within a run at no cost (a taken one costs a collision a step).
+/// Collisions are counted exactly on the whole plan; the search's own count is a guide.
+class LatticeRepair {
+ public:
+  LatticeRepair(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
+                bool side_following)
+      : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following) {
+    occupants_.resize(grid_.size());
+    home_since_.assign(grid_.size(), kUnreached);
+    goal_owner_.assign(grid_.size(), kNone);
+    for (std::size_t i = 0; i < robots_.size(); ++i) goal_owner_[robots_[i].goal] = static_cast<std::int32_t>(i);
+    paths_.resize(robots_.size());
+    runs_.resize(grid_.size());
+    run_node_.resize(grid_.size());
+    runs_stamp_.assign(grid_.size(), 0);
+  }
+
+  /// Plans every robot, then repairs until no collision is left (true), `iterations`
+  /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
+  /// termination fires (false). Deterministic for a seed.
+  bool run(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
+    const auto n = static_cast<std::int32_t>(robots_.size());
+    std::mt19937_64 rng(seed);
+    std::vector<std::int32_t> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    // The order (in the spirit of the issue's heuristic): robots whose starts many others' ways
+    // pass first (they get out of the way), robots whose goals many others' ways pass last
+    // (they arrive after those went by).
+    {
+      std::vector<std::int32_t> passing(grid_.size(), 0);
+      for (std::int32_t r = 0; r < n; ++r) {
+        for (const std::int32_t v : shortest_way(r)) ++passing[v];
+      }
+      std::vector<std::int32_t> key(static_cast<std::size_t>(n));
+      for (std::int32_t r = 0; r < n; ++r) key[r] = passing[robots_[r].goal] - passing[robots_[r].start];
+      std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+    }
+    for (std::int32_t r : order) {
+      if (termination.should_stop()) return false;
+      plan(r, termination);
+      put(r);
+    }
+    std::vector<std::vector<std::int32_t>> partners;
+    long total = count_collisions(partners);
+    int idle = 0;
+    for (int it = 0; it < iterations && idle < stall && total > 0; ++it) {
+      if (termination.should_stop()) break;
+      ++iterations_;
+      // The group: a colliding robot at random, then robots it collides with (and theirs, by a
+      // breadth-first walk over the collisions), then robots at random.
+      std::vector<std::int32_t> colliding;
+      for (std::int32_t i = 0; i < n; ++i) {
+        if (!partners[i].empty()) colliding.push_back(i);
+      }
+      std::vector<std::int32_t> members;
+      std::vector<char> in(static_cast<std::size_t>(n), 0);
+      auto take = [&](std::int32_t r) {
+        if (!in[r] && members.size() < group) {
+          in[r] = 1;
+          members.push_back(r);
+        }
+      };
+      take(colliding[rng() % colliding.size()]);
+      for (std::size_t q = 0; q < members.size() && members.size() < group; ++q) {
+        std::vector<std::int32_t> next = partners[members[q]];
+        std::shuffle(next.begin(), next.end(), rng);
+        for (std::int32_t k : next) take(k);
+      }
+      // Then the robots near a collision of one of them, in space and time: a random walk from
+      // it (LNS2's way to fill a small group), taking whoever is there then.
+      for (int walk = 0; walk < 4 && members.size() < group; ++walk) {
+        const std::int32_t m = members[rng() % members.size()];
+        if (hit_[m].first < 0) continue;
+        auto [t, v] = hit_[m];
+        for (int step = 0; step < 64 && members.size() < group; ++step) {
+          const std::int32_t k = one_at(t, v);
+          if (k != kNone) take(k);
+          const int d = static_cast<int>(rng() % 5);
+          if (d < 4 && (grid_.moves[v] & (1u << d))) v = grid_.step(v, d);
+          t = std::max(0, t + ((rng() & 1) ? 1 : -1));
+        }
+      }
+      while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
+      std::shuffle(members.begin(), members.end(), rng);
+      std::vector<std::vector<std::int32_t>> before;
+      long old_sum = 0, new_sum = 0;
+      for (std::int32_t r : members) {
+        before.push_back(paths_[r]);
+        old_sum += static_cast<long>(paths_[r].size());
+        take_out(r);
+      }
+      for (std::int32_t r : members) {
+        plan(r, termination);
+        put(r);
+        new_sum += static_cast<long>(paths_[r].size());
+      }
+      std::vector<std::vector<std::int32_t>> new_partners;
+      std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
+      const long now = count_collisions(new_partners);
+      idle = now < total ? 0 : idle + 1;
+      if (now < total || (now == total && new_sum <= old_sum)) {
+        total = now;
+        partners = std::move(new_partners);
+      } else {
+        hit_ = std::move(hits_before);
+        for (std::int32_t r : members) take_out(r);
+        for (std::size_t q = 0; q < members.size(); ++q) {
+          paths_[members[q]] = std::move(before[q]);
+          put(members[q]);
+        }
+      }
+    }
+    collisions_ = total;
+    return total == 0;
+  }
+
+  const std::vector<std::vector<std::int32_t>>& paths() const { return paths_; }
+  std::size_t iterations() const { return iterations_; }
+  long collisions() const { return collisions_; }
+
+ private:
+  static constexpr std::int32_t kForever = std::numeric_limits<std::int32_t>::max() / 4;  // room to add to
+  /// A run of a vertex's time line, [from, to] (to kForever: for good), free or taken.
+  struct Run {
+    std::int32_t from = 0, to = kForever;
+    bool taken = false;
+  };
+  /// A search node: a vertex's run, its arrival time and collisions, and the node before.
+  struct Node {
+    std::int32_t v, run, t, parent;
+    int collisions;
+  };
+
+  /// The robot resting at v (its goal) from time t on, if any.
+  std::int32_t home_owner(std::int32_t v, std::int32_t t) const {
+    const std::int32_t since = home_since_[v];
+    return since != kUnreached && since <= t ? goal_owner_[v] : kNone;
+  }
+  /// One robot at v at time t, if any.
+  std::int32_t one_at(std::int32_t t, std::int32_t v) const {
+    const auto& list = occupants_[v];
+    const auto it = std::lower_bound(list.begin(), list.end(), std::pair{t, kNone});
+    if (it != list.end() && it->first == t) return it->second;
+    return home_owner(v, t);
+  }
+  std::int32_t where(std::int32_t k, std::int32_t t) const {
+    const std::vector<std::int32_t>& p = paths_[k];
+    return static_cast<std::size_t>(t) < p.size() ? p[static_cast<std::size_t>(t)] : p.back();
+  }
+  bool may_follow(std::int32_t u, std::int32_t v, std::int32_t w) const {
+    return side_following_ || grid_.direction(u, v) == grid_.direction(v, w);
+  }
+  void put(std::int32_t r) {
+    const std::vector<std::int32_t>& p = paths_[r];
+    for (std::size_t t = 0; t + 1 < p.size(); ++t) {
+      auto& list = occupants_[p[t]];
+      const std::pair<std::int32_t, std::int32_t> entry{static_cast<std::int32_t>(t), r};
+      list.insert(std::upper_bound(list.begin(), list.end(), entry), entry);
+    }
+    home_since_[robots_[r].goal] = static_cast<std::int32_t>(p.size() - 1);
+  }
+  void take_out(std::int32_t r) {
+    const std::vector<std::int32_t>& p = paths_[r];
+    for (std::size_t t = 0; t + 1 < p.size(); ++t) {
+      auto& list = occupants_[p[t]];
+      const auto it = std::lower_bound(list.begin(), list.end(), std::pair{static_cast<std::int32_t>(t), r});
+      if (it != list.end() && it->second == r) list.erase(it);
+    }
+    home_since_[robots_[r].goal] = kUnreached;
+  }
+  /// Robot r's shortest way (down its distance field, the first direction on ties).
+  std::vector<std::int32_t> shortest_way(std::int32_t r) const {
+    const std::vector<std::int32_t>& h = dist_[r];
+    std::vector<std::int32_t> p{robots_[r].start};
+    for (std::int32_t v = robots_[r].start; v != robots_[r].goal;) {
+      std::int32_t next = v;
+      for (int d = 0; d < 4; ++d) {
+        if (!(grid_.moves[v] & (1u << d))) continue;
+        const std::int32_t u = grid_.step(v, d);
+        if (h[u] < h[next]) next = u;
+      }
+      v = next;
+      p.push_back(v);
+    }
+    return p;
+  }
+  /// The runs of v's time line against everyone placed (cached for one search).
+  const std::vector<Run>& runs(std::int32_t v) {
+    if (runs_stamp_[v] == stamp_) return runs_[v];
+    runs_stamp_[v] = stamp_;
+    std::vector<Run>& out = runs_[v];
+    out.clear();
+    const std::int32_t home = home_since_[v];
+    std::int32_t t = 0;
+    auto add = [&](std::int32_t from, std::int32_t to, bool taken) {
+      if (from > to) return;
+      if (!out.empty() && out.back().taken == taken && out.back().to + 1 == from) {
+        out.back().to = to;
+      } else {
+        out.push_back({from, to, taken});
+      }
+    };
+    for (const auto& [when, who] : occupants_[v]) {
+      if (home != kUnreached && when >= home) break;
+      add(t, when - 1, false);
+      add(when, when, true);
+      t = when + 1;
+    }
+    if (home != kUnreached) {
+      add(t, home - 1, false);
+      add(std::max(t, home), kForever, true);
+    } else {
+      add(t, kForever, false);
+    }
+    run_node_[v].assign(out.size(), kNone);
+    return out;
+  }
+  /// Swaps and following at right angles of a step from v (at t) to u (at t + 1).
+  int edge_collisions(std::int32_t i, std::int32_t v, std::int32_t u, std::int32_t t) const {
+    int c = 0;
+    const std::int32_t k = one_at(t, u);
+    if (k != kNone && k != i) {
+      const std::int32_t w = where(k, t + 1);
+      if (w == v || (w != u && !may_follow(v, u, w))) ++c;
+    }
+    const std::int32_t m = one_at(t + 1, v);
+    if (m != kNone && m != i) {
+      const std::int32_t x = where(m, t);
+      if (x != u && x != v && !may_follow(x, v, u)) ++c;
+    }
+    return c;
+  }
+  /// Robot r's path with the fewest collisions against everyone placed and, among those, the
+  /// earliest arrival (one label per run: a guide, not an exact optimum), arriving by
+  /// `t_max`; else r's shortest way regardless.
+  void plan(std::int32_t r, const Termination& termination) {
+    ++stamp_;
+    const std::int32_t start = robots_[r].start, goal = robots_[r].goal;
+    const std::vector<std::int32_t>& h = dist_[r];
+    // Collisions at the goal after an arrival: the taken steps after it.
+    const std::vector<Run>& at_goal = runs(goal);
+    // Arrivals by t_max: room for detours, and to arrive after the last robot that passes the goal.
+    const std::int32_t last_passing = at_goal.size() >= 2 ? at_goal[at_goal.size() - 2].to : 0;
+    const std::int32_t t_max = 4 * h[start] + 256 + last_passing;
+    auto rest_after = [&](std::int32_t t) {
+      int c = 0;
+      for (const Run& q : at_goal) {
+        if (q.taken && q.to > t) c += q.to - std::max(q.from, t + 1) + 1;
+      }
+      return c;
+    };
+    std::vector<Node>& nodes = nodes_;
+    nodes.clear();
+    // Collisions first, then f = t + h (both in one key), later arrivals first among equals.
+    using Item = std::tuple<std::int64_t, std::int32_t, std::int32_t>;  // key, -t, node (or -1 - node: an arrival)
+    constexpr std::int64_t W = std::int64_t{1} << 32;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    auto push = [&](std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
+      std::int32_t& slot = run_node_[v][static_cast<std::size_t>(q)];
+      if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
+      slot = static_cast<std::int32_t>(nodes.size());  // (a new node where bettered: the old one's children keep theirs)
+      nodes.push_back({v, q, t, parent, c});
+      open.push({W * c + t + h[v], -t, slot});
+    };
+    {
+      const std::vector<Run>& here = runs(start);
+      std::int32_t q = 0;
+      while (here[q].to < 0) ++q;
+      push(start, q, 0, here[q].taken ? 1 : 0, kNone);
+    }
+    std::int32_t done = kNone;
+    std::size_t expansions = 0;
+    while (!open.empty()) {
+      if ((++expansions & 255) == 0 && termination.should_stop()) break;
+      if (expansions > kMaxExpansions) break;
+      const auto [key, minus_t, id] = open.top();
+      open.pop();
+      if (id < 0) {
+        done = -1 - id;
+        break;
+      }
+      const Node node = nodes[id];
+      const int c = node.collisions;
+      if (run_node_[node.v][static_cast<std::size_t>(node.run)] != id) continue;  // bettered since
+      const Run run = runs(node.v)[node.run];
+      // Arriving at the goal and staying: the collisions of the taken steps after.
+      if (node.v == goal) open.push({W * (c + rest_after(node.t)) + node.t, -node.t, -1 - id});
+      for (int d = 0; d < 4; ++d) {
+        if (!(grid_.moves[node.v] & (1u << d))) continue;
+        const std::int32_t u = grid_.step(node.v, d);
+        const std::vector<Run>& next = runs(u);
+        // The runs of u from the one at node.t + 1 on (they are ordered, and end one before the next).
+        const auto first = std::partition_point(next.begin(), next.end(), [&](const Run& q) { return q.to < node.t + 1; });
+        for (auto q = static_cast<std::int32_t>(first - next.begin()); q < static_cast<std::int32_t>(next.size()); ++q) {
+          const Run& target = next[q];
+          if (target.from > run.to + 1 || target.from > t_max) break;
+          // The earliest departure into the run, and the first without a swap or following
+          // (a few steps on at most).
+          std::int32_t depart = std::max(node.t, target.from - 1);
+          const std::int32_t last = std::min(run.to, target.to - 1);
+          if (depart > last || depart + 1 + h[u] > t_max) continue;
+          int edge = edge_collisions(r, node.v, u, depart);
+          for (int tries = 0; edge > 0 && tries < 8 && depart < last; ++tries) {
+            const int later = edge_collisions(r, node.v, u, depart + 1);
+            ++depart;
+            edge = later;
+          }
+          const int waited = run.taken ? depart - node.t : 0;
+          push(u, q, depart + 1, c + waited + edge + (target.taken ? 1 : 0), id);
+        }
+      }
+    }
+    std::vector<std::int32_t>& p = paths_[r];
+    if (done == kNone) {
+      p = shortest_way(r);  // regardless of the others
+      return;
+    }
+    // Back along the parents: each node's vertex from its arrival until the next departure.
+    std::vector<std::int32_t> chain;
+    for (std::int32_t k = done; k != kNone; k = nodes[k].parent) chain.push_back(k);
+    std::reverse(chain.begin(), chain.end());
+    p.clear();
+    for (std::size_t q = 0; q < chain.size(); ++q) {
+      const Node& node = nodes[chain[q]];
+      const std::int32_t until = q + 1 < chain.size() ? nodes[chain[q + 1]].t - 1 : node.t;
+      for (std::int32_t t = node.t; t <= until; ++t) p.push_back(node.v);
+    }
+  }
+
+  /// The collisions of the whole plan, exactly (each pair's each step once), and each robot's
+  /// partners in them.
+  long count_collisions(std::vector<std::vector<std::int32_t>>& partners) {
+    const std::size_t n = robots_.size();
+    partners.assign(n, {});
+    std::size_t longest = 0;
+    for (const auto& p : paths_) longest = std::max(longest, p.size());
+    if (head_.size() < grid_.size()) head_.assign(grid_.size(), kNone);
+    next_.assign(n, kNone);
+    hit_.assign(n, {-1, kNone});
+    long total = 0;
+    auto note = [&](std::int32_t a, std::int32_t b, std::int32_t t) {
+      ++total;
+      hit_[a] = hit_[b] = {t, where(a, t + 1)};
+      if (std::find(partners[a].begin(), partners[a].end(), b) == partners[a].end()) {
+        partners[a].push_back(b);
+        partners[b].push_back(a);
+      }
+    };
+    std::vector<std::int32_t> touched;
+    for (std::int32_t t = 0; static_cast<std::size_t>(t) + 1 < longest; ++t) {
+      // Robots by vertex at t.
+      touched.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::int32_t v = where(static_cast<std::int32_t>(k), t);
+        if (head_[v] == kNone) touched.push_back(v);
+        next_[k] = head_[v];
+        head_[v] = static_cast<std::int32_t>(k);
+      }
+      if (t == 0) {
+        for (std::int32_t v : touched) {
+          for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
+            for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
+          }
+        }
+      }
+      // Each robot entering a vertex at t + 1 against those there at t: swaps, following.
+      for (std::size_t j = 0; j < n; ++j) {
+        const auto jj = static_cast<std::int32_t>(j);
+        const std::int32_t from = where(jj, t), to = where(jj, t + 1);
+        if (from == to) continue;
+        for (std::int32_t k = head_[to]; k != kNone; k = next_[k]) {
+          if (k == jj) continue;
+          const std::int32_t w = where(k, t + 1);
+          if (w == from) {
+            if (jj < k) note(jj, k, t);  // a swap, seen from both sides
+          } else if (w != to && !may_follow(from, to, w)) {
+            note(jj, k, t);
+          }
+        }
+      }
+      for (std::int32_t v : touched) head_[v] = kNone;
+      // Robots by vertex at t + 1: two at one vertex.
+      touched.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::int32_t v = where(static_cast<std::int32_t>(k), t + 1);
+        if (head_[v] == kNone) touched.push_back(v);
+        next_[k] = head_[v];
+        head_[v] = static_cast<std::int32_t>(k);
+      }
+      for (std::int32_t v : touched) {
+        for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
+          for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
+        }
+      }
+      for (std::int32_t v : touched) head_[v] = kNone;
+    }
+    return total;
+  }
+
+  static constexpr std::size_t kMaxExpansions = 200'000;
+  const Grid& grid_;
+  const std::vector<Located>& robots_;
+  const std::vector<std::vector<std::int32_t>>& dist_;
+  bool side_following_;
+  std::vector<std::vector<std::int32_t>> paths_;
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> occupants_;  // per vertex: (t, robot) before the robots' paths end, by t
+  std::vector<std::int32_t> home_since_;  // per goal vertex: from when its robot rests there
+  std::vector<std::int32_t> goal_owner_;  // per vertex: the robot whose goal it is
+  std::vector<std::vector<Run>> runs_;
+  std::vector<std::vector<std::int32_t>> run_node_;  // per vertex and run: the search's node there
+  std::vector<std::uint32_t> runs_stamp_;
+  std::vector<Node> nodes_;
+  std::vector<std::int32_t> head_, next_;
+  std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
+  std::uint32_t stamp_ = 0;
+  std::size_t iterations_ = 0;
+  long collisions_ = 0;
+};
+
 }  // namespace
 
 Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& termination) {
@@ -817,26 +1254,71 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   // Side following (a robot entering the vertex another leaves at right angles) keeps discs
   // apart only when the diameters fit within h / sqrt(2).
   result.side_following = 2 * r_max < h / std::sqrt(2.0) * (1 - 1e-6);
-  Lacam lacam(grid, located, dist, result.side_following, mix_seed(params.seed, 0x9b1b7), params.max_stored);
-  Outcome outcome = Outcome::kNotFound;
-  const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
-  if (outcome != Outcome::kSolved) {
-    result.outcome = outcome;
-    if (outcome == Outcome::kNotFound) {
-      result.why = lacam.out_of_memory_ ? "LaCAM found no way on the lattice within its memory"
+  std::vector<std::vector<std::int32_t>> paths;
+  if (params.start_from) {
+    // A plan of an earlier run on this lattice, to improve: checked to be one.
+    paths = *params.start_from;
+    bool fits = paths.size() == n;
+    for (std::size_t k = 0; fits && k < n; ++k) {
+      const auto& p = paths[k];
+      fits = !p.empty() && p.front() == located[k].start && p.back() == located[k].goal;
+      for (std::size_t t = 0; fits && t < p.size(); ++t) fits = p[t] >= 0 && static_cast<std::size_t>(p[t]) < grid.size();
+    }
+    if (!fits) throw std::invalid_argument("lattice::plan_pibt: start_from is not a plan of this scenario's lattice");
+  } else {
+    // LaCAM within its successors; then the repair, where LaCAM ran out of them (or of
+    // memory), and also where it solved (unless told not to): the repair's plan is kept where
+    // its sum of arrival steps is lower, if it finishes in time.
+    const std::size_t budget = params.lacam_successors > 0 ? params.lacam_successors : 10'000 + 20 * static_cast<std::size_t>(longest);
+    Lacam lacam(grid, located, dist, result.side_following, mix_seed(params.seed, 0x9b1b7), params.max_stored, budget);
+    Outcome outcome = Outcome::kNotFound;
+    const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
+    result.lacam_successors = lacam.successors();
+    if (outcome == Outcome::kSolved) {
+      // Each robot's path: its vertex at every step until its last arrival at its goal.
+      paths.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        std::size_t last = configs.size() - 1;
+        while (last > 0 && configs[last - 1][k] == located[k].goal) --last;
+        for (std::size_t t = 0; t <= last; ++t) paths[k].push_back(configs[t][k]);
+        result.lacam_sum += paths[k].size() - 1;
+      }
+      result.lacam_steps = configs.size() - 1;
+    }
+    const bool ran_out = outcome == Outcome::kNotFound && lacam.out_of_memory_;
+    if (params.repair_iterations > 0 && (ran_out || (outcome == Outcome::kSolved && params.repair_when_solved)) &&
+        !termination.should_stop()) {
+      LatticeRepair repair(grid, located, dist, result.side_following);
+      const bool repaired = repair.run(params.repair_iterations, params.repair_stall, params.neighbourhood, mix_seed(params.seed, 0x2e9a), termination);
+      result.repair_iterations = repair.iterations();
+      result.repair_collisions = static_cast<std::size_t>(repair.collisions());
+      if (repaired) {
+        for (const auto& p : repair.paths()) {
+          result.repair_sum += p.size() - 1;
+          result.repair_steps = std::max(result.repair_steps, p.size() - 1);
+        }
+        if (outcome != Outcome::kSolved || result.repair_sum < result.lacam_sum) {
+          paths = repair.paths();
+          outcome = Outcome::kSolved;
+          result.repaired = true;
+        }
+      } else if (outcome != Outcome::kSolved) {
+        if (termination.should_stop()) {
+          outcome = Outcome::kTimeout;
+        } else {
+          result.why = fmt::format("no way on the lattice: LaCAM ran out of its {} successors, and the repair left {} collisions after {} neighbourhoods",
+                                   budget, result.repair_collisions, result.repair_iterations);
+        }
+      }
+    } else if (outcome == Outcome::kNotFound) {
+      result.why = lacam.out_of_memory_ ? "LaCAM found no way on the lattice within its memory and successors"
                                         : "no way on the lattice: LaCAM searched every configuration its step rules reach";
     }
-    return result;
+    if (outcome != Outcome::kSolved) {
+      result.outcome = outcome;
+      return result;
+    }
   }
-  // Each robot's path: its vertex at every step until its last arrival at its goal.
-  std::vector<std::vector<std::int32_t>> paths(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    std::size_t last = configs.size() - 1;
-    while (last > 0 && configs[last - 1][k] == located[k].goal) --last;
-    for (std::size_t t = 0; t <= last; ++t) paths[k].push_back(configs[t][k]);
-  }
-  result.lacam_steps = configs.size() - 1;
-  for (const auto& p : paths) result.lacam_sum += p.size() - 1;
   if (params.lns_iterations > 0) {
     LatticeLns lns(grid, located, dist, result.side_following, std::move(paths));
     lns.improve(params.lns_iterations, params.lns_stall, params.neighbourhood, mix_seed(params.seed, 0x1a77), termination);
@@ -844,6 +1326,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     result.lns_iterations = lns.iterations();
     result.lns_kept = lns.kept();
   }
+  result.paths = paths;
   std::int64_t steps = 0;
   for (const auto& p : paths) steps = std::max<std::int64_t>(steps, static_cast<std::int64_t>(p.size()) - 1);
   // Each robot's positions, as (step, vertex) at every move's end (and the start).

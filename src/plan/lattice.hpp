@@ -21,6 +21,15 @@
 // vertex only straight on, unless the diameters fit within h / sqrt(2); swaps are never allowed.
 // Robots with an acceleration limit are left to the other planners (they cannot change speed at
 // once at each step).
+//
+// Where LaCAM runs out of its successors (a perfect maze: every corridor one robot wide, robots
+// meeting head on must back away into a branch, which PIBT's pushing does not find), and also
+// after it solved, the repair of MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, AAAI 2022) plans
+// on the same lattice under the same step rules: prioritized planning in which each robot takes
+// the path with the fewest collisions against those before it (safe-interval planning with
+// collisions counted), robots whose starts many others' ways pass first and those whose goals
+// many pass last; then groups around a collision replanned until none is left. Its plan is kept
+// where LaCAM has none or where its sum of arrival steps is lower.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
@@ -47,6 +56,23 @@ struct Params {
   std::size_t neighbourhood = 8;
   /// Most vertex entries LaCAM's search may store (configurations x robots), >= 1.
   std::size_t max_stored = 50'000'000;
+  /// Most successor configurations LaCAM asks PIBT for before it gives way to the repair, >= 0
+  /// (0: 10,000 plus 20 per step of the longest robot's shortest way; PIBT's first run, one
+  /// successor a step, reaches the goals within that wherever LaCAM solves an instance quickly).
+  std::size_t lacam_successors = 0;
+  /// The repair (MAPF-LNS2, below) where LaCAM runs out of successors or memory: most
+  /// neighbourhoods, >= 0 (0: no repair); it gives up after `repair_stall` in a row left as
+  /// many collisions, >= 1 (on perfect mazes with 100 robots, up to some 300 in a row before
+  /// the last collision went).
+  int repair_iterations = 100'000;
+  int repair_stall = 2000;
+  /// The repair also where LaCAM solved, its plan kept where its sum of arrival steps is lower
+  /// (measured: room-400 28,755 against LaCAM's 52,042, room-1000 139,701 against 389,428), if
+  /// it finishes before the termination fires.
+  bool repair_when_solved = true;
+  /// A plan of an earlier result on the same scenario (`Result::paths`) to improve instead of
+  /// planning anew; nullptr: plan.
+  const std::vector<std::vector<std::int32_t>>* start_from = nullptr;
 };
 
 enum class Outcome {
@@ -64,9 +90,14 @@ struct Result {
   double step_time = 0;                  ///< seconds per step
   std::size_t vertices = 0;              ///< free lattice vertices
   std::size_t steps = 0;                 ///< steps until every robot was at its goal
-  std::size_t lacam_steps = 0, lacam_sum = 0;  ///< LaCAM's plan before the improvement: steps, sum of arrival steps
+  std::size_t lacam_steps = 0, lacam_sum = 0;  ///< LaCAM's plan, where it solved: steps, sum of arrival steps
+  std::size_t repair_steps = 0, repair_sum = 0;  ///< the repair's plan, where it solved: the same
   std::size_t lns_iterations = 0, lns_kept = 0;  ///< the improvement's neighbourhoods, and those kept
   bool side_following = false;           ///< robots may follow others at right angles
+  std::size_t lacam_successors = 0;      ///< successor configurations LaCAM asked PIBT for
+  bool repaired = false;                 ///< the repair's plan kept (before the improvement)
+  std::size_t repair_iterations = 0, repair_collisions = 0;  ///< the repair's neighbourhoods, and collisions left
+  std::vector<std::vector<std::int32_t>> paths;  ///< per robot, its lattice vertex at each step (for `Params::start_from`)
 };
 
 /// Plans every robot of `scenario` on the lattice its starts and goals lie on (see above).

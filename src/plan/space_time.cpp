@@ -61,7 +61,7 @@ std::string lattice_outcome(const lattice::Result& r) {
   switch (r.outcome) {
     case lattice::Outcome::kSolved: return "solved";
     case lattice::Outcome::kNotApplicable: return "not applicable: " + r.why;
-    case lattice::Outcome::kNotFound: return "not found";
+    case lattice::Outcome::kNotFound: return r.why.empty() ? "not found" : "not found: " + r.why;
     case lattice::Outcome::kTimeout: return "timeout";
   }
   return "?";
@@ -1221,6 +1221,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
       result.lattice_seconds = since(t_lattice);
       result.lattice_outcome = lattice_outcome(*grid);
+      result.lattice_repair_iterations = grid->repair_iterations;
       if (grid->outcome != lattice::Outcome::kSolved) grid.reset();
     }
     const Termination prioritized_share = grid ? required.within(params.prioritized_share * required.remaining_seconds()) : required;
@@ -1544,12 +1545,13 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       result.failed_robot = 0;
       result.lattice_plan = true;
       if (failed) {
-        // Where it stands alone, LaCAM's plan improved on the lattice first (MAPF-LNS in
+        // Where it stands alone, the lattice plan improved on the lattice first (MAPF-LNS in
         // discrete time: thousands of neighbourhoods where the space-time search does tens),
         // again within the lattice's share of the time left.
         const auto t_lattice = std::chrono::steady_clock::now();
         lattice::Params lp;
         lp.seed = params.seed;
+        lp.start_from = &grid->paths;
         lattice::Result better = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
         result.lattice_seconds += since(t_lattice);
         if (better.outcome == lattice::Outcome::kSolved) {

@@ -719,6 +719,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->lattice_seconds = fresh.lattice_seconds;
       improved->lattice_lns_iterations = fresh.lattice_lns_iterations;
       improved->lattice_lns_kept = fresh.lattice_lns_kept;
+      improved->lattice_repair_iterations = fresh.lattice_repair_iterations;
     }
   }
   space_time_seconds += since(t0);
