@@ -426,256 +426,6 @@ class Lacam {
   std::size_t successors() const { return successors_; }
 };
 
-/// MAPF-LNS (Li, Chen, Harabor, Stuckey, Koenig, "Anytime multi-agent path finding via large
-/// neighborhood search", IJCAI 2021) on the lattice, in discrete time: groups of robots are
-/// replanned one at a time by space-time A* against the others' paths (the same rules as
-/// PIBT's steps: no two at a vertex, no swaps, following only as allowed), and a group's new
-/// paths are kept where the sum of arrival steps drops. A path ends at its robot's last arrival
-/// at its goal, where it stays.
-class LatticeLns {
- public:
-  LatticeLns(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
-             bool side_following, std::vector<std::vector<std::int32_t>> paths)
-      : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following), paths_(std::move(paths)) {
-    std::size_t longest = 1;
-    for (const auto& p : paths_) longest = std::max(longest, p.size());
-    // Time steps the table holds: room for paths up to twice the longest (and some), within
-    // kMaxEntries for the table (long mazes: room for the longest and a little).
-    horizon_ = std::min(2 * longest + 64, std::max(longest + 64, kMaxEntries / std::max<std::size_t>(grid_.size(), 1)));
-    if (horizon_ * grid_.size() > 2 * kMaxEntries) {
-      horizon_ = 0;  // too long and too large a map: no improvement
-      return;
-    }
-    occupant_.assign(horizon_ * grid_.size(), kNone);
-    home_since_.assign(grid_.size(), kUnreached);
-    goal_owner_.assign(grid_.size(), kNone);
-    for (std::size_t i = 0; i < robots_.size(); ++i) goal_owner_[robots_[i].goal] = static_cast<std::int32_t>(i);
-    for (std::size_t i = 0; i < paths_.size(); ++i) put(static_cast<std::int32_t>(i));
-  }
-
-  /// Runs up to `iterations` neighbourhoods of `group` robots (fewer when `stall` in a row gain
-  /// nothing, or the termination fires). Deterministic for a seed.
-  void improve(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
-    const auto n = static_cast<std::int32_t>(paths_.size());
-    if (n < 2 || horizon_ == 0) return;
-    std::mt19937_64 rng(seed);
-    std::vector<int> tabu(static_cast<std::size_t>(n), -1000000);
-    int idle = 0;
-    for (int it = 0; it < iterations && idle < stall; ++it) {
-      if (termination.should_stop()) return;
-      // The group: the most delayed robot not tried lately and those on its shortest way at
-      // the times it would pass (MAPF-LNS's agent-based neighbourhood), or, every other time,
-      // robots at random.
-      std::vector<std::int32_t> members;
-      std::vector<char> in(static_cast<std::size_t>(n), 0);
-      auto take = [&](std::int32_t r) {
-        if (r != kNone && !in[r] && members.size() < group) {
-          in[r] = 1;
-          members.push_back(r);
-        }
-      };
-      if (it % 2 == 0) {
-        std::int32_t worst = kNone;
-        long best_delay = 0;
-        for (std::int32_t i = 0; i < n; ++i) {
-          const long delay = static_cast<long>(paths_[i].size()) - 1 - dist_[i][robots_[i].start];
-          if (it - tabu[i] < std::min(n, 2 * static_cast<int>(group)) || delay <= best_delay) continue;
-          best_delay = delay;
-          worst = i;
-        }
-        if (worst == kNone) {
-          ++idle;
-          continue;
-        }
-        tabu[worst] = it;
-        take(worst);
-        // Down its distance field from the start, one step a time: who is there then.
-        std::int32_t v = robots_[worst].start;
-        for (std::size_t t = 0; t < horizon_ && members.size() < group; ++t) {
-          take(at(t, v));
-          take(home_owner(v, t));
-          if (v == robots_[worst].goal) break;
-          std::int32_t next = v;
-          for (int d = 0; d < 4; ++d) {
-            if (!(grid_.moves[v] & (1u << d))) continue;
-            const std::int32_t u = grid_.step(v, d);
-            if (dist_[worst][u] < dist_[worst][next]) next = u;
-          }
-          v = next;
-        }
-      }
-      while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
-      std::shuffle(members.begin(), members.end(), rng);
-      std::vector<std::vector<std::int32_t>> before;
-      long old_sum = 0, new_sum = 0;
-      for (std::int32_t r : members) {
-        before.push_back(paths_[r]);
-        old_sum += static_cast<long>(paths_[r].size());
-        take_out(r);
-      }
-      bool ok = true;
-      for (std::int32_t r : members) {
-        std::vector<std::int32_t> path;
-        if (!search(r, termination, path)) {
-          ok = false;
-          break;
-        }
-        paths_[r] = std::move(path);
-        put(r);
-        new_sum += static_cast<long>(paths_[r].size());
-      }
-      if (ok && new_sum < old_sum) {
-        idle = 0;
-        ++kept_;
-      } else {
-        for (std::int32_t r : members) {
-          if (!paths_[r].empty() && placed(r)) take_out(r);
-        }
-        for (std::size_t q = 0; q < members.size(); ++q) {
-          paths_[members[q]] = std::move(before[q]);
-          put(members[q]);
-        }
-        ++idle;
-      }
-      ++iterations_;
-    }
-  }
-
-  const std::vector<std::vector<std::int32_t>>& paths() const { return paths_; }
-  std::size_t iterations() const { return iterations_; }
-  std::size_t kept() const { return kept_; }
-
- private:
-  std::int32_t at(std::size_t t, std::int32_t v) const {
-    if (t < horizon_) {
-      const std::int32_t k = occupant_[t * grid_.size() + static_cast<std::size_t>(v)];
-      if (k != kNone) return k;
-    }
-    return home_owner(v, t);
-  }
-  /// The robot resting at v (its goal) from before time t on, if any.
-  std::int32_t home_owner(std::int32_t v, std::size_t t) const {
-    const std::int32_t since = home_since_[v];
-    return since != kUnreached && static_cast<std::size_t>(since) <= t ? goal_owner(v) : kNone;
-  }
-  std::int32_t goal_owner(std::int32_t v) const { return goal_owner_[v]; }
-  bool placed(std::int32_t r) const { return home_since_[robots_[r].goal] != kUnreached; }
-  void put(std::int32_t r) {
-    const std::vector<std::int32_t>& p = paths_[r];
-    for (std::size_t t = 0; t + 1 < p.size(); ++t) occupant_[t * grid_.size() + static_cast<std::size_t>(p[t])] = r;
-    home_since_[robots_[r].goal] = static_cast<std::int32_t>(p.size() - 1);
-  }
-  void take_out(std::int32_t r) {
-    const std::vector<std::int32_t>& p = paths_[r];
-    for (std::size_t t = 0; t + 1 < p.size(); ++t) {
-      std::int32_t& cell = occupant_[t * grid_.size() + static_cast<std::size_t>(p[t])];
-      if (cell == r) cell = kNone;
-    }
-    home_since_[robots_[r].goal] = kUnreached;
-  }
-  bool may_follow(std::int32_t u, std::int32_t v, std::int32_t w) const {
-    return side_following_ || grid_.direction(u, v) == grid_.direction(v, w);
-  }
-  /// Where robot k is at time t (its path, then its goal).
-  std::int32_t where(std::int32_t k, std::size_t t) const {
-    const std::vector<std::int32_t>& p = paths_[k];
-    return t < p.size() ? p[t] : p.back();
-  }
-  /// Whether robot i may step from v (at t) to u (at t + 1) past everyone placed.
-  bool step_ok(std::int32_t i, std::int32_t v, std::int32_t u, std::size_t t) const {
-    const std::int32_t there_next = at(t + 1, u);
-    if (there_next != kNone && there_next != i) return false;
-    if (u == v) {
-      // Waiting: whoever enters v now must not be behind i (v is i's at t + 1: taken above).
-      return true;
-    }
-    const std::int32_t k = at(t, u);
-    if (k != kNone && k != i) {
-      const std::int32_t w = where(k, t + 1);
-      if (w == v || !may_follow(v, u, w)) return false;  // a swap, or following at right angles
-    }
-    const std::int32_t m = at(t + 1, v);
-    if (m != kNone && m != i) {
-      const std::int32_t x = where(m, t);
-      if (x == u || !may_follow(x, v, u)) return false;
-    }
-    return true;
-  }
-  /// Space-time A* for robot i from its start to resting at its goal, against everyone placed.
-  bool search(std::int32_t i, const Termination& termination, std::vector<std::int32_t>& out) {
-    const std::int32_t start = robots_[i].start, goal = robots_[i].goal;
-    const std::vector<std::int32_t>& h = dist_[i];
-    // The goal is free for good from `free_from` on.
-    std::size_t free_from = 0;
-    for (std::size_t t = horizon_; t-- > 0;) {
-      const std::int32_t k = occupant_[t * grid_.size() + static_cast<std::size_t>(goal)];
-      if (k != kNone && k != i) {
-        free_from = t + 1;
-        break;
-      }
-    }
-    ++stamp_;
-    if (seen_.size() < occupant_.size()) seen_.assign(occupant_.size(), 0);
-    parent_.resize(occupant_.size());
-    using Item = std::tuple<std::size_t, std::size_t, std::int32_t>;  // f, -t (as horizon - t), v
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    auto push = [&](std::int32_t v, std::size_t t, std::int32_t from) {
-      const std::size_t key = t * grid_.size() + static_cast<std::size_t>(v);
-      if (seen_[key] == stamp_) return;
-      seen_[key] = stamp_;
-      parent_[key] = from;
-      open.push({t + static_cast<std::size_t>(h[v]), horizon_ - t, v});
-    };
-    if (at(0, start) != kNone && at(0, start) != i) return false;
-    push(start, 0, kNone);
-    std::size_t expansions = 0;
-    while (!open.empty()) {
-      if ((++expansions & 1023) == 0 && termination.should_stop()) return false;
-      if (expansions > kMaxExpansions + 20 * grid_.size()) return false;
-      const auto [f, back, v] = open.top();
-      open.pop();
-      const std::size_t t = horizon_ - back;
-      if (v == goal && t >= free_from) {
-        out.assign(t + 1, kNone);
-        std::int32_t x = v;
-        for (std::size_t q = t + 1; q-- > 0;) {
-          out[q] = x;
-          x = parent_[q * grid_.size() + static_cast<std::size_t>(x)];
-        }
-        return true;
-      }
-      if (t + 2 >= horizon_) continue;
-      if (step_ok(i, v, v, t)) push(v, t + 1, v);
-      for (int d = 0; d < 4; ++d) {
-        if (!(grid_.moves[v] & (1u << d))) continue;
-        const std::int32_t u = grid_.step(v, d);
-        if (step_ok(i, v, u, t)) push(u, t + 1, v);
-      }
-    }
-    return false;
-  }
-
-  static constexpr std::size_t kMaxEntries = 16'000'000;
-  // A search's states (plus 20 per vertex). Measured in 20 s of improvement (sum of arrival
-  // steps from LaCAM's): room-400 52,042 -> 45,542 at 113,000, -> 30,730 at 250,000, -> 32,873
-  // at a million; warehouse-400 60,927 -> 49,323, 51,518, 57,634 (long aisles: costly
-  // searches, few neighbourhoods); a search that fails costs its whole cap.
-  static constexpr std::size_t kMaxExpansions = 250'000;
-  const Grid& grid_;
-  const std::vector<Located>& robots_;
-  const std::vector<std::vector<std::int32_t>>& dist_;
-  bool side_following_;
-  std::vector<std::vector<std::int32_t>> paths_;
-  std::size_t horizon_ = 0;
-  std::vector<std::int32_t> occupant_;    // [t * vertices + v]: the robot there at t (before its path ends)
-  std::vector<std::int32_t> home_since_;  // per goal vertex: from when its robot rests there
-  std::vector<std::int32_t> goal_owner_;  // per vertex: the robot whose goal it is
-  std::vector<std::uint32_t> seen_;
-  std::vector<std::int32_t> parent_;
-  std::uint32_t stamp_ = 0;
-  std::size_t iterations_ = 0, kept_ = 0;
-};
-
 /// MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, "MAPF-LNS2: Fast repairing for multi-agent path
 /// finding via large neighborhood search", AAAI 2022) on the lattice, for where LaCAM does not
 /// finish (a perfect maze: every corridor one robot wide, robots meeting head on must back away
@@ -802,8 +552,89 @@ class LatticeRepair {
     return total == 0;
   }
 
+  /// MAPF-LNS (Li, Chen, Harabor, Stuckey, Koenig, "Anytime multi-agent path finding via large
+  /// neighborhood search", IJCAI 2021) on a plan without collisions (`paths`), with this
+  /// class's search, which needs memory for the paths only (no time table: a perfect maze's
+  /// ways are thousands of steps long). Groups of `group`: the most delayed robot not tried
+  /// lately and the robots on its shortest way at the times it would pass, or, every other
+  /// time, robots at random; kept where no collision comes back and the sum of arrival steps
+  /// drops. Deterministic for a seed. (A time-expanded A* with a table of every vertex at
+  /// every step did as well on room-400, 27,523 against 27,638 arrival steps from the
+  /// repair's 28,755 in 10 s, and worse elsewhere: warehouse-400 54,403 against 53,756, a
+  /// perfect maze with 100 robots 221,958, nothing kept, against 207,321.)
+  void improve(std::vector<std::vector<std::int32_t>> paths, int iterations, int stall, std::size_t group, std::uint64_t seed,
+               const Termination& termination) {
+    const auto n = static_cast<std::int32_t>(robots_.size());
+    for (std::int32_t r = 0; r < n; ++r) {
+      if (!paths_[r].empty()) take_out(r);
+    }
+    paths_ = std::move(paths);
+    for (std::int32_t r = 0; r < n; ++r) put(r);
+    if (n < 2) return;
+    std::mt19937_64 rng(seed);
+    std::vector<int> tabu(static_cast<std::size_t>(n), -1000000);
+    int idle = 0;
+    for (int it = 0; it < iterations && idle < stall; ++it) {
+      if (termination.should_stop()) return;
+      std::vector<std::int32_t> members;
+      std::vector<char> in(static_cast<std::size_t>(n), 0);
+      auto take = [&](std::int32_t r) {
+        if (r != kNone && !in[r] && members.size() < group) {
+          in[r] = 1;
+          members.push_back(r);
+        }
+      };
+      if (it % 2 == 0) {
+        std::int32_t worst = kNone;
+        long best_delay = 0;
+        for (std::int32_t i = 0; i < n; ++i) {
+          const long delay = static_cast<long>(paths_[i].size()) - 1 - dist_[i][robots_[i].start];
+          if (it - tabu[i] < std::min(n, 2 * static_cast<int>(group)) || delay <= best_delay) continue;
+          best_delay = delay;
+          worst = i;
+        }
+        if (worst == kNone) {
+          ++idle;
+          continue;
+        }
+        tabu[worst] = it;
+        take(worst);
+        const std::vector<std::int32_t> way = shortest_way(worst);
+        for (std::size_t t = 0; t < way.size() && members.size() < group; ++t) take(one_at(static_cast<std::int32_t>(t), way[t]));
+      }
+      while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
+      std::shuffle(members.begin(), members.end(), rng);
+      std::vector<std::vector<std::int32_t>> before;
+      long old_sum = 0, new_sum = 0;
+      for (std::int32_t r : members) {
+        before.push_back(paths_[r]);
+        old_sum += static_cast<long>(paths_[r].size());
+        take_out(r);
+      }
+      for (std::int32_t r : members) {
+        plan(r, termination);
+        put(r);
+        new_sum += static_cast<long>(paths_[r].size());
+      }
+      ++iterations_;
+      std::vector<std::vector<std::int32_t>> partners;
+      if (new_sum < old_sum && count_collisions(partners) == 0) {
+        idle = 0;
+        ++kept_;
+      } else {
+        for (std::int32_t r : members) take_out(r);
+        for (std::size_t q = 0; q < members.size(); ++q) {
+          paths_[members[q]] = std::move(before[q]);
+          put(members[q]);
+        }
+        ++idle;
+      }
+    }
+  }
+
   const std::vector<std::vector<std::int32_t>>& paths() const { return paths_; }
   std::size_t iterations() const { return iterations_; }
+  std::size_t kept() const { return kept_; }
   long collisions() const { return collisions_; }
 
  private:
@@ -1101,7 +932,7 @@ class LatticeRepair {
   std::vector<std::int32_t> head_, next_;
   std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
   std::uint32_t stamp_ = 0;
-  std::size_t iterations_ = 0;
+  std::size_t iterations_ = 0, kept_ = 0;
   long collisions_ = 0;
 };
 
@@ -1320,8 +1151,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     }
   }
   if (params.lns_iterations > 0) {
-    LatticeLns lns(grid, located, dist, result.side_following, std::move(paths));
-    lns.improve(params.lns_iterations, params.lns_stall, params.neighbourhood, mix_seed(params.seed, 0x1a77), termination);
+    LatticeRepair lns(grid, located, dist, result.side_following);
+    lns.improve(std::move(paths), params.lns_iterations, params.lns_stall, params.neighbourhood, mix_seed(params.seed, 0x1a77), termination);
     paths = lns.paths();
     result.lns_iterations = lns.iterations();
     result.lns_kept = lns.kept();

@@ -91,13 +91,16 @@ struct SpaceTimeParams {
   double lookup_window = 8.0;
   /// Where every start and goal lies on one square lattice wider than the largest robot and no
   /// robot has an acceleration limit (the MAPF benchmark maps, MovingAI instances), plan the
-  /// robots on that lattice first, all in step (LaCAM over PIBT, Okumura 2023), within
-  /// `lattice_share` of the time left: a plan kept where prioritized planning fails or runs out
-  /// of `prioritized_share` of the time then left (dense maps: 1,000 robots on a 64 x 64 room
-  /// map), or where its sum of arrival times is lower.
+  /// robots on that lattice first, all in step (LaCAM over PIBT, Okumura 2023, and MAPF-LNS2's
+  /// repair where LaCAM runs out), within `lattice_share` of the time left: a plan kept where
+  /// prioritized planning fails or runs out of `prioritized_share` of the time then left (dense
+  /// maps: 1,000 robots on a 64 x 64 room map; perfect mazes), or where its sum of arrival
+  /// times is lower.
   bool lattice = true;
-  /// Shares of the time left, in (0, 1].
-  double lattice_share = 0.25;
+  /// Shares of the time left, in (0, 1]. The lattice's is half: it ends early wherever it
+  /// finishes (0.1 s for 100 robots on the room map), and the repair on a perfect 128 x 128
+  /// maze with 100 robots takes 2-25 s of the 45 s that `auto` leaves it at the default limit.
+  double lattice_share = 0.5;
   double prioritized_share = 0.5;
   /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
   int ramp_slices = 4;
