@@ -713,8 +713,8 @@ class LatticeRepair {
     std::int32_t t = 0;
     auto add = [&](std::int32_t from, std::int32_t to, bool taken) {
       if (from > to) return;
-      if (!out.empty() && out.back().taken == taken && out.back().to + 1 == from) {
-        out.back().to = to;
+      if (!out.empty() && out.back().taken == taken && out.back().to + 1 >= from) {
+        out.back().to = std::max(out.back().to, to);  // (two robots there at one time: one run)
       } else {
         out.push_back({from, to, taken});
       }
