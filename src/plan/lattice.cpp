@@ -519,19 +519,8 @@ class LatticeRepair {
         }
       }
       while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
-      std::shuffle(members.begin(), members.end(), rng);
-      std::vector<std::vector<std::int32_t>> before;
-      long old_sum = 0, new_sum = 0;
-      for (std::int32_t r : members) {
-        before.push_back(paths_[r]);
-        old_sum += static_cast<long>(paths_[r].size());
-        take_out(r);
-      }
-      for (std::int32_t r : members) {
-        plan(r, termination);
-        put(r);
-        new_sum += static_cast<long>(paths_[r].size());
-      }
+      Replanned group_paths = replan(members, rng, termination);
+      const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
       std::vector<std::vector<std::int32_t>> new_partners;
       std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
       const long now = count_collisions(new_partners);
@@ -541,11 +530,7 @@ class LatticeRepair {
         partners = std::move(new_partners);
       } else {
         hit_ = std::move(hits_before);
-        for (std::int32_t r : members) take_out(r);
-        for (std::size_t q = 0; q < members.size(); ++q) {
-          paths_[members[q]] = std::move(before[q]);
-          put(members[q]);
-        }
+        restore(members, group_paths.before);
       }
     }
     collisions_ = total;
@@ -603,30 +588,15 @@ class LatticeRepair {
         for (std::size_t t = 0; t < way.size() && members.size() < group; ++t) take(one_at(static_cast<std::int32_t>(t), way[t]));
       }
       while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
-      std::shuffle(members.begin(), members.end(), rng);
-      std::vector<std::vector<std::int32_t>> before;
-      long old_sum = 0, new_sum = 0;
-      for (std::int32_t r : members) {
-        before.push_back(paths_[r]);
-        old_sum += static_cast<long>(paths_[r].size());
-        take_out(r);
-      }
-      for (std::int32_t r : members) {
-        plan(r, termination);
-        put(r);
-        new_sum += static_cast<long>(paths_[r].size());
-      }
+      Replanned group_paths = replan(members, rng, termination);
+      const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
       ++iterations_;
       std::vector<std::vector<std::int32_t>> partners;
       if (new_sum < old_sum && count_collisions(partners) == 0) {
         idle = 0;
         ++kept_;
       } else {
-        for (std::int32_t r : members) take_out(r);
-        for (std::size_t q = 0; q < members.size(); ++q) {
-          paths_[members[q]] = std::move(before[q]);
-          put(members[q]);
-        }
+        restore(members, group_paths.before);
         ++idle;
       }
     }
@@ -686,6 +656,35 @@ class LatticeRepair {
       if (it != list.end() && it->second == r) list.erase(it);
     }
     home_since_[robots_[r].goal] = kUnreached;
+  }
+  /// A group's paths before it was replanned, and the sums of its paths' lengths before and after.
+  struct Replanned {
+    std::vector<std::vector<std::int32_t>> before;
+    long old_sum = 0, new_sum = 0;
+  };
+  /// Replans `members` one after another in random order, each against everyone else.
+  Replanned replan(std::vector<std::int32_t>& members, std::mt19937_64& rng, const Termination& termination) {
+    Replanned out;
+    std::shuffle(members.begin(), members.end(), rng);
+    for (std::int32_t r : members) {
+      out.before.push_back(paths_[r]);
+      out.old_sum += static_cast<long>(paths_[r].size());
+      take_out(r);
+    }
+    for (std::int32_t r : members) {
+      plan(r, termination);
+      put(r);
+      out.new_sum += static_cast<long>(paths_[r].size());
+    }
+    return out;
+  }
+  /// Puts the group's earlier paths back.
+  void restore(const std::vector<std::int32_t>& members, std::vector<std::vector<std::int32_t>>& before) {
+    for (std::int32_t r : members) take_out(r);
+    for (std::size_t q = 0; q < members.size(); ++q) {
+      paths_[members[q]] = std::move(before[q]);
+      put(members[q]);
+    }
   }
   /// Robot r's shortest way (down its distance field, the first direction on ties).
   std::vector<std::int32_t> shortest_way(std::int32_t r) const {
