@@ -1163,6 +1163,23 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     result.status = SpaceTimeStatus::kSolved;
     return result;
   }
+  // On a lattice (every start and goal on one, wider than the largest robot, no acceleration
+  // limits: the MAPF benchmark maps), the lattice planner's plan first (it needs no roadmap),
+  // within its share of the time: a fallback where prioritized planning below fails or runs out
+  // of its own share (dense rooms, 1,000 robots; perfect mazes), and kept where its sum of
+  // arrival times is lower.
+  std::optional<lattice::Result> grid;
+  if (!initial && params.lattice && n > 1) {
+    const auto t_lattice = std::chrono::steady_clock::now();
+    lattice::Params lp;
+    lp.seed = params.seed;
+    lp.lns_iterations = 0;  // improved below only where it is kept
+    grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
+    result.lattice_seconds = since(t_lattice);
+    result.lattice_outcome = lattice_outcome(*grid);
+    result.lattice_repair_iterations = grid->repair_iterations;
+    if (grid->outcome != lattice::Outcome::kSolved) grid.reset();
+  }
   // Roadmaps, one per robot size, and each robot's graph: built once per SpaceTimeMaps.
   auto t0 = std::chrono::steady_clock::now();
   SpaceTimeMaps own;
@@ -1174,7 +1191,19 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     return result;
   };
   if (!m.built) {
-    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) return timed_out(0, why);
+    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) {
+      if (!grid) return timed_out(0, why);
+      // No time left for the roadmaps: the lattice plan as it is.
+      result.lattice_plan = true;
+      result.planned.assign(n, true);
+      result.trajectories = std::move(grid->trajectories);
+      for (const Trajectory& t : result.trajectories) {
+        result.sum_of_arrivals += arrival_of(t);
+        result.makespan = std::max(result.makespan, arrival_of(t));
+      }
+      result.status = SpaceTimeStatus::kSolved;
+      return result;
+    }
   }
   std::map<double, Roadmap>& roadmaps = m.roadmaps;
   std::vector<RobotInfo>& robots = m.robots;
@@ -1208,22 +1237,6 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     current = *initial;
     for (std::size_t i = 0; i < n; ++i) reservations.set(static_cast<std::uint32_t>(i), segments_of(current[i], robots[i].radius, static_cast<std::uint32_t>(i)));
   } else {
-    // On a lattice (every start and goal on one, wider than the largest robot, no acceleration
-    // limits: the MAPF benchmark maps), LaCAM's plan first, within its share of the time: a
-    // fallback where prioritized planning below fails or runs out of its own share (dense
-    // rooms, 1,000 robots), and kept where its sum of arrival times is lower.
-    std::optional<lattice::Result> grid;
-    if (params.lattice && n > 1) {
-      const auto t_lattice = std::chrono::steady_clock::now();
-      lattice::Params lp;
-      lp.seed = params.seed;
-      lp.lns_iterations = 0;  // improved below only where it is kept
-      grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
-      result.lattice_seconds = since(t_lattice);
-      result.lattice_outcome = lattice_outcome(*grid);
-      result.lattice_repair_iterations = grid->repair_iterations;
-      if (grid->outcome != lattice::Outcome::kSolved) grid.reset();
-    }
     const Termination prioritized_share = grid ? required.within(params.prioritized_share * required.remaining_seconds()) : required;
     auto prioritized = [&](const Termination& required) -> std::optional<SpaceTimeResult> {
       // The priority order: robots whose start lies on many others' shortest paths first (they
