@@ -375,6 +375,31 @@ TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {
   }
 }
 
+TEST(Lattice, StartFromMustBeAPlanOfTheLattice) {
+  // The improvement from an earlier result's paths; paths that are not a plan on this lattice
+  // (a robot jumping, one robot too few, a path ending off its goal) are refused.
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(20, 0.4, 0.49));
+  const lattice::Result first = lattice::plan_pibt(s, quick(), {});
+  ASSERT_EQ(first.outcome, lattice::Outcome::kSolved);
+  lattice::Params p = quick();
+  p.lns_iterations = 5;
+  p.start_from = &first.paths;
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, lattice::plan_pibt(s, p, {}));
+  std::size_t longest = 0;
+  for (std::size_t k = 0; k < first.paths.size(); ++k) {
+    if (first.paths[k].size() > first.paths[longest].size()) longest = k;
+  }
+  ASSERT_GE(first.steps, 10u);
+  std::vector<std::vector<std::int32_t>> jump = first.paths, fewer = first.paths, off = first.paths;
+  jump[longest].erase(jump[longest].begin() + 1, jump[longest].end() - 1);  // from its start straight to its goal
+  fewer.pop_back();
+  off[longest].pop_back();
+  for (const auto* bad : {&jump, &fewer, &off}) {
+    p.start_from = bad;
+    EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument);
+  }
+}
+
 TEST(Lattice, StopsWhenTold) {
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kRoom, params(1000, 0.4, 0.4));
   std::atomic<bool> stop{true};

@@ -17,7 +17,6 @@
 #include <random>
 #include <stdexcept>
 #include <tuple>
-#include <unordered_map>
 #include <unordered_set>
 
 namespace cpsm::lattice {
@@ -1086,13 +1085,18 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   result.side_following = 2 * r_max < h / std::sqrt(2.0) * (1 - 1e-6);
   std::vector<std::vector<std::int32_t>> paths;
   if (params.start_from) {
-    // A plan of an earlier run on this lattice, to improve: checked to be one.
+    // A plan of an earlier run on this lattice, to improve: checked to be one (each robot from
+    // its start to its goal, a step or a wait at a time).
     paths = *params.start_from;
     bool fits = paths.size() == n;
     for (std::size_t k = 0; fits && k < n; ++k) {
       const auto& p = paths[k];
       fits = !p.empty() && p.front() == located[k].start && p.back() == located[k].goal;
       for (std::size_t t = 0; fits && t < p.size(); ++t) fits = p[t] >= 0 && static_cast<std::size_t>(p[t]) < grid.size();
+      for (std::size_t t = 1; fits && t < p.size(); ++t) {
+        const int d = grid.direction(p[t - 1], p[t]);  // (3 for any vertex not next to it: checked by the step)
+        fits = p[t] == p[t - 1] || ((grid.moves[p[t - 1]] & (1u << d)) && grid.step(p[t - 1], d) == p[t]);
+      }
     }
     if (!fits) throw std::invalid_argument("lattice::plan_pibt: start_from is not a plan of this scenario's lattice");
   } else {

@@ -1191,19 +1191,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     return result;
   };
   if (!m.built) {
-    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) {
-      if (!grid) return timed_out(0, why);
-      // No time left for the roadmaps: the lattice plan as it is.
-      result.lattice_plan = true;
-      result.planned.assign(n, true);
-      result.trajectories = std::move(grid->trajectories);
-      for (const Trajectory& t : result.trajectories) {
-        result.sum_of_arrivals += arrival_of(t);
-        result.makespan = std::max(result.makespan, arrival_of(t));
-      }
-      result.status = SpaceTimeStatus::kSolved;
-      return result;
-    }
+    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) return timed_out(0, why);
   }
   std::map<double, Roadmap>& roadmaps = m.roadmaps;
   std::vector<RobotInfo>& robots = m.robots;

@@ -143,8 +143,9 @@ struct SpaceTimeResult {
   /// Where the lattice plan stands alone (prioritized planning failed or ran out): its
   /// improvement on the lattice, neighbourhoods replanned and kept.
   std::size_t lattice_lns_iterations = 0, lattice_lns_kept = 0;
-  /// Where LaCAM ran out of its successors (a perfect maze): the neighbourhoods of the lattice
-  /// planner's repair (MAPF-LNS2) until no collision was left, or until it stopped.
+  /// The neighbourhoods of the lattice planner's repair (MAPF-LNS2; it runs where LaCAM runs
+  /// out of its successors, as on a perfect maze, and beside LaCAM's plan) until no collision
+  /// was left, or until it stopped.
   std::size_t lattice_repair_iterations = 0;
   std::size_t lns_iterations = 0;    ///< neighbourhoods replanned
   std::size_t lns_improvements = 0;  ///< of those, kept
