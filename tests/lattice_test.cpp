@@ -347,8 +347,28 @@ TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {
   const lattice::Result r = lattice::plan_pibt(s, repair_only(), {});
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
   EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound);
-  EXPECT_EQ(r.repair_iterations, static_cast<std::size_t>(repair_only().repair_stall));
+  // Every 64 idle neighbourhoods the first pass is planned again (in the other order, then in
+  // this one with its ties drawn anew), and that counts as idle too.
+  EXPECT_GT(r.repair_restarts, 0u);
+  EXPECT_EQ(r.repair_iterations + r.repair_restarts, static_cast<std::size_t>(repair_only().repair_stall));
   EXPECT_NE(r.why.find("repair left 1 collisions"), std::string::npos) << r.why;
+}
+
+TEST(Lattice, FirstPassInTheGoalsOrderOnMazes) {
+  // On mazes (a perfect one, and with 5% of the walls opened), a robot resting at its goal
+  // blocks everyone whose way passes it: planned after those, the first pass of 100 robots
+  // leaves few collisions (in the starts' and goals' counts alone: 57-98 on seeds 1-4).
+  for (const double loops : {0.0, 0.05}) {
+    for (const std::uint64_t seed : {1, 2, 3, 4}) {
+      scenes::MapfParams mp = params(100, 0.4, 0.49, seed);
+      mp.maze_loops = loops;
+      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, mp);
+      lattice::Params p = repair_only();
+      p.repair_iterations = 1;
+      const lattice::Result r = lattice::plan_pibt(s, p, Termination::after_seconds(60));
+      EXPECT_LE(r.repair_first_collisions, 20u) << s.source;
+    }
+  }
 }
 
 TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {

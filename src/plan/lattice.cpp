@@ -15,6 +15,7 @@
 #include <deque>
 #include <queue>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_set>
@@ -449,6 +450,32 @@ class LatticeRepair {
     runs_.resize(grid_.size());
     run_node_.resize(grid_.size());
     runs_stamp_.assign(grid_.size(), 0);
+    // Loops of the lattice (edges - vertices + components) per vertex: 0 on a perfect maze,
+    // 0.57-0.78 on the benchmark's rooms, random grids and warehouses.
+    std::size_t edges = 0, components = 0;
+    for (const std::uint8_t m : grid_.moves) edges += static_cast<std::size_t>(std::popcount(m));
+    edges /= 2;
+    std::vector<char> seen(grid_.size(), 0);
+    std::vector<std::int32_t> stack;
+    for (std::size_t v0 = 0; v0 < grid_.size(); ++v0) {
+      if (seen[v0]) continue;
+      ++components;
+      seen[v0] = 1;
+      stack.assign(1, static_cast<std::int32_t>(v0));
+      while (!stack.empty()) {
+        const std::int32_t x = stack.back();
+        stack.pop_back();
+        for (int d = 0; d < 4; ++d) {
+          if (!(grid_.moves[x] & (1u << d))) continue;
+          const std::int32_t u = grid_.step(x, d);
+          if (!seen[u]) {
+            seen[u] = 1;
+            stack.push_back(u);
+          }
+        }
+      }
+    }
+    corridors_ = 4 * (edges + components - std::min(edges + components, grid_.size())) < grid_.size();
   }
 
   /// Plans every robot, then repairs until no collision is left (true), `iterations`
@@ -457,21 +484,7 @@ class LatticeRepair {
   bool run(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
     const auto n = static_cast<std::int32_t>(robots_.size());
     std::mt19937_64 rng(seed);
-    std::vector<std::int32_t> order(static_cast<std::size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::shuffle(order.begin(), order.end(), rng);
-    // The order (in the spirit of the issue's heuristic): robots whose starts many others' ways
-    // pass first (they get out of the way), robots whose goals many others' ways pass last
-    // (they arrive after those went by).
-    {
-      std::vector<std::int32_t> passing(grid_.size(), 0);
-      for (std::int32_t r = 0; r < n; ++r) {
-        for (const std::int32_t v : shortest_way(r)) ++passing[v];
-      }
-      std::vector<std::int32_t> key(static_cast<std::size_t>(n));
-      for (std::int32_t r = 0; r < n; ++r) key[r] = passing[robots_[r].goal] - passing[robots_[r].start];
-      std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
-    }
+    std::vector<std::int32_t> order = planning_order(rng, corridors_);
     for (std::int32_t r : order) {
       if (termination.should_stop()) return false;
       plan(r, termination);
@@ -479,9 +492,29 @@ class LatticeRepair {
     }
     std::vector<std::vector<std::int32_t>> partners;
     long total = count_collisions(partners);
+    first_collisions_ = total;
     int idle = 0;
+    // Where the lattice has few loops and the collisions stop dropping, the plan is stuck in
+    // its order's local minimum (on a perfect maze: two robots meeting head on in a trunk
+    // corridor, every pocket before it taken): planned again from scratch, in the other order,
+    // or in this one with its ties drawn anew. (Not on open maps: with 1,000 robots there the
+    // repair's progress comes in long idle stretches, and a new start lost it.)
+    const int restart_after = corridors_ ? 64 : stall + 1;
     for (int it = 0; it < iterations && idle < stall && total > 0; ++it) {
       if (termination.should_stop()) break;
+      if (idle > 0 && idle % restart_after == 0 && idle + restart_after <= stall) {
+        ++restarts_;
+        for (std::int32_t r = 0; r < n; ++r) take_out(r);
+        order = planning_order(rng, restarts_ % 2 == 0 ? corridors_ : !corridors_);
+        for (std::int32_t r : order) {
+          if (termination.should_stop()) break;
+          plan(r, termination);
+          put(r);
+        }
+        total = count_collisions(partners);
+        ++idle;
+        continue;
+      }
       ++iterations_;
       // The group: a colliding robot at random, then robots it collides with (and theirs, by a
       // breadth-first walk over the collisions), then robots at random.
@@ -502,6 +535,36 @@ class LatticeRepair {
         std::vector<std::int32_t> next = partners[members[q]];
         std::shuffle(next.begin(), next.end(), rng);
         for (std::int32_t k : next) take(k);
+      }
+      // Then, every other time, the robots near the first one's collision: breadth first from
+      // its vertex up to kNearby steps, whoever rests there or passes from 4 kNearby steps
+      // before until kNearby after (those who took the pockets where one of the pair could
+      // have waited).
+      if (it % 2 == 1 && hit_[members[0]].first >= 0) {
+        const auto [when, where_hit] = hit_[members[0]];
+        if (near_depth_.size() < grid_.size()) near_depth_.assign(grid_.size(), -1);
+        near_depth_[where_hit] = 0;
+        std::vector<std::int32_t> queue{where_hit};
+        for (std::size_t q = 0; q < queue.size() && members.size() < group; ++q) {
+          const std::int32_t x = queue[q];
+          const std::int32_t resting = home_owner(x, when + kNearby);
+          if (resting != kNone) take(resting);
+          const auto& list = occupants_[x];
+          for (auto e = std::lower_bound(list.begin(), list.end(), std::pair{when - 4 * kNearby, kNone});
+               e != list.end() && e->first <= when + kNearby; ++e) {
+            take(e->second);
+          }
+          if (near_depth_[x] == kNearby) continue;
+          for (int d = 0; d < 4; ++d) {
+            if (!(grid_.moves[x] & (1u << d))) continue;
+            const std::int32_t u = grid_.step(x, d);
+            if (near_depth_[u] < 0) {
+              near_depth_[u] = near_depth_[x] + 1;
+              queue.push_back(u);
+            }
+          }
+        }
+        for (const std::int32_t x : queue) near_depth_[x] = -1;
       }
       // Then the robots near a collision of one of them, in space and time: a random walk from
       // it (LNS2's way to fill a small group), taking whoever is there then.
@@ -534,6 +597,63 @@ class LatticeRepair {
     }
     collisions_ = total;
     return total == 0;
+  }
+
+  /// The order of the first pass (ties drawn by `rng`). `by_goals` (where the lattice has few
+  /// loops): a robot whose goal lies on another's shortest way after that one, as far as these
+  /// come without a cycle (a robot resting at its goal blocks those who pass it for ever; in a
+  /// tree of corridors there is no way round), cycles broken where the fewest wait; among
+  /// equals, and without `by_goals`, robots whose starts many ways pass first (they get out of
+  /// the way) and those whose goals many pass last. (On perfect mazes with 100 robots the first
+  /// pass then leaves 3-10 collisions instead of 57-98; on open maps the repair's sums came out
+  /// 3-4% higher, so there it stays the second choice.)
+  std::vector<std::int32_t> planning_order(std::mt19937_64& rng, bool by_goals) const {
+    const auto n = static_cast<std::int32_t>(robots_.size());
+    std::vector<std::int32_t> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<std::vector<std::int32_t>> ways(static_cast<std::size_t>(n));
+    std::vector<std::int32_t> passing(grid_.size(), 0);
+    for (std::int32_t r = 0; r < n; ++r) {
+      ways[r] = shortest_way(r);
+      for (const std::int32_t v : ways[r]) ++passing[v];
+    }
+    std::vector<std::int32_t> key(static_cast<std::size_t>(n));
+    for (std::int32_t r = 0; r < n; ++r) key[r] = passing[robots_[r].goal] - passing[robots_[r].start];
+    std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+    if (!by_goals) return order;
+    // after[b]: the robots whose goals b's way passes; Kahn's order, by (robots still to come
+    // before, rank in the order above).
+    std::vector<std::int32_t> goal_of(grid_.size(), kNone);
+    for (std::int32_t r = 0; r < n; ++r) goal_of[robots_[r].goal] = r;
+    std::vector<std::vector<std::int32_t>> after(static_cast<std::size_t>(n));
+    std::vector<std::int32_t> before(static_cast<std::size_t>(n), 0), rank(static_cast<std::size_t>(n));
+    for (std::int32_t b = 0; b < n; ++b) {
+      for (const std::int32_t v : ways[b]) {
+        const std::int32_t a = goal_of[v];
+        if (a != kNone && a != b) {
+          after[b].push_back(a);
+          ++before[a];
+        }
+      }
+    }
+    for (std::int32_t q = 0; q < n; ++q) rank[order[q]] = q;
+    std::set<std::pair<std::int32_t, std::int32_t>> ready;  // (before, rank)
+    for (std::int32_t r = 0; r < n; ++r) ready.insert({before[r], rank[r]});
+    std::vector<std::int32_t> out;
+    out.reserve(static_cast<std::size_t>(n));
+    while (!ready.empty()) {
+      const std::int32_t r = order[ready.begin()->second];
+      ready.erase(ready.begin());
+      out.push_back(r);
+      before[r] = kNone;
+      for (const std::int32_t a : after[r]) {
+        if (before[a] == kNone) continue;
+        ready.erase({before[a], rank[a]});
+        ready.insert({--before[a], rank[a]});
+      }
+    }
+    return out;
   }
 
   /// MAPF-LNS (Li, Chen, Harabor, Stuckey, Koenig, "Anytime multi-agent path finding via large
@@ -604,7 +724,9 @@ class LatticeRepair {
   const std::vector<std::vector<std::int32_t>>& paths() const { return paths_; }
   std::size_t iterations() const { return iterations_; }
   std::size_t kept() const { return kept_; }
+  std::size_t restarts() const { return restarts_; }
   long collisions() const { return collisions_; }
+  long first_collisions() const { return first_collisions_; }
 
  private:
   static constexpr std::int32_t kForever = std::numeric_limits<std::int32_t>::max() / 4;  // room to add to
@@ -769,15 +891,25 @@ class LatticeRepair {
     std::vector<Node>& nodes = nodes_;
     nodes.clear();
     // Collisions first, then f = t + h (both in one key), later arrivals first among equals.
-    using Item = std::tuple<std::int64_t, std::int32_t, std::int32_t>;  // key, -t, node (or -1 - node: an arrival)
+    // Where the way is 256 steps or longer, f is rounded up to a quantum of h / 128 steps and
+    // taken no sooner than the step after the last robot passes the goal (an arrival before it
+    // costs a collision), and among equals the node nearest the goal comes first: a robot that
+    // must wait long (on a perfect maze, for dozens to pass its goal) then heads for the goal
+    // within a quantum instead of expanding every node a step earlier (on perfect mazes with
+    // 100 robots half the expansions), for at most a quantum of arrival steps.
+    using Item = std::tuple<std::int64_t, std::int32_t, std::int32_t>;  // key, tie-break, node (or -1 - node: an arrival)
     constexpr std::int64_t W = std::int64_t{1} << 32;
+    const std::int64_t quantum = std::max<std::int32_t>(1, h[start] / 128);
+    const bool long_way = quantum > 1;
+    const std::int64_t earliest = long_way ? last_passing + 1 : 0;
+    auto rounded = [&](std::int64_t f) { return (f + quantum - 1) / quantum * quantum; };
     std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
     auto push = [&](std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
       std::int32_t& slot = run_node_[v][static_cast<std::size_t>(q)];
       if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
       slot = static_cast<std::int32_t>(nodes.size());  // (a new node where bettered: the old one's children keep theirs)
       nodes.push_back({v, q, t, parent, c});
-      open.push({W * c + t + h[v], -t, slot});
+      open.push({W * c + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot});
     };
     {
       const std::vector<Run>& here = runs(start);
@@ -790,7 +922,7 @@ class LatticeRepair {
     while (!open.empty()) {
       if ((++expansions & 255) == 0 && termination.should_stop()) break;
       if (expansions > kMaxExpansions) break;
-      const auto [key, minus_t, id] = open.top();
+      const auto [key, tie, id] = open.top();
       open.pop();
       if (id < 0) {
         done = -1 - id;
@@ -801,7 +933,7 @@ class LatticeRepair {
       if (run_node_[node.v][static_cast<std::size_t>(node.run)] != id) continue;  // bettered since
       const Run run = runs(node.v)[node.run];
       // Arriving at the goal and staying: the collisions of the taken steps after.
-      if (node.v == goal) open.push({W * (c + rest_after(node.t)) + node.t, -node.t, -1 - id});
+      if (node.v == goal) open.push({W * (c + rest_after(node.t)) + rounded(node.t), long_way ? -1 : -node.t, -1 - id});
       for (int d = 0; d < 4; ++d) {
         if (!(grid_.moves[node.v] & (1u << d))) continue;
         const std::int32_t u = grid_.step(node.v, d);
@@ -915,6 +1047,7 @@ class LatticeRepair {
   }
 
   static constexpr std::size_t kMaxExpansions = 200'000;
+  static constexpr std::int32_t kNearby = 16;  // the nearby neighbourhood's reach, steps
   const Grid& grid_;
   const std::vector<Located>& robots_;
   const std::vector<std::vector<std::int32_t>>& dist_;
@@ -928,10 +1061,12 @@ class LatticeRepair {
   std::vector<std::uint32_t> runs_stamp_;
   std::vector<Node> nodes_;
   std::vector<std::int32_t> head_, next_;
+  std::vector<std::int32_t> near_depth_;  // per vertex: steps from the collision (the nearby neighbourhood)
   std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
   std::uint32_t stamp_ = 0;
-  std::size_t iterations_ = 0, kept_ = 0;
-  long collisions_ = 0;
+  bool corridors_ = false;  // fewer than one loop per 4 vertices: the first pass in the goals' order
+  std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
+  long collisions_ = 0, first_collisions_ = 0;
 };
 
 }  // namespace
@@ -1126,6 +1261,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       const bool repaired = repair.run(params.repair_iterations, params.repair_stall, params.neighbourhood, mix_seed(params.seed, 0x2e9a), termination);
       result.repair_iterations = repair.iterations();
       result.repair_collisions = static_cast<std::size_t>(repair.collisions());
+      result.repair_restarts = repair.restarts();
+      result.repair_first_collisions = static_cast<std::size_t>(repair.first_collisions());
       if (repaired) {
         for (const auto& p : repair.paths()) {
           result.repair_sum += p.size() - 1;

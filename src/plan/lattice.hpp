@@ -97,6 +97,8 @@ struct Result {
   std::size_t lacam_successors = 0;      ///< successor configurations LaCAM asked PIBT for
   bool repaired = false;                 ///< the repair's plan kept (before the improvement)
   std::size_t repair_iterations = 0, repair_collisions = 0;  ///< the repair's neighbourhoods, and collisions left
+  std::size_t repair_restarts = 0;       ///< first passes planned again where the repair stalled
+  std::size_t repair_first_collisions = 0;  ///< collisions the repair's first pass left
   std::vector<std::vector<std::int32_t>> paths;  ///< per robot, its lattice vertex at each step (for `Params::start_from`)
 };
 
