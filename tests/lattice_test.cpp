@@ -183,6 +183,33 @@ TEST(Lattice, OneCellCorridorWithAPocket) {
     // Eight steps each alone; one waits in the pocket for the other to pass (no more than 3x).
     EXPECT_GE(r.steps, 9u) << s.source;
     EXPECT_LE(r.steps, 24u) << s.source;
+    // A tree: the repair first, which gives up (robots planned one after the other never find
+    // this), then LaCAM.
+    EXPECT_FALSE(r.repaired) << s.source;
+    EXPECT_GT(r.repair_iterations, 0u) << s.source;
+    EXPECT_GT(r.lacam_successors, 0u) << s.source;
+  }
+}
+
+TEST(Lattice, RepairFirstOnMazesLacamFirstOnOpenMaps) {
+  // Mazes (perfect, and with 10% of the walls opened) of 20 and 60 robots: the repair solves,
+  // LaCAM never runs. Rooms, random grids and warehouses: LaCAM first.
+  for (const double loops : {0.0, 0.1}) {
+    for (const int robots : {20, 60}) {
+      scenes::MapfParams mp = params(robots, 0.4, 0.49, 3);
+      mp.maze_loops = loops;
+      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, mp);
+      const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(120));
+      EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+      EXPECT_TRUE(r.repaired) << s.source;
+      EXPECT_EQ(r.lacam_successors, 0u) << s.source;
+    }
+  }
+  for (const scenes::MapFamily family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+    const Scenario s = scenes::mapf_scene(family, params(40, 0.4, 0.49, 3));
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(60));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    EXPECT_GT(r.lacam_successors, 0u) << s.source;
   }
 }
 

@@ -426,6 +426,35 @@ class Lacam {
   std::size_t successors() const { return successors_; }
 };
 
+/// Fewer than one loop per four vertices (loops: edges - vertices + components): 0 on a perfect
+/// maze, 0.57-0.78 on the benchmark's rooms, random grids and warehouses.
+bool few_loops(const Grid& grid) {
+  std::size_t edges = 0, components = 0;
+  for (const std::uint8_t m : grid.moves) edges += static_cast<std::size_t>(std::popcount(m));
+  edges /= 2;
+  std::vector<char> seen(grid.size(), 0);
+  std::vector<std::int32_t> stack;
+  for (std::size_t v0 = 0; v0 < grid.size(); ++v0) {
+    if (seen[v0]) continue;
+    ++components;
+    seen[v0] = 1;
+    stack.assign(1, static_cast<std::int32_t>(v0));
+    while (!stack.empty()) {
+      const std::int32_t x = stack.back();
+      stack.pop_back();
+      for (int d = 0; d < 4; ++d) {
+        if (!(grid.moves[x] & (1u << d))) continue;
+        const std::int32_t u = grid.step(x, d);
+        if (!seen[u]) {
+          seen[u] = 1;
+          stack.push_back(u);
+        }
+      }
+    }
+  }
+  return 4 * (edges + components - std::min(edges + components, grid.size())) < grid.size();
+}
+
 /// MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, "MAPF-LNS2: Fast repairing for multi-agent path
 /// finding via large neighborhood search", AAAI 2022) on the lattice, for where LaCAM does not
 /// finish (a perfect maze: every corridor one robot wide, robots meeting head on must back away
@@ -450,32 +479,7 @@ class LatticeRepair {
     runs_.resize(grid_.size());
     run_node_.resize(grid_.size());
     runs_stamp_.assign(grid_.size(), 0);
-    // Loops of the lattice (edges - vertices + components) per vertex: 0 on a perfect maze,
-    // 0.57-0.78 on the benchmark's rooms, random grids and warehouses.
-    std::size_t edges = 0, components = 0;
-    for (const std::uint8_t m : grid_.moves) edges += static_cast<std::size_t>(std::popcount(m));
-    edges /= 2;
-    std::vector<char> seen(grid_.size(), 0);
-    std::vector<std::int32_t> stack;
-    for (std::size_t v0 = 0; v0 < grid_.size(); ++v0) {
-      if (seen[v0]) continue;
-      ++components;
-      seen[v0] = 1;
-      stack.assign(1, static_cast<std::int32_t>(v0));
-      while (!stack.empty()) {
-        const std::int32_t x = stack.back();
-        stack.pop_back();
-        for (int d = 0; d < 4; ++d) {
-          if (!(grid_.moves[x] & (1u << d))) continue;
-          const std::int32_t u = grid_.step(x, d);
-          if (!seen[u]) {
-            seen[u] = 1;
-            stack.push_back(u);
-          }
-        }
-      }
-    }
-    corridors_ = 4 * (edges + components - std::min(edges + components, grid_.size())) < grid_.size();
+    corridors_ = few_loops(grid_);
   }
 
   /// Plans every robot, then repairs until no collision is left (true), `iterations`
@@ -1235,56 +1239,75 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     }
     if (!fits) throw std::invalid_argument("lattice::plan_pibt: start_from is not a plan of this scenario's lattice");
   } else {
-    // LaCAM within its successors; then the repair, where LaCAM ran out of them (or of
-    // memory), and also where it solved (unless told not to): the repair's plan is kept where
-    // its sum of arrival steps is lower, if it finishes in time.
-    const std::size_t budget = params.lacam_successors > 0 ? params.lacam_successors : 10'000 + 20 * static_cast<std::size_t>(longest);
-    Lacam lacam(grid, located, dist, result.side_following, mix_seed(params.seed, 0x9b1b7), params.max_stored, budget);
-    Outcome outcome = Outcome::kNotFound;
-    const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
-    result.lacam_successors = lacam.successors();
-    if (outcome == Outcome::kSolved) {
-      // Each robot's path: its vertex at every step until its last arrival at its goal.
-      paths.resize(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        std::size_t last = configs.size() - 1;
-        while (last > 0 && configs[last - 1][k] == located[k].goal) --last;
-        for (std::size_t t = 0; t <= last; ++t) paths[k].push_back(configs[t][k]);
-        result.lacam_sum += paths[k].size() - 1;
-      }
-      result.lacam_steps = configs.size() - 1;
-    }
-    const bool ran_out = outcome == Outcome::kNotFound && lacam.out_of_memory_;
-    if (params.repair_iterations > 0 && (ran_out || (outcome == Outcome::kSolved && params.repair_when_solved)) &&
-        !termination.should_stop()) {
+    // The repair, its figures in `result`: its paths where it leaves no collision.
+    auto repair = [&]() -> std::optional<std::vector<std::vector<std::int32_t>>> {
       LatticeRepair repair(grid, located, dist, result.side_following);
       const bool repaired = repair.run(params.repair_iterations, params.repair_stall, params.neighbourhood, mix_seed(params.seed, 0x2e9a), termination);
       result.repair_iterations = repair.iterations();
       result.repair_collisions = static_cast<std::size_t>(repair.collisions());
       result.repair_restarts = repair.restarts();
       result.repair_first_collisions = static_cast<std::size_t>(repair.first_collisions());
-      if (repaired) {
-        for (const auto& p : repair.paths()) {
-          result.repair_sum += p.size() - 1;
-          result.repair_steps = std::max(result.repair_steps, p.size() - 1);
+      if (!repaired) return std::nullopt;
+      for (const auto& p : repair.paths()) {
+        result.repair_sum += p.size() - 1;
+        result.repair_steps = std::max(result.repair_steps, p.size() - 1);
+      }
+      return repair.paths();
+    };
+    Outcome outcome = Outcome::kNotFound;
+    // Where the lattice has few loops (mazes) the repair first: there LaCAM runs out of its
+    // successors (on perfect mazes with 20 robots as with 100, 0.2-0.4 s spent for nothing),
+    // and it runs only where the repair gives up.
+    const bool repair_first = few_loops(grid) && params.repair_iterations > 0;
+    if (repair_first) {
+      if (auto repaired = repair()) {
+        paths = std::move(*repaired);
+        outcome = Outcome::kSolved;
+        result.repaired = true;
+      }
+    }
+    // LaCAM within its successors; then the repair, where LaCAM ran out of them (or of
+    // memory), and also where it solved (unless told not to): the repair's plan is kept where
+    // its sum of arrival steps is lower, if it finishes in time.
+    const std::size_t budget = params.lacam_successors > 0 ? params.lacam_successors : 10'000 + 20 * static_cast<std::size_t>(longest);
+    if (outcome != Outcome::kSolved && !termination.should_stop()) {
+      Lacam lacam(grid, located, dist, result.side_following, mix_seed(params.seed, 0x9b1b7), params.max_stored, budget);
+      const std::vector<std::vector<std::int32_t>> configs = lacam.solve(termination, outcome);
+      result.lacam_successors = lacam.successors();
+      if (outcome == Outcome::kSolved) {
+        // Each robot's path: its vertex at every step until its last arrival at its goal.
+        paths.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+          std::size_t last = configs.size() - 1;
+          while (last > 0 && configs[last - 1][k] == located[k].goal) --last;
+          for (std::size_t t = 0; t <= last; ++t) paths[k].push_back(configs[t][k]);
+          result.lacam_sum += paths[k].size() - 1;
         }
-        if (outcome != Outcome::kSolved || result.repair_sum < result.lacam_sum) {
-          paths = repair.paths();
-          outcome = Outcome::kSolved;
-          result.repaired = true;
-        }
-      } else if (outcome != Outcome::kSolved) {
-        if (termination.should_stop()) {
-          outcome = Outcome::kTimeout;
-        } else {
+        result.lacam_steps = configs.size() - 1;
+      }
+      const bool ran_out = outcome == Outcome::kNotFound && lacam.out_of_memory_;
+      if (!repair_first && params.repair_iterations > 0 && (ran_out || (outcome == Outcome::kSolved && params.repair_when_solved)) &&
+          !termination.should_stop()) {
+        if (auto repaired = repair()) {
+          if (outcome != Outcome::kSolved || result.repair_sum < result.lacam_sum) {
+            paths = std::move(*repaired);
+            outcome = Outcome::kSolved;
+            result.repaired = true;
+          }
+        } else if (outcome != Outcome::kSolved && !termination.should_stop()) {
           result.why = fmt::format("no way on the lattice: LaCAM ran out of its {} successors, and the repair left {} collisions after {} neighbourhoods",
                                    budget, result.repair_collisions, result.repair_iterations);
         }
+      } else if (outcome == Outcome::kNotFound) {
+        result.why = repair_first ? fmt::format("no way on the lattice: the repair left {} collisions after {} neighbourhoods, and LaCAM {}",
+                                                result.repair_collisions, result.repair_iterations,
+                                                lacam.out_of_memory_ ? fmt::format("ran out of its {} successors", budget)
+                                                                     : std::string("searched every configuration its step rules reach"))
+                     : lacam.out_of_memory_ ? "LaCAM found no way on the lattice within its memory and successors"
+                                            : "no way on the lattice: LaCAM searched every configuration its step rules reach";
       }
-    } else if (outcome == Outcome::kNotFound) {
-      result.why = lacam.out_of_memory_ ? "LaCAM found no way on the lattice within its memory and successors"
-                                        : "no way on the lattice: LaCAM searched every configuration its step rules reach";
     }
+    if (outcome != Outcome::kSolved && termination.should_stop()) outcome = Outcome::kTimeout;
     if (outcome != Outcome::kSolved) {
       result.outcome = outcome;
       return result;

@@ -29,7 +29,9 @@
 // the path with the fewest collisions against those before it (safe-interval planning with
 // collisions counted), robots whose starts many others' ways pass first and those whose goals
 // many pass last; then groups around a collision replanned until none is left. Its plan is kept
-// where LaCAM has none or where its sum of arrival steps is lower.
+// where LaCAM has none or where its sum of arrival steps is lower. On maps with few loops
+// (mazes) the repair runs first, with robots planned after those whose ways pass their goals,
+// and LaCAM only where it gives up.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
