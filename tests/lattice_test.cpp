@@ -2,6 +2,7 @@
 // continuous-time verifier, across the MAPF map families, fleet sizes up to 1,000, radii from 0
 // to 0.49 cell (with and without following at right angles), robots starting on each other's
 // goals, maps scaled and moved; and it declines what it cannot carry.
+#include <cmath>
 #include <cpsm/verify/verify.hpp>
 #include <gtest/gtest.h>
 #include "plan/lattice.hpp"
@@ -444,6 +445,26 @@ TEST(Lattice, StartFromMustBeAPlanOfTheLattice) {
   for (const auto* bad : {&jump, &fewer, &off}) {
     p.start_from = bad;
     EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument);
+  }
+}
+
+TEST(Lattice, SharesOfTheTimeLeft) {
+  // A share of a thousandth of 30 s: 1,000 robots on the room map run out of it; a maze (few
+  // loops) takes its own share, all of it, and 60 robots are solved.
+  lattice::Params p = quick();
+  p.share = 1e-3;
+  const Scenario room = scenes::mapf_scene(scenes::MapFamily::kRoom, params(1000, 0.4, 0.4));
+  EXPECT_EQ(lattice::plan_pibt(room, p, Termination::after_seconds(30)).outcome, lattice::Outcome::kTimeout);
+  const Scenario maze = scenes::mapf_scene(scenes::MapFamily::kMaze, params(60, 0.4, 0.49, 2));
+  const lattice::Result r = lattice::plan_pibt(maze, p, Termination::after_seconds(30));
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(maze, r);
+  for (const double bad : {0.0, 1.5, std::nan("")}) {
+    lattice::Params q = quick();
+    q.share = bad;
+    EXPECT_THROW(lattice::plan_pibt(maze, q, {}), std::invalid_argument);
+    q = quick();
+    q.maze_share = bad;
+    EXPECT_THROW(lattice::plan_pibt(maze, q, {}), std::invalid_argument);
   }
 }
 

@@ -676,6 +676,9 @@ TEST(SpaceTime, LatticeStandsAsideWhereItDoesNotApply) {
   bad.lattice_share = 0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
   bad = {};
+  bad.lattice_maze_share = 1.5;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
   bad.prioritized_share = 1.5;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -1075,7 +1076,13 @@ class LatticeRepair {
 
 }  // namespace
 
-Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& termination) {
+Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& given) {
+  for (const double share : {params.share, params.maze_share}) {
+    if (!(share > 0 && share <= 1)) throw std::invalid_argument("lattice::Params: share and maze_share must be in (0, 1]");
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const double budget = given.remaining_seconds();
+  Termination termination = given.within(params.share * budget);
   Result result;
   const std::vector<Robot>& robots = scenario.robots;
   const std::size_t n = robots.size();
@@ -1178,6 +1185,10 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   }
   result.vertices = grid.size();
   result.spacing = h;
+  const bool maze = few_loops(grid);
+  if (maze && params.maze_share != params.share) {
+    termination = given.within(params.maze_share * budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+  }
   if (static_cast<double>(n) * static_cast<double>(grid.size()) > static_cast<double>(params.max_table)) {
     return not_applicable("the distance tables would be too large");
   }
@@ -1258,7 +1269,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     // Where the lattice has few loops (mazes) the repair first: there LaCAM runs out of its
     // successors (on perfect mazes with 20 robots as with 100, 0.2-0.4 s spent for nothing),
     // and it runs only where the repair gives up.
-    const bool repair_first = few_loops(grid) && params.repair_iterations > 0;
+    const bool repair_first = maze && params.repair_iterations > 0;
     if (repair_first) {
       if (auto repaired = repair()) {
         paths = std::move(*repaired);

@@ -72,6 +72,10 @@ struct Params {
   /// (measured: room-400 28,755 against LaCAM's 52,042, room-1000 139,701 against 389,428), if
   /// it finishes before the termination fires.
   bool repair_when_solved = true;
+  /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
+  /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
+  double share = 1.0;
+  double maze_share = 1.0;
   /// A plan of an earlier result on the same scenario (`Result::paths`) to improve instead of
   /// planning anew; nullptr: plan.
   const std::vector<std::vector<std::int32_t>>* start_from = nullptr;

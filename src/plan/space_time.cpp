@@ -31,6 +31,7 @@ void SpaceTimeParams::validate() const {
   if (max_expansions < 1000) throw std::invalid_argument("SpaceTimeParams.max_expansions must be >= 1000");
   if (ramp_slices < 1) throw std::invalid_argument("SpaceTimeParams.ramp_slices must be >= 1");
   if (!(lattice_share > 0 && lattice_share <= 1)) throw std::invalid_argument("SpaceTimeParams.lattice_share must be in (0, 1]");
+  if (!(lattice_maze_share > 0 && lattice_maze_share <= 1)) throw std::invalid_argument("SpaceTimeParams.lattice_maze_share must be in (0, 1]");
   if (!(prioritized_share > 0 && prioritized_share <= 1)) {
     throw std::invalid_argument("SpaceTimeParams.prioritized_share must be in (0, 1]");
   }
@@ -1174,7 +1175,9 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     lattice::Params lp;
     lp.seed = params.seed;
     lp.lns_iterations = 0;  // improved below only where it is kept
-    grid = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
+    lp.share = params.lattice_share;
+    lp.maze_share = params.lattice_maze_share;
+    grid = lattice::plan_pibt(scenario, lp, required);
     result.lattice_seconds = since(t_lattice);
     result.lattice_outcome = lattice_outcome(*grid);
     result.lattice_repair_iterations = grid->repair_iterations;
@@ -1553,7 +1556,9 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         lattice::Params lp;
         lp.seed = params.seed;
         lp.start_from = &grid->paths;
-        lattice::Result better = lattice::plan_pibt(scenario, lp, required.within(params.lattice_share * required.remaining_seconds()));
+        lp.share = params.lattice_share;
+        lp.maze_share = params.lattice_maze_share;
+        lattice::Result better = lattice::plan_pibt(scenario, lp, required);
         result.lattice_seconds += since(t_lattice);
         if (better.outcome == lattice::Outcome::kSolved) {
           result.lattice_lns_iterations = better.lns_iterations;

@@ -99,8 +99,12 @@ struct SpaceTimeParams {
   bool lattice = true;
   /// Shares of the time left, in (0, 1]. The lattice's is half: it ends early wherever it
   /// finishes (0.1 s for 100 robots on the room map), and the repair on a perfect 128 x 128
-  /// maze with 100 robots takes 2-25 s of the 45 s that `auto` leaves it at the default limit.
+  /// maze with 100 robots takes 0.5-10 s of the 45 s that `auto` leaves it at the default
+  /// limit. On lattices with few loops (mazes: fewer than one per four vertices)
+  /// `lattice_maze_share`, where prioritized planning on the roadmap fails (on the perfect
+  /// maze with 100 robots after 12.7 s).
   double lattice_share = 0.5;
+  double lattice_maze_share = 0.9;
   double prioritized_share = 0.5;
   /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
   int ramp_slices = 4;
