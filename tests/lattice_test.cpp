@@ -450,7 +450,8 @@ TEST(Lattice, StartFromMustBeAPlanOfTheLattice) {
 
 TEST(Lattice, SharesOfTheTimeLeft) {
   // A share of a thousandth of 30 s: 1,000 robots on the room map run out of it; a maze (few
-  // loops) takes its own share, all of it, and 60 robots are solved.
+  // loops) takes its own share, all of it, and 60 robots are solved (the lattice is built
+  // within the larger share: which applies is known only then).
   lattice::Params p = quick();
   p.share = 1e-3;
   const Scenario room = scenes::mapf_scene(scenes::MapFamily::kRoom, params(1000, 0.4, 0.4));

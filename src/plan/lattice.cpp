@@ -1080,9 +1080,10 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   for (const double share : {params.share, params.maze_share}) {
     if (!(share > 0 && share <= 1)) throw std::invalid_argument("lattice::Params: share and maze_share must be in (0, 1]");
   }
+  // The lattice is built within the larger share (which one applies is known only then).
   const auto t_start = std::chrono::steady_clock::now();
-  const double budget = given.remaining_seconds();
-  Termination termination = given.within(params.share * budget);
+  const double seconds_left = given.remaining_seconds();
+  Termination termination = given.within(std::max(params.share, params.maze_share) * seconds_left);
   Result result;
   const std::vector<Robot>& robots = scenario.robots;
   const std::size_t n = robots.size();
@@ -1186,9 +1187,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   result.vertices = grid.size();
   result.spacing = h;
   const bool maze = few_loops(grid);
-  if (maze && params.maze_share != params.share) {
-    termination = given.within(params.maze_share * budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
-  }
+  termination = given.within((maze ? params.maze_share : params.share) * seconds_left -
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   if (static_cast<double>(n) * static_cast<double>(grid.size()) > static_cast<double>(params.max_table)) {
     return not_applicable("the distance tables would be too large");
   }
