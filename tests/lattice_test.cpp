@@ -399,6 +399,23 @@ TEST(Lattice, FirstPassInTheGoalsOrderOnMazes) {
   }
 }
 
+TEST(Lattice, SwapInACorridorWithoutPocketsNotFoundByEither) {
+  // A corridor one cell wide and no pocket, two robots swapping its ends, for corridors of
+  // several lengths: a tree, so the repair first, which gives up; then LaCAM, which searches
+  // every configuration. Not found, both named, no timeout.
+  for (const double length : {3.0, 6.0, 12.0}) {
+    Scenario s;
+    s.source = fmt::format("corridor-{}", length);
+    s.workspace.bounds = {{0, 0}, {length, 1}};
+    s.robots.push_back(scenes::make_robot("a", {0.5, 0.5}, {length - 0.5, 0.5}, 0.4));
+    s.robots.push_back(scenes::make_robot("b", {length - 0.5, 0.5}, {0.5, 0.5}, 0.4));
+    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(30));
+    EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound) << s.source;
+    EXPECT_NE(r.why.find("the repair left"), std::string::npos) << r.why;
+    EXPECT_NE(r.why.find("LaCAM searched every configuration"), std::string::npos) << r.why;
+  }
+}
+
 TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {
   // A perfect 128 x 128 maze (a tree of corridors one cell wide) with 100 robots: LaCAM runs
   // out of its successors, the repair finishes.

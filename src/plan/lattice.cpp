@@ -470,8 +470,8 @@ bool few_loops(const Grid& grid) {
 class LatticeRepair {
  public:
   LatticeRepair(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
-                bool side_following)
-      : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following) {
+                bool side_following, bool corridors)
+      : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following), corridors_(corridors) {
     occupants_.resize(grid_.size());
     home_since_.assign(grid_.size(), kUnreached);
     goal_owner_.assign(grid_.size(), kNone);
@@ -480,7 +480,6 @@ class LatticeRepair {
     runs_.resize(grid_.size());
     run_node_.resize(grid_.size());
     runs_stamp_.assign(grid_.size(), 0);
-    corridors_ = few_loops(grid_);
   }
 
   /// Plans every robot, then repairs until no collision is left (true), `iterations`
@@ -1069,7 +1068,7 @@ class LatticeRepair {
   std::vector<std::int32_t> near_depth_;  // per vertex: steps from the collision (the nearby neighbourhood)
   std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
   std::uint32_t stamp_ = 0;
-  bool corridors_ = false;  // fewer than one loop per 4 vertices: the first pass in the goals' order
+  bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;
 };
@@ -1252,7 +1251,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   } else {
     // The repair, its figures in `result`: its paths where it leaves no collision.
     auto repair = [&]() -> std::optional<std::vector<std::vector<std::int32_t>>> {
-      LatticeRepair repair(grid, located, dist, result.side_following);
+      LatticeRepair repair(grid, located, dist, result.side_following, maze);
       const bool repaired = repair.run(params.repair_iterations, params.repair_stall, params.neighbourhood, mix_seed(params.seed, 0x2e9a), termination);
       result.repair_iterations = repair.iterations();
       result.repair_collisions = static_cast<std::size_t>(repair.collisions());
@@ -1325,7 +1324,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     }
   }
   if (params.lns_iterations > 0) {
-    LatticeRepair lns(grid, located, dist, result.side_following);
+    LatticeRepair lns(grid, located, dist, result.side_following, maze);
     lns.improve(std::move(paths), params.lns_iterations, params.lns_stall, params.neighbourhood, mix_seed(params.seed, 0x1a77), termination);
     paths = lns.paths();
     result.lns_iterations = lns.iterations();
