@@ -713,6 +713,84 @@ TEST(Trust, LargeTouchingGroupsStillFailEveryCrossing) {
   }
 }
 
+TEST(Trust, ClearanceAmongThousandsOfWallPartsMatchesEveryPartChecked) {
+  // Maze-like walls of hundreds to thousands of unit parts (touching rows and columns, more than
+  // are united), robots of radius 0-0.5 on long random walks between and into them: the smallest
+  // clearance is the one found by checking every segment against every part with the test's own
+  // segment-rectangle distance, and overlaps are reported exactly when it is negative.
+  auto segment_distance = [](Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+    auto point_segment = [](Vec2 p, Vec2 q, Vec2 r) {
+      const Vec2 qr = r - q;
+      const double l2 = dot(qr, qr);
+      const double s = l2 > 0 ? std::clamp(dot(p - q, qr) / l2, 0.0, 1.0) : 0.0;
+      return distance(p, q + qr * s);
+    };
+    auto side = [](Vec2 o, Vec2 p, Vec2 q) { return cross(p - o, q - o); };
+    if (side(a, b, c) * side(a, b, d) < 0 && side(c, d, a) * side(c, d, b) < 0) return 0.0;
+    return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)});
+  };
+  std::mt19937_64 rng(33);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 12; ++trial) {
+    PlanFile p = plan_in({{0, 0}, {64, 64}});
+    std::vector<std::pair<Vec2, Vec2>> parts;
+    const int walls = 20 + 30 * trial;
+    for (int w = 0; w < walls; ++w) {
+      const int x = static_cast<int>(u(rng) * 60), y = static_cast<int>(u(rng) * 60);
+      const bool along_x = u(rng) < 0.5;
+      const int length = 4 + static_cast<int>(u(rng) * 12);
+      for (int k = 0; k < length; ++k) {
+        const Vec2 lo{double(x + (along_x ? k : 0)), double(y + (along_x ? 0 : k))};
+        if (lo.x > 63 || lo.y > 63) break;
+        parts.push_back({lo, lo + Vec2{1, 1}});
+        p.workspace.obstacles.push_back(RectangleShape{lo, lo + Vec2{1, 1}});
+      }
+    }
+    // The clearance of one segment by the test's own distance, and random walks of clear
+    // segments (rejection-sampled); every third trial ends each walk with an unchecked one.
+    auto clearance = [&](Vec2 a, Vec2 b, double radius) {
+      double d = 1e300;
+      for (const auto& [lo, hi] : parts) {
+        const Vec2 c[4] = {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}};
+        if (a.x >= lo.x && a.x <= hi.x && a.y >= lo.y && a.y <= hi.y) d = 0;
+        for (int e = 0; e < 4; ++e) d = std::min(d, segment_distance(a, b, c[e], c[(e + 1) % 4]));
+      }
+      return d - radius;
+    };
+    double least = 1e300;
+    for (int i = 0; i < 3; ++i) {
+      const double radius = (i + trial % 2) * 0.25;
+      Vec2 at{64 * u(rng), 64 * u(rng)};
+      for (int tries = 0; tries < 100 && clearance(at, at, radius) <= 0.01; ++tries) at = {64 * u(rng), 64 * u(rng)};
+      Trajectory t{{0, at}};
+      for (int k = 0; k < 60; ++k) {
+        const bool last_unchecked = trial % 3 == 2 && k == 59;
+        for (int tries = 0; tries < 50; ++tries) {
+          const Vec2 next{std::clamp(at.x + 12 * (u(rng) - 0.5), 0.0, 64.0), std::clamp(at.y + 12 * (u(rng) - 0.5), 0.0, 64.0)};
+          if (last_unchecked || clearance(at, next, radius) > 0.01) {
+            t.push_back({t.back().t + 20, next});
+            at = next;
+            break;
+          }
+        }
+      }
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        least = std::min(least, clearance(t[k == 0 ? 0 : k - 1].p, t[k].p, radius));
+      }
+      p.robots.push_back(robot(fmt::format("r{}", i), radius, t));
+    }
+    const VerifyReport r = verify_plan(p);
+    ASSERT_GT(p.workspace.obstacles.size(), 64u) << trial;
+    if (least > 1e-9) {
+      EXPECT_NEAR(r.min_obstacle_clearance, least, 1e-9) << trial;
+      EXPECT_TRUE(of_kind(r, ViolationKind::kObstacle).empty()) << trial;
+    } else {
+      EXPECT_LE(r.min_obstacle_clearance, least + 1e-9) << trial;
+      EXPECT_FALSE(of_kind(r, ViolationKind::kObstacle).empty()) << trial;
+    }
+  }
+}
+
 // The shared visibility lists leave out a segment that runs along an edge through a corner
 // (it is the two shorter graph edges joined), so that a row of equal obstacles, whose inflated
 // bottoms are collinear, is a chain and not a complete graph. Pinned against the definition: a

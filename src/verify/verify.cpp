@@ -756,6 +756,7 @@ struct Check {
     const auto& obstacle_tree = o.tree;
     const auto& boundary = o.boundary;
     const auto& boundary_edges = o.boundary_edges;
+    std::vector<std::pair<double, std::size_t>> candidates;  // box distance, obstacle
   for (std::size_t n = 0; n < k.size(); ++n) {
     const Vec2 a = n == 0 ? k[0].p : k[n - 1].p, b = k[n].p;
     if (n > 0 && a == b) continue;
@@ -782,11 +783,29 @@ struct Check {
       report_obstacle(d - r.radius, -(d - r.radius), u, fmt::format("obstacles[{}]", circle_sources[c]));
     }
     // The obstacles in order of their boxes' distance from the segment's, until one is too far
-    // to be a violation or the smallest clearance (and so are all after it).
-    for (auto it = obstacle_tree.qbegin(bgi::nearest(seg_box, static_cast<unsigned>(obstacles.size())));
-         it != obstacle_tree.qend(); ++it) {
-      const PolygonObstacle& ob = obstacles[it->second];
-      const double lower = bg::distance(seg_box, ob.box) - r.radius;
+    // to be a violation or the smallest clearance (and so are all after it). Once a clearance is
+    // known, only the boxes within it (or the tolerance) can matter: those come from a range
+    // query on the segment's box grown by that much and are sorted here, which gives the same
+    // obstacles in the same order as the nearest query, without ranking thousands of others
+    // (a maze's walls are thousands of parts) for every segment.
+    candidates.clear();
+    if (std::isfinite(report.min_obstacle_clearance)) {
+      const double pad = std::max(tol, report.min_obstacle_clearance) + r.radius + tol;
+      const bg::model::box<BPoint> grown(BPoint(seg_box.min_corner().x() - pad, seg_box.min_corner().y() - pad),
+                                         BPoint(seg_box.max_corner().x() + pad, seg_box.max_corner().y() + pad));
+      for (auto it = obstacle_tree.qbegin(bgi::intersects(grown)); it != obstacle_tree.qend(); ++it) {
+        candidates.push_back({bg::distance(seg_box, it->first), it->second});
+      }
+      std::sort(candidates.begin(), candidates.end());
+    } else {
+      for (auto it = obstacle_tree.qbegin(bgi::nearest(seg_box, static_cast<unsigned>(obstacles.size())));
+           it != obstacle_tree.qend(); ++it) {
+        candidates.push_back({bg::distance(seg_box, it->first), it->second});  // the first segment only
+      }
+    }
+    for (const auto& [box_distance, index] : candidates) {
+      const PolygonObstacle& ob = obstacles[index];
+      const double lower = box_distance - r.radius;
       if (lower > tol && lower > report.min_obstacle_clearance) break;
       if (ob.union_failed) {
         if (r.radius <= tol && lower <= tol) {
