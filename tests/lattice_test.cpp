@@ -10,6 +10,8 @@
 #include <chrono>
 #include <fmt/format.h>
 #include <random>
+#include <set>
+#include <tbb/global_control.h>
 #include <variant>
 
 namespace cpsm {
@@ -414,6 +416,76 @@ TEST(Lattice, SwapInACorridorWithoutPocketsNotFoundByEither) {
     EXPECT_NE(r.why.find("the repair left"), std::string::npos) << r.why;
     EXPECT_NE(r.why.find("LaCAM searched every configuration"), std::string::npos) << r.why;
   }
+}
+
+TEST(Lattice, MazePortfolioSameWithOneAndTwoThreads) {
+  // On mazes two repairs with their own seeds run in step, the first to leave no collision
+  // kept: the same paths (and the same repair kept) with one thread and with two, perfect mazes
+  // and with 5% of the walls opened, fleets of 30 and 50; each verified. Across the family both
+  // repairs are kept somewhere (else the portfolio does nothing).
+  std::set<std::size_t> kept;
+  for (const double loops : {0.0, 0.05}) {
+    for (const int robots : {30, 50}) {
+      for (const std::uint64_t seed : {1, 2, 3}) {
+        scenes::MapfParams mp = params(robots, 0.4, 0.49, seed);
+        mp.maze_loops = loops;
+        const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, mp);
+        std::vector<lattice::Result> runs;
+        for (const int threads : {1, 2}) {
+          tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+          runs.push_back(lattice::plan_pibt(s, repair_only(), {}));
+        }
+        EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, runs[0]);
+        EXPECT_TRUE(runs[0].repaired) << s.source;
+        EXPECT_EQ(runs[0].paths, runs[1].paths) << s.source;
+        EXPECT_EQ(runs[0].repair_member, runs[1].repair_member) << s.source;
+        EXPECT_EQ(runs[0].repair_iterations, runs[1].repair_iterations) << s.source;
+        kept.insert(runs[0].repair_member);
+      }
+    }
+  }
+  EXPECT_EQ(kept, (std::set<std::size_t>{0, 1}));
+  // One repair alone: always the first.
+  lattice::Params one = repair_only();
+  one.maze_portfolio = 1;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(40, 0.4, 0.49, 2));
+  const lattice::Result r = lattice::plan_pibt(s, one, {});
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+  EXPECT_EQ(r.repair_member, 0u);
+  for (const int bad : {0, 65}) {
+    lattice::Params p = repair_only();
+    p.maze_portfolio = bad;
+    EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument) << bad;
+  }
+  lattice::Params p = repair_only();
+  p.maze_neighbourhood = 0;
+  EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument);
+}
+
+TEST(Lattice, SurveyTellsMazesFromOpenMaps) {
+  // Mazes (perfect, and with 5% or 10% of the walls opened) have few loops; rooms, random
+  // grids and warehouses many; a robot off the lattice: none, and why. At several fleet sizes
+  // and seeds, and the survey agrees with what plan_pibt does (the repair first on mazes).
+  for (const std::uint64_t seed : {1, 2}) {
+    for (const double loops : {0.0, 0.05, 0.1}) {
+      scenes::MapfParams mp = params(20, 0.4, 0.49, seed);
+      mp.maze_loops = loops;
+      const lattice::Survey v = lattice::survey(scenes::mapf_scene(scenes::MapFamily::kMaze, mp), {}, {});
+      EXPECT_TRUE(v.applicable && v.few_loops) << loops << " " << v.why;
+      EXPECT_GT(v.vertices, 5000u);
+    }
+    for (const auto family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
+      const lattice::Survey v = lattice::survey(scenes::mapf_scene(family, params(30, 0.4, 0.49, seed)), {}, {});
+      EXPECT_TRUE(v.applicable) << v.why;
+      EXPECT_FALSE(v.few_loops);
+    }
+  }
+  Scenario off = scenes::mapf_scene(scenes::MapFamily::kMaze, params(20, 0.4, 0.49, 1));
+  off.robots[3].goal.x += 0.3;  // the lattice through every start and goal: 0.1 apart
+  const lattice::Survey v = lattice::survey(off, {}, {});
+  EXPECT_FALSE(v.applicable);
+  EXPECT_FALSE(v.few_loops);
+  EXPECT_NE(v.why.find("no wider than the largest robot"), std::string::npos) << v.why;
 }
 
 TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {

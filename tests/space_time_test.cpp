@@ -340,6 +340,37 @@ TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   EXPECT_GT(o.result.space_time->lattice_repair_iterations, 0u);
 }
 
+TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {
+  // On mazes the lattice planner plans first and needs no routes: the space-time method there
+  // spends no time on the visibility planner's paths (no "planning" phase), perfect and with 5%
+  // of the walls opened, every robot's trajectory is the space-time planner's and the lattice
+  // planner solved (its plan, or the roadmap's where that came out lower, kept); on a room map
+  // (many loops) the routes come first as before.
+  auto has_planning = [](const SolveResult& r) {
+    return std::any_of(r.phases.begin(), r.phases.end(), [](const PhaseReport& p) { return p.name == "planning"; });
+  };
+  for (const double loops : {0.0, 0.05}) {
+    for (const std::uint64_t seed : {1, 2}) {
+      scenes::MapfParams p;
+      p.robots = 30;
+      p.seed = seed;
+      p.maze_loops = loops;
+      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+      const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 20.0);
+      EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+      EXPECT_FALSE(has_planning(o.result)) << s.source;
+      EXPECT_EQ(std::count(o.result.trajectory_method.begin(), o.result.trajectory_method.end(), "space-time"), 30) << s.source;
+      ASSERT_TRUE(o.result.space_time);
+      EXPECT_EQ(o.result.space_time->lattice_outcome, "solved") << s.source;
+    }
+  }
+  scenes::MapfParams p;
+  p.robots = 20;
+  const Outcome room = solve_checked(scenes::mapf_scene(scenes::MapFamily::kRoom, p), CoordinationMethod::kSpaceTime, 20.0);
+  EXPECT_SOLVED_AND_VERIFIED(room, "room-20");
+  EXPECT_TRUE(has_planning(room.result));
+}
+
 TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
   // A closed tube too narrow for two, both robots inside it, each to the other's end: no plan
   // exists. Refused within the limit, both named, "not found" rather than a proof.

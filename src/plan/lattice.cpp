@@ -3,6 +3,7 @@
 #include <cpsm/geometry/environment.hpp>
 #include <cpsm/geometry/shapes.hpp>
 #include <cpsm/seed.hpp>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numeric>
+#include <memory>
 #include <optional>
 #include <variant>
 #include <deque>
@@ -486,122 +488,148 @@ class LatticeRepair {
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
   /// termination fires (false). Deterministic for a seed.
   bool run(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
-    const auto n = static_cast<std::int32_t>(robots_.size());
-    std::mt19937_64 rng(seed);
-    std::vector<std::int32_t> order = planning_order(rng, corridors_);
-    for (std::int32_t r : order) {
-      if (termination.should_stop()) return false;
-      plan(r, termination);
-      put(r);
+    begin(iterations, stall, group, seed, termination);
+    while (advance(termination)) {
     }
-    std::vector<std::vector<std::int32_t>> partners;
-    long total = count_collisions(partners);
-    first_collisions_ = total;
-    int idle = 0;
+    return solved();
+  }
+
+  /// The first pass of `run` (the same arguments); then `advance` until it returns false.
+  void begin(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
+    iterations_left_ = iterations;
+    stall_ = stall;
+    group_ = group;
+    rng_.seed(seed);
+    idle_ = 0;
+    step_ = 0;
     // Where the lattice has few loops and the collisions stop dropping, the plan is stuck in
     // its order's local minimum (on a perfect maze: two robots meeting head on in a trunk
     // corridor, every pocket before it taken): planned again from scratch, in the other order,
     // or in this one with its ties drawn anew. (Not on open maps: with 1,000 robots there the
     // repair's progress comes in long idle stretches, and a new start lost it.)
-    const int restart_after = corridors_ ? 64 : stall + 1;
-    for (int it = 0; it < iterations && idle < stall && total > 0; ++it) {
-      if (termination.should_stop()) break;
-      if (idle > 0 && idle % restart_after == 0 && idle + restart_after <= stall) {
-        ++restarts_;
-        for (std::int32_t r = 0; r < n; ++r) take_out(r);
-        order = planning_order(rng, restarts_ % 2 == 0 ? corridors_ : !corridors_);
-        for (std::int32_t r : order) {
-          if (termination.should_stop()) break;
-          plan(r, termination);
-          put(r);
+    restart_after_ = corridors_ ? 64 : stall + 1;
+    const std::vector<std::int32_t> order = planning_order(rng_, corridors_);
+    for (std::int32_t r : order) {
+      if (termination.should_stop()) return;  // not planned: not solved
+      plan(r, termination);
+      put(r);
+    }
+    total_ = count_collisions(partners_);
+    first_collisions_ = collisions_ = total_;
+    planned_ = true;
+  }
+
+  /// One neighbourhood of the repair (or a new first pass where it stalled); false once it is
+  /// over: no collision left, its neighbourhoods spent, stalled, or the termination fired.
+  bool advance(const Termination& termination) {
+    const auto n = static_cast<std::int32_t>(robots_.size());
+    if (!planned_ || total_ == 0 || step_ >= iterations_left_ || idle_ >= stall_ || termination.should_stop()) return false;
+    ++step_;
+    std::mt19937_64& rng = rng_;
+    std::vector<std::vector<std::int32_t>>& partners = partners_;
+    long& total = total_;
+    int& idle = idle_;
+    const std::size_t group = group_;
+    const int it = step_ - 1;
+    if (idle > 0 && idle % restart_after_ == 0 && idle + restart_after_ <= stall_) {
+      ++restarts_;
+      for (std::int32_t r = 0; r < n; ++r) take_out(r);
+      const std::vector<std::int32_t> order = planning_order(rng, restarts_ % 2 == 0 ? corridors_ : !corridors_);
+      for (std::int32_t r : order) {
+        if (termination.should_stop()) break;
+        plan(r, termination);
+        put(r);
+      }
+      total = count_collisions(partners);
+      collisions_ = total;
+      ++idle;
+      return total > 0;
+    }
+    ++iterations_;
+    // The group: a colliding robot at random, then robots it collides with (and theirs, by a
+    // breadth-first walk over the collisions), then robots at random.
+    std::vector<std::int32_t> colliding;
+    for (std::int32_t i = 0; i < n; ++i) {
+      if (!partners[i].empty()) colliding.push_back(i);
+    }
+    std::vector<std::int32_t> members;
+    std::vector<char> in(static_cast<std::size_t>(n), 0);
+    auto take = [&](std::int32_t r) {
+      if (!in[r] && members.size() < group) {
+        in[r] = 1;
+        members.push_back(r);
+      }
+    };
+    take(colliding[rng() % colliding.size()]);
+    for (std::size_t q = 0; q < members.size() && members.size() < group; ++q) {
+      std::vector<std::int32_t> next = partners[members[q]];
+      std::shuffle(next.begin(), next.end(), rng);
+      for (std::int32_t k : next) take(k);
+    }
+    // Then, every other time, the robots near the first one's collision: breadth first from
+    // its vertex up to kNearby steps, whoever rests there or passes from 4 kNearby steps
+    // before until kNearby after (those who took the pockets where one of the pair could
+    // have waited).
+    if (it % 2 == 1 && hit_[members[0]].first >= 0) {
+      const auto [when, where_hit] = hit_[members[0]];
+      if (near_depth_.size() < grid_.size()) near_depth_.assign(grid_.size(), -1);
+      near_depth_[where_hit] = 0;
+      std::vector<std::int32_t> queue{where_hit};
+      for (std::size_t q = 0; q < queue.size() && members.size() < group; ++q) {
+        const std::int32_t x = queue[q];
+        const std::int32_t resting = home_owner(x, when + kNearby);
+        if (resting != kNone) take(resting);
+        const auto& list = occupants_[x];
+        for (auto e = std::lower_bound(list.begin(), list.end(), std::pair{when - 4 * kNearby, kNone});
+             e != list.end() && e->first <= when + kNearby; ++e) {
+          take(e->second);
         }
-        total = count_collisions(partners);
-        ++idle;
-        continue;
-      }
-      ++iterations_;
-      // The group: a colliding robot at random, then robots it collides with (and theirs, by a
-      // breadth-first walk over the collisions), then robots at random.
-      std::vector<std::int32_t> colliding;
-      for (std::int32_t i = 0; i < n; ++i) {
-        if (!partners[i].empty()) colliding.push_back(i);
-      }
-      std::vector<std::int32_t> members;
-      std::vector<char> in(static_cast<std::size_t>(n), 0);
-      auto take = [&](std::int32_t r) {
-        if (!in[r] && members.size() < group) {
-          in[r] = 1;
-          members.push_back(r);
-        }
-      };
-      take(colliding[rng() % colliding.size()]);
-      for (std::size_t q = 0; q < members.size() && members.size() < group; ++q) {
-        std::vector<std::int32_t> next = partners[members[q]];
-        std::shuffle(next.begin(), next.end(), rng);
-        for (std::int32_t k : next) take(k);
-      }
-      // Then, every other time, the robots near the first one's collision: breadth first from
-      // its vertex up to kNearby steps, whoever rests there or passes from 4 kNearby steps
-      // before until kNearby after (those who took the pockets where one of the pair could
-      // have waited).
-      if (it % 2 == 1 && hit_[members[0]].first >= 0) {
-        const auto [when, where_hit] = hit_[members[0]];
-        if (near_depth_.size() < grid_.size()) near_depth_.assign(grid_.size(), -1);
-        near_depth_[where_hit] = 0;
-        std::vector<std::int32_t> queue{where_hit};
-        for (std::size_t q = 0; q < queue.size() && members.size() < group; ++q) {
-          const std::int32_t x = queue[q];
-          const std::int32_t resting = home_owner(x, when + kNearby);
-          if (resting != kNone) take(resting);
-          const auto& list = occupants_[x];
-          for (auto e = std::lower_bound(list.begin(), list.end(), std::pair{when - 4 * kNearby, kNone});
-               e != list.end() && e->first <= when + kNearby; ++e) {
-            take(e->second);
+        if (near_depth_[x] == kNearby) continue;
+        for (int d = 0; d < 4; ++d) {
+          if (!(grid_.moves[x] & (1u << d))) continue;
+          const std::int32_t u = grid_.step(x, d);
+          if (near_depth_[u] < 0) {
+            near_depth_[u] = near_depth_[x] + 1;
+            queue.push_back(u);
           }
-          if (near_depth_[x] == kNearby) continue;
-          for (int d = 0; d < 4; ++d) {
-            if (!(grid_.moves[x] & (1u << d))) continue;
-            const std::int32_t u = grid_.step(x, d);
-            if (near_depth_[u] < 0) {
-              near_depth_[u] = near_depth_[x] + 1;
-              queue.push_back(u);
-            }
-          }
-        }
-        for (const std::int32_t x : queue) near_depth_[x] = -1;
-      }
-      // Then the robots near a collision of one of them, in space and time: a random walk from
-      // it (LNS2's way to fill a small group), taking whoever is there then.
-      for (int walk = 0; walk < 4 && members.size() < group; ++walk) {
-        const std::int32_t m = members[rng() % members.size()];
-        if (hit_[m].first < 0) continue;
-        auto [t, v] = hit_[m];
-        for (int step = 0; step < 64 && members.size() < group; ++step) {
-          const std::int32_t k = one_at(t, v);
-          if (k != kNone) take(k);
-          const int d = static_cast<int>(rng() % 5);
-          if (d < 4 && (grid_.moves[v] & (1u << d))) v = grid_.step(v, d);
-          t = std::max(0, t + ((rng() & 1) ? 1 : -1));
         }
       }
-      while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
-      Replanned group_paths = replan(members, rng, termination);
-      const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
-      std::vector<std::vector<std::int32_t>> new_partners;
-      std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
-      const long now = count_collisions(new_partners);
-      idle = now < total ? 0 : idle + 1;
-      if (now < total || (now == total && new_sum <= old_sum)) {
-        total = now;
-        partners = std::move(new_partners);
-      } else {
-        hit_ = std::move(hits_before);
-        restore(members, group_paths.before);
+      for (const std::int32_t x : queue) near_depth_[x] = -1;
+    }
+    // Then the robots near a collision of one of them, in space and time: a random walk from
+    // it (LNS2's way to fill a small group), taking whoever is there then.
+    for (int walk = 0; walk < 4 && members.size() < group; ++walk) {
+      const std::int32_t m = members[rng() % members.size()];
+      if (hit_[m].first < 0) continue;
+      auto [t, v] = hit_[m];
+      for (int step = 0; step < 64 && members.size() < group; ++step) {
+        const std::int32_t k = one_at(t, v);
+        if (k != kNone) take(k);
+        const int d = static_cast<int>(rng() % 5);
+        if (d < 4 && (grid_.moves[v] & (1u << d))) v = grid_.step(v, d);
+        t = std::max(0, t + ((rng() & 1) ? 1 : -1));
       }
     }
+    while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
+    Replanned group_paths = replan(members, rng, termination);
+    const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
+    std::vector<std::vector<std::int32_t>> new_partners;
+    std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
+    const long now = count_collisions(new_partners);
+    idle = now < total ? 0 : idle + 1;
+    if (now < total || (now == total && new_sum <= old_sum)) {
+      total = now;
+      partners = std::move(new_partners);
+    } else {
+      hit_ = std::move(hits_before);
+      restore(members, group_paths.before);
+    }
     collisions_ = total;
-    return total == 0;
+    return total > 0;
   }
+
+  /// No collision left (after `begin` and `advance`).
+  bool solved() const { return planned_ && collisions_ == 0; }
 
   /// The order of the first pass (ties drawn by `rng`). `by_goals` (where the lattice has few
   /// loops): a robot whose goal lies on another's shortest way after that one, as far as these
@@ -1071,25 +1099,34 @@ class LatticeRepair {
   bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;
+  // The repair's state between `begin` and `advance`.
+  std::mt19937_64 rng_;
+  std::vector<std::vector<std::int32_t>> partners_;
+  long total_ = 0;
+  int idle_ = 0, step_ = 0, iterations_left_ = 0, stall_ = 1, restart_after_ = 1;
+  std::size_t group_ = 1;
+  bool planned_ = false;  // the first pass done
 };
 
 }  // namespace
 
-Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& given) {
-  for (const double share : {params.share, params.maze_share}) {
-    if (!(share > 0 && share <= 1)) throw std::invalid_argument("lattice::Params: share and maze_share must be in (0, 1]");
-  }
-  // The lattice is built within the larger share (which one applies is known only then).
-  const auto t_start = std::chrono::steady_clock::now();
-  const double seconds_left = given.remaining_seconds();
-  Termination termination = given.within(std::max(params.share, params.maze_share) * seconds_left);
-  Result result;
+namespace {
+
+/// The lattice every start and goal of `scenario` lies on, with its vertices and steps (see
+/// `plan_pibt`); nullopt where there is none (or the termination fired), `result` then saying
+/// why; else `result.vertices` and `result.spacing` filled.
+struct Built {
+  Grid grid;
+  double h = 0, r_max = 0, v_min = 0;
+  Vec2 origin;
+};
+std::optional<Built> build_lattice(const Scenario& scenario, const Params& params, const Termination& termination, Result& result) {
   const std::vector<Robot>& robots = scenario.robots;
   const std::size_t n = robots.size();
-  auto not_applicable = [&](std::string why) {
+  auto not_applicable = [&](std::string why) -> std::optional<Built> {
     result.outcome = Outcome::kNotApplicable;
     result.why = std::move(why);
-    return result;
+    return std::nullopt;
   };
   if (n == 0) return not_applicable("no robots");
   double r_max = 0, v_min = std::numeric_limits<double>::infinity();
@@ -1141,7 +1178,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   if (!(h > 2 * r_max * (1 + 1e-6))) {
     return not_applicable(fmt::format("the lattice of the starts and goals (spacing {:g}) is no wider than the largest robot ({:g})", h, 2 * r_max));
   }
-  Grid grid;
+  Built built;
+  Grid& grid = built.grid;
   grid.origin = origin;
   grid.h = h;
   const double lo_i = std::ceil((bounds.min.x - origin.x) / h - 1e-9), hi_i = std::floor((bounds.max.x - origin.x) / h + 1e-9);
@@ -1163,7 +1201,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   for (std::int64_t c = 0; c < grid.nx * grid.ny; ++c) {
     if ((c & 1023) == 0 && termination.should_stop()) {
       result.outcome = Outcome::kTimeout;
-      return result;
+      return std::nullopt;
     }
     const Vec2 p = at(c);
     if (obstacles.disc_clear(p, p, clearance, 0.0)) {
@@ -1185,6 +1223,54 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   }
   result.vertices = grid.size();
   result.spacing = h;
+  built.h = h;
+  built.r_max = r_max;
+  built.v_min = v_min;
+  built.origin = origin;
+  return built;
+}
+
+}  // namespace
+
+Survey survey(const Scenario& scenario, const Params& params, const Termination& termination) {
+  Survey out;
+  Result result;
+  const std::optional<Built> built = build_lattice(scenario, params, termination, result);
+  if (!built) {
+    out.why = result.outcome == Outcome::kTimeout ? "the time limit ran out while the lattice was built" : result.why;
+    return out;
+  }
+  out.applicable = true;
+  out.few_loops = few_loops(built->grid);
+  out.vertices = built->grid.size();
+  return out;
+}
+
+Result plan_pibt(const Scenario& scenario, const Params& params, const Termination& given) {
+  for (const double share : {params.share, params.maze_share}) {
+    if (!(share > 0 && share <= 1)) throw std::invalid_argument("lattice::Params: share and maze_share must be in (0, 1]");
+  }
+  if (params.neighbourhood < 1 || params.maze_neighbourhood < 1) {
+    throw std::invalid_argument("lattice::Params: neighbourhood and maze_neighbourhood must be >= 1");
+  }
+  if (params.maze_portfolio < 1 || params.maze_portfolio > 64) throw std::invalid_argument("lattice::Params: maze_portfolio must be in [1, 64]");
+  // The lattice is built within the larger share (which one applies is known only then).
+  const auto t_start = std::chrono::steady_clock::now();
+  const double seconds_left = given.remaining_seconds();
+  Termination termination = given.within(std::max(params.share, params.maze_share) * seconds_left);
+  Result result;
+  const std::vector<Robot>& robots = scenario.robots;
+  const std::size_t n = robots.size();
+  auto not_applicable = [&](std::string why) {
+    result.outcome = Outcome::kNotApplicable;
+    result.why = std::move(why);
+    return result;
+  };
+  std::optional<Built> built = build_lattice(scenario, params, termination, result);
+  if (!built) return result;
+  const Grid& grid = built->grid;
+  const double h = built->h, v_min = built->v_min, r_max = built->r_max;
+  const Vec2 origin = built->origin;
   const bool maze = few_loops(grid);
   termination = given.within((maze ? params.maze_share : params.share) * seconds_left -
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
@@ -1251,12 +1337,49 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   } else {
     // The repair, its figures in `result`: its paths where it leaves no collision.
     auto repair = [&]() -> std::optional<std::vector<std::vector<std::int32_t>>> {
-      LatticeRepair repair(grid, located, dist, result.side_following, maze);
-      const bool repaired = repair.run(params.repair_iterations, params.repair_stall, params.neighbourhood, mix_seed(params.seed, 0x2e9a), termination);
+      // On lattices with few loops, a portfolio: independent repairs with their own seeds, in
+      // step one neighbourhood at a time (side by side on the cores), the first to leave no
+      // collision kept (the lowest-numbered among those done in the same step), so that the
+      // plan does not depend on the thread count. (On perfect mazes with 100 robots the time
+      // one repair takes varies 0.3-15 s with the seed, and the slow runs stall on their last
+      // collisions: the first of two is much less often slow.)
+      const std::size_t count = maze ? static_cast<std::size_t>(params.maze_portfolio) : 1;
+      const std::size_t group = maze ? params.maze_neighbourhood : params.neighbourhood;
+      std::vector<std::unique_ptr<LatticeRepair>> members;
+      for (std::size_t k = 0; k < count; ++k) {
+        members.push_back(std::make_unique<LatticeRepair>(grid, located, dist, result.side_following, maze));
+      }
+      std::vector<char> going(count, 1);
+      auto each = [&](const auto& work) {
+        if (count == 1) {
+          work(std::size_t{0});
+        } else {
+          tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) { work(k); });
+        }
+      };
+      each([&](std::size_t k) {
+        members[k]->begin(params.repair_iterations, params.repair_stall, group, mix_seed(params.seed, 0x2e9a + k), termination);
+      });
+      std::size_t winner = 0;
+      bool repaired = false;
+      for (;;) {
+        for (std::size_t k = 0; k < count && !repaired; ++k) {
+          if (members[k]->solved()) {
+            winner = k;
+            repaired = true;
+          }
+        }
+        if (repaired || std::none_of(going.begin(), going.end(), [](char g) { return g != 0; })) break;
+        each([&](std::size_t k) {
+          if (going[k]) going[k] = members[k]->advance(termination) ? 1 : 0;
+        });
+      }
+      const LatticeRepair& repair = *members[winner];
       result.repair_iterations = repair.iterations();
       result.repair_collisions = static_cast<std::size_t>(repair.collisions());
       result.repair_restarts = repair.restarts();
       result.repair_first_collisions = static_cast<std::size_t>(repair.first_collisions());
+      result.repair_member = winner;
       if (!repaired) return std::nullopt;
       for (const auto& p : repair.paths()) {
         result.repair_sum += p.size() - 1;

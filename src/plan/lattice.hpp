@@ -72,6 +72,14 @@ struct Params {
   /// (measured: room-400 28,755 against LaCAM's 52,042, room-1000 139,701 against 389,428), if
   /// it finishes before the termination fires.
   bool repair_when_solved = true;
+  /// On lattices with few loops (mazes, see `maze_share`): robots the repair replans together,
+  /// >= 1 (on perfect mazes with 100 robots 4 took a median 1.1 s against 1.9 s with 8, over
+  /// 16 runs), and independent repairs with their own seeds run side by side, in [1, 64]:
+  /// advanced one neighbourhood at a time in step, the first to leave no collision kept (the
+  /// lowest-numbered among those done in the same step), so the plan does not depend on the
+  /// thread count.
+  std::size_t maze_neighbourhood = 4;
+  int maze_portfolio = 2;
   /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
   /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
   double share = 1.0;
@@ -105,8 +113,20 @@ struct Result {
   std::size_t repair_iterations = 0, repair_collisions = 0;  ///< the repair's neighbourhoods, and collisions left
   std::size_t repair_restarts = 0;       ///< first passes planned again where the repair stalled
   std::size_t repair_first_collisions = 0;  ///< collisions the repair's first pass left
+  std::size_t repair_member = 0;         ///< the portfolio's repair whose figures these are (the one kept, else the first)
   std::vector<std::vector<std::int32_t>> paths;  ///< per robot, its lattice vertex at each step (for `Params::start_from`)
 };
+
+/// Whether a lattice carries `scenario`'s starts and goals, and what kind, without planning
+/// (the lattice built as `plan_pibt` builds it; `plan_pibt` may still find the robots' own
+/// starts, goals or ways unfit).
+struct Survey {
+  bool applicable = false;  ///< a lattice carries every start and goal (`why` where not)
+  bool few_loops = false;   ///< fewer than one loop per four vertices (mazes)
+  std::size_t vertices = 0;
+  std::string why;
+};
+Survey survey(const Scenario& scenario, const Params& params, const Termination& termination);
 
 /// Plans every robot of `scenario` on the lattice its starts and goals lie on (see above).
 /// Deterministic for a seed; checks `termination` once a step.

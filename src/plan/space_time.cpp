@@ -1194,7 +1194,22 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     return result;
   };
   if (!m.built) {
-    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) return timed_out(0, why);
+    if (const char* why = build_maps(scenario, environments, params, required, routes, m)) {
+      if (!grid) return timed_out(0, why);
+      // The lattice plan stands where the roadmaps could not be built in the time left (a
+      // maze at a limit of 1 s): solved, not improved.
+      result.lattice_plan = true;
+      result.planned.assign(n, true);
+      result.sum_of_arrivals = result.makespan = 0;
+      for (const Trajectory& t : grid->trajectories) {
+        result.sum_of_arrivals += arrival_of(t);
+        result.makespan = std::max(result.makespan, arrival_of(t));
+      }
+      result.trajectories = std::move(grid->trajectories);
+      result.improvement_cut = true;
+      result.status = SpaceTimeStatus::kSolved;
+      return result;
+    }
   }
   std::map<double, Roadmap>& roadmaps = m.roadmaps;
   std::vector<RobotInfo>& robots = m.robots;

@@ -3,6 +3,8 @@
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/plan/path.hpp>
 
+#include "plan/lattice.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -802,6 +804,16 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
   const bool routes_only = options.method == CoordinationMethod::kSpaceTime && options.schedule.model != ConflictModel::kNodes &&
                            std::none_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
   if (routes_only) planner.method = PlannerMethod::kVisibility;
+  // On a lattice with few loops (a maze of one-cell corridors) the lattice planner plans first
+  // and needs no routes; the roadmap's robots there plan without them (on a perfect maze with
+  // 100 robots the routes took 0.4 s of a 1 s limit, and the lattice planner then ran out).
+  if (routes_only && options.space_time.lattice && scenario.robots.size() > 1 &&
+      lattice::survey(scenario, {}, all.within(0.25 * options.time_limit)).few_loops) {
+    result.paths.assign(n, RobotPath{});
+    for (RobotPath& p : result.paths) p.method = "space-time";
+    schedule_and_coordinate(scenario, options, all, started, environments, result);
+    return;
+  }
   result.paths = plan_paths(scenario, planner, environments, routes_only ? all.within(0.25 * options.time_limit) : planning_share,
                             options.progress);
   if (routes_only) {
