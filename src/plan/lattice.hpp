@@ -31,7 +31,8 @@
 // many pass last; then groups around a collision replanned until none is left. Its plan is kept
 // where LaCAM has none or where its sum of arrival steps is lower. On maps with few loops
 // (mazes) the repair runs first, with robots planned after those whose ways pass their goals,
-// and LaCAM only where it gives up.
+// and LaCAM only where it gives up; there two repairs with their own seeds run side by side in
+// step (a portfolio against the heavy tail of one repair's time), the first to finish kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
