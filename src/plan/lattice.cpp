@@ -929,7 +929,15 @@ class LatticeRepair {
     // must wait long (on a perfect maze, for dozens to pass its goal) then heads for the goal
     // within a quantum instead of expanding every node a step earlier (on perfect mazes with
     // 100 robots half the expansions), for at most a quantum of arrival steps.
-    using Item = std::tuple<std::int64_t, std::int32_t, std::int32_t>;  // key, tie-break, node (or -1 - node: an arrival)
+    // Items as one 128-bit number ordered as (key, tie-break, node) would be (node: or -1 - node,
+    // an arrival): one comparison instead of three (the queue took a fifth of the search).
+    using Item = unsigned __int128;
+    auto item = [](std::int64_t key, std::int32_t tie, std::int32_t node) {
+      const auto hi = static_cast<std::uint64_t>(key) ^ (std::uint64_t{1} << 63);
+      const std::uint64_t lo = (std::uint64_t{static_cast<std::uint32_t>(tie) ^ 0x80000000u} << 32) |
+                               (static_cast<std::uint32_t>(node) ^ 0x80000000u);
+      return (static_cast<Item>(hi) << 64) | lo;
+    };
     constexpr std::int64_t W = std::int64_t{1} << 32;
     const std::int64_t quantum = std::max<std::int32_t>(1, h[start] / 128);
     const bool long_way = quantum > 1;
@@ -941,7 +949,7 @@ class LatticeRepair {
       if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
       slot = static_cast<std::int32_t>(nodes.size());  // (a new node where bettered: the old one's children keep theirs)
       nodes.push_back({v, q, t, parent, c});
-      open.push({W * c + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot});
+      open.push(item(W * c + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot));
     };
     {
       const std::vector<Run>& here = runs(start);
@@ -954,7 +962,7 @@ class LatticeRepair {
     while (!open.empty()) {
       if ((++expansions & 255) == 0 && termination.should_stop()) break;
       if (expansions > kMaxExpansions) break;
-      const auto [key, tie, id] = open.top();
+      const auto id = static_cast<std::int32_t>(static_cast<std::uint32_t>(open.top()) ^ 0x80000000u);
       open.pop();
       if (id < 0) {
         done = -1 - id;
@@ -965,7 +973,7 @@ class LatticeRepair {
       if (run_node_[node.v][static_cast<std::size_t>(node.run)] != id) continue;  // bettered since
       const Run run = runs(node.v)[node.run];
       // Arriving at the goal and staying: the collisions of the taken steps after.
-      if (node.v == goal) open.push({W * (c + rest_after(node.t)) + rounded(node.t), long_way ? -1 : -node.t, -1 - id});
+      if (node.v == goal) open.push(item(W * (c + rest_after(node.t)) + rounded(node.t), long_way ? -1 : -node.t, -1 - id));
       for (int d = 0; d < 4; ++d) {
         if (!(grid_.moves[node.v] & (1u << d))) continue;
         const std::int32_t u = grid_.step(node.v, d);
