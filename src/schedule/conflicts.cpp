@@ -366,10 +366,26 @@ ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const Conf
         if (segs[e.second].robot > ri) candidates.emplace_back(static_cast<std::uint32_t>(k), e.second);
       }
     }
-    std::sort(candidates.begin(), candidates.end(), [&](auto x, auto y) {
-      return std::tie(segs[x.second].robot, segs[x.first].index, segs[x.second].index) <
-             std::tie(segs[y.second].robot, segs[y.first].index, segs[y.second].index);
-    });
+    // In the order (robot j, segment of i, segment of j). The segments are numbered robot by
+    // robot in path order and the candidates come in the order of i's segments, so a stable
+    // counting sort by robot j, then each (robot j, segment of i) run by j's segment, gives it
+    // without comparing through the segment table (that sort took a fifth of a maze's CPSM).
+    {
+      thread_local std::vector<std::size_t> count;
+      thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> sorted;
+      count.assign(robots.size() + 1, 0);
+      for (const auto& c : candidates) ++count[segs[c.second].robot + 1];
+      for (std::size_t r = 0; r < robots.size(); ++r) count[r + 1] += count[r];
+      sorted.resize(candidates.size());
+      for (const auto& c : candidates) sorted[count[segs[c.second].robot]++] = c;
+      for (std::size_t a = 0; a < sorted.size();) {
+        std::size_t b = a + 1;
+        while (b < sorted.size() && sorted[b].first == sorted[a].first && segs[sorted[b].second].robot == segs[sorted[a].second].robot) ++b;
+        if (b - a > 1) std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(a), sorted.begin() + static_cast<std::ptrdiff_t>(b));
+        a = b;
+      }
+      candidates.swap(sorted);
+    }
     ConflictZones& mine = lists.local();
     found[ri] = {&mine, mine.size(), mine.size()};
     std::size_t c = 0;
