@@ -102,9 +102,11 @@ struct SpaceTimeParams {
   /// maze with 100 robots takes 0.5-10 s of the 45 s that `auto` leaves it at the default
   /// limit. On lattices with few loops (mazes: fewer than one per four vertices)
   /// `lattice_maze_share`, where prioritized planning on the roadmap fails (on the perfect
-  /// maze with 100 robots after 12.7 s).
+  /// maze with 100 robots after 12.7 s): all of it (at a limit of 1 s the repair there needs
+  /// 0.5-0.75 s on most seeds, and nothing after it can use the rest; at 10 s the plans were
+  /// the same with 0.9).
   double lattice_share = 0.5;
-  double lattice_maze_share = 0.9;
+  double lattice_maze_share = 1.0;
   double prioritized_share = 0.5;
   /// Slices of each speed ramp of an acceleration-limited robot's move along an edge, >= 1.
   int ramp_slices = 4;
