@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <random>
+#include <tbb/global_control.h>
 #include <vector>
 
 namespace cpsm {
@@ -172,6 +173,64 @@ TEST(Conflicts, SlicesForbidEveryOverlapOnTracedLatticePaths) {
   EXPECT_GT(zones_seen, 100u);
   EXPECT_GT(longest, 10u);
   EXPECT_GT(checked, 10'000u);
+}
+
+TEST(Conflicts, EachPairsZonesAsFoundForThePairAloneInRobotOrder) {
+  // The zone list is in robot order (i, then j) and, for each pair, exactly what the two robots
+  // alone give (the candidate pairs' order does not depend on the other robots' segments), the
+  // same with one thread and two. Paths wandering along a corridor both ways (hundreds of short
+  // steps, many zones per pair) and random polylines crossing, robots of radius 0 to 0.6.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<PathGeometry> robots;
+    for (int r = 0; r < 10; ++r) {
+      Path p;
+      if (r % 2 == 0) {
+        const bool east = r % 4 == 0;
+        p.push_back({east ? 0.0 : 20.0, 0.5 * static_cast<double>(rng() % 7)});
+        while (east ? p.back().x < 20 : p.back().x > 0) {
+          Vec2 next = p.back();
+          if (unit(rng) < 0.6) {
+            next.x += east ? 0.5 : -0.5;
+          } else {
+            next.y = std::clamp(next.y + (unit(rng) < 0.5 ? -0.5 : 0.5), 0.0, 3.0);
+          }
+          if (next != p.back()) p.push_back(next);
+        }
+      } else {
+        for (int k = 0; k < 6; ++k) p.push_back({20 * unit(rng), 3 * unit(rng)});
+      }
+      robots.push_back(PathGeometry::of(p, r % 5 == 0 ? 0.0 : 0.6 * unit(rng)));
+    }
+    std::vector<ConflictZones> by_threads;
+    for (const int threads : {1, 2}) {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+      by_threads.push_back(find_conflicts(robots));
+    }
+    const ConflictZones& zones = by_threads[0];
+    ASSERT_EQ(zones.size(), by_threads[1].size());
+    std::size_t at = 0;
+    for (std::uint32_t i = 0; i < robots.size(); ++i) {
+      for (std::uint32_t j = i + 1; j < robots.size(); ++j) {
+        const ConflictZones alone = find_conflicts({robots[i], robots[j]});
+        for (const ConflictZone& z : alone) {
+          ASSERT_LT(at, zones.size()) << "seed " << seed;
+          const ConflictZone& w = zones[at];
+          const ConflictZone& v = by_threads[1][at];
+          ++at;
+          EXPECT_EQ(w.i, i);
+          EXPECT_EQ(w.j, j);
+          EXPECT_EQ(std::tie(w.ai, w.bi, w.aj, w.bj, w.ci, w.cj), std::tie(z.ai, z.bi, z.aj, z.bj, z.ci, z.cj))
+              << "seed " << seed << " robots " << i << ", " << j;
+          EXPECT_EQ(w.i_slices().size(), z.i_slices().size());
+          EXPECT_EQ(std::tie(w.i, w.j, w.ai, w.bi, w.aj, w.bj), std::tie(v.i, v.j, v.ai, v.bi, v.aj, v.bj));
+        }
+      }
+    }
+    EXPECT_EQ(at, zones.size()) << "seed " << seed;
+    EXPECT_GT(zones.size(), 30u) << "seed " << seed;
+  }
 }
 
 TEST(Conflicts, ZoneListsCopyTheirSlicesAndAppendFromThemselves) {

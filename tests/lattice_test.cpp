@@ -497,10 +497,11 @@ TEST(Lattice, PerfectMazeWithAHundredRobotsSlow) {
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
     EXPECT_TRUE(r.repaired) << s.source;
     if (seed == 2) continue;
-    // The improvement from the repair's plan (ways thousands of steps long), 30 neighbourhoods:
-    // fewer arrival steps, verified, the same twice.
+    // The improvement from the repair's plan (ways thousands of steps long), 60 neighbourhoods
+    // (from the repair's plan of four robots a neighbourhood, seed 1 keeps none of its first
+    // 30 and 6 of 60): fewer arrival steps, verified, the same twice.
     lattice::Params p = quick();
-    p.lns_iterations = 30;
+    p.lns_iterations = 60;
     p.start_from = &r.paths;
     const lattice::Result a = lattice::plan_pibt(s, p, {}), b = lattice::plan_pibt(s, p, {});
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, a);
