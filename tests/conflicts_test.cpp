@@ -141,6 +141,23 @@ TEST(Conflicts, SliceCountsUpToTheLimitAndNoFurther) {
   }
 }
 
+/// A path like a space-time plan's traced off its trajectory: half-cell lattice steps along a
+/// corridor 3 wide (x from 0 to 20, east or west), wandering up and down on the way.
+Path wandering_path(std::mt19937_64& rng, bool east) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Path p{{east ? 0.0 : 20.0, 0.5 * static_cast<double>(rng() % 7)}};
+  while (east ? p.back().x < 20 : p.back().x > 0) {
+    Vec2 next = p.back();
+    if (unit(rng) < 0.6) {
+      next.x += east ? 0.5 : -0.5;
+    } else {
+      next.y = std::clamp(next.y + (unit(rng) < 0.5 ? -0.5 : 0.5), 0.0, 3.0);
+    }
+    if (next != p.back()) p.push_back(next);
+  }
+  return p;
+}
+
 TEST(Conflicts, SlicesForbidEveryOverlapOnTracedLatticePaths) {
   // The space-time planner's paths, traced off its trajectories: hundreds of short lattice
   // steps, wandering up and down a corridor 3 wide, robots both ways along it. A pair's pieces
@@ -151,17 +168,7 @@ TEST(Conflicts, SlicesForbidEveryOverlapOnTracedLatticePaths) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::vector<PathGeometry> robots;
     for (int r = 0; r < 8; ++r) {
-      const bool east = r % 2 == 0;
-      Path p{{east ? 0.0 : 20.0, 0.5 * static_cast<double>(rng() % 7)}};
-      while (east ? p.back().x < 20 : p.back().x > 0) {
-        Vec2 next = p.back();
-        if (unit(rng) < 0.6) {
-          next.x += east ? 0.5 : -0.5;
-        } else {
-          next.y = std::clamp(next.y + (unit(rng) < 0.5 ? -0.5 : 0.5), 0.0, 3.0);
-        }
-        if (next != p.back()) p.push_back(next);
-      }
+      const Path p = wandering_path(rng, r % 2 == 0);
       robots.push_back(PathGeometry::of(p, r % 4 == 0 ? 0.0 : 0.2 + 0.4 * unit(rng)));
     }
     const ConflictZones zones = find_conflicts(robots);
@@ -187,17 +194,7 @@ TEST(Conflicts, EachPairsZonesAsFoundForThePairAloneInRobotOrder) {
     for (int r = 0; r < 10; ++r) {
       Path p;
       if (r % 2 == 0) {
-        const bool east = r % 4 == 0;
-        p.push_back({east ? 0.0 : 20.0, 0.5 * static_cast<double>(rng() % 7)});
-        while (east ? p.back().x < 20 : p.back().x > 0) {
-          Vec2 next = p.back();
-          if (unit(rng) < 0.6) {
-            next.x += east ? 0.5 : -0.5;
-          } else {
-            next.y = std::clamp(next.y + (unit(rng) < 0.5 ? -0.5 : 0.5), 0.0, 3.0);
-          }
-          if (next != p.back()) p.push_back(next);
-        }
+        p = wandering_path(rng, r % 4 == 0);
       } else {
         for (int k = 0; k < 6; ++k) p.push_back({20 * unit(rng), 3 * unit(rng)});
       }
