@@ -484,17 +484,10 @@ class LatticeRepair {
     runs_stamp_.assign(grid_.size(), 0);
   }
 
-  /// Plans every robot, then repairs until no collision is left (true), `iterations`
+  /// The repair in steps: `begin` plans every robot (the first pass), then each `advance`
+  /// replans one group of `group` robots, until no collision is left (`solved`), `iterations`
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
-  /// termination fires (false). Deterministic for a seed.
-  bool run(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
-    begin(iterations, stall, group, seed, termination);
-    while (advance(termination)) {
-    }
-    return solved();
-  }
-
-  /// The first pass of `run` (the same arguments); then `advance` until it returns false.
+  /// termination fires. Deterministic for a seed.
   void begin(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
     iterations_left_ = iterations;
     stall_ = stall;
