@@ -168,29 +168,43 @@ TEST(Lattice, ScaledAndMovedMapsVerified) {
   }
 }
 
+/// Two robots swapping the ends of a corridor one cell wide, `length` cells long, with one
+/// pocket cell beside cell `pocket` (none where it is negative).
+Scenario corridor_swap(double length, int pocket, double radius) {
+  Scenario s;
+  s.source = fmt::format("corridor-{}-pocket-{}-r{}", length, pocket, radius);
+  s.workspace.bounds = {{0, 0}, {length, pocket >= 0 ? 3.0 : 1.0}};
+  if (pocket >= 0) {
+    s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {length, 1}});
+    if (pocket > 0) s.workspace.obstacles.push_back(RectangleShape{{0, 2}, {static_cast<double>(pocket), 3}});
+    if (pocket + 1 < length) s.workspace.obstacles.push_back(RectangleShape{{pocket + 1.0, 2}, {length, 3}});
+  }
+  const double y = pocket >= 0 ? 1.5 : 0.5;
+  s.robots.push_back(scenes::make_robot("a", {0.5, y}, {length - 0.5, y}, radius));
+  s.robots.push_back(scenes::make_robot("b", {length - 0.5, y}, {0.5, y}, radius));
+  return s;
+}
+
 TEST(Lattice, OneCellCorridorWithAPocket) {
-  // Two robots swap ends of a corridor one cell wide with one pocket cell beside its middle:
-  // one must wait in the pocket. Without the map's cells the lattice of the two robots' ends
-  // alone would be two vertices.
-  for (const double radius : {0.0, 0.3, 0.45}) {
-    Scenario s;
-    s.source = fmt::format("pocket-corridor-r{}", radius);
-    s.workspace.bounds = {{0, 0}, {9, 3}};
-    s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {9, 1}});
-    s.workspace.obstacles.push_back(RectangleShape{{0, 2}, {4, 3}});
-    s.workspace.obstacles.push_back(RectangleShape{{5, 2}, {9, 3}});
-    s.robots.push_back(scenes::make_robot("a", {0.5, 1.5}, {8.5, 1.5}, radius));
-    s.robots.push_back(scenes::make_robot("b", {8.5, 1.5}, {0.5, 1.5}, radius));
-    const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(10));
-    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
-    // Eight steps each alone; one waits in the pocket for the other to pass (no more than 3x).
-    EXPECT_GE(r.steps, 9u) << s.source;
-    EXPECT_LE(r.steps, 24u) << s.source;
-    // A tree: the repair first, which gives up (robots planned one after the other never find
-    // this), then LaCAM.
-    EXPECT_FALSE(r.repaired) << s.source;
-    EXPECT_GT(r.repair_iterations, 0u) << s.source;
-    EXPECT_GT(r.lacam_successors, 0u) << s.source;
+  // Two robots swap the ends of a corridor one cell wide with one pocket cell beside it, for
+  // corridors of 9 and 14 cells, the pocket beside each inner cell, robots of radius 0, 0.3
+  // and 0.45: one robot must wait in the pocket while the other waits a step (robots planned
+  // one after the other never find this). A tree: the repair first, whose make-way moves find
+  // it (the other held at its start while the first flees into the pocket); LaCAM not needed.
+  for (const double length : {9.0, 14.0}) {
+    for (int pocket = 1; pocket + 1 < length; ++pocket) {
+      for (const double radius : {0.0, 0.3, 0.45}) {
+        const Scenario s = corridor_swap(length, pocket, radius);
+        const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(10));
+        EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+        // length - 1 steps each alone; one waits in the pocket for the other (no more than 3x).
+        const auto alone = static_cast<std::size_t>(length - 1);
+        EXPECT_GT(r.steps, alone) << s.source;
+        EXPECT_LE(r.steps, 3 * alone) << s.source;
+        EXPECT_TRUE(r.repaired) << s.source;
+        EXPECT_EQ(r.lacam_successors, 0u) << s.source;
+      }
+    }
   }
 }
 
@@ -361,27 +375,37 @@ TEST(Lattice, RepairKeptOnlyWhereItsSumIsLower) {
   }
 }
 
+TEST(Lattice, MakeWayMovesSettlePerfectMazesInFewNeighbourhoods) {
+  // Perfect mazes with 100 robots where the repair's groups alone stalled on their last
+  // collisions for 190-1,891 neighbourhoods (two robots head on in a corridor whose pockets
+  // others take; two side by side at their starts, each to pass the other's): with the
+  // make-way moves at most 20 here (43 over seeds 1-24). Verified, and the same twice.
+  for (const std::uint64_t seed : {7, 17, 19}) {
+    const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, seed));
+    const lattice::Result r = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60));
+    EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
+    EXPECT_TRUE(r.repaired) << s.source;
+    EXPECT_LE(r.repair_iterations, 20u) << s.source;
+    EXPECT_EQ(lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60)).paths, r.paths) << s.source;
+  }
+}
+
 TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {
-  // The corridor with one pocket: one robot must wait in the pocket while the other waits a
-  // step, which robots planned one after another never find. The repair alone gives up after
-  // its stall, quickly, saying so (not "infeasible"); LaCAM solves it (above).
-  Scenario s;
-  s.source = "pocket-corridor-repair";
-  s.workspace.bounds = {{0, 0}, {9, 3}};
-  s.workspace.obstacles.push_back(RectangleShape{{0, 0}, {9, 1}});
-  s.workspace.obstacles.push_back(RectangleShape{{0, 2}, {4, 3}});
-  s.workspace.obstacles.push_back(RectangleShape{{5, 2}, {9, 3}});
-  s.robots.push_back(scenes::make_robot("a", {0.5, 1.5}, {8.5, 1.5}, 0.45));
-  s.robots.push_back(scenes::make_robot("b", {8.5, 1.5}, {0.5, 1.5}, 0.45));
-  const auto t0 = std::chrono::steady_clock::now();
-  const lattice::Result r = lattice::plan_pibt(s, repair_only(), {});
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
-  EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound);
-  // Every 64 idle neighbourhoods the first pass is planned again (in the other order, then in
-  // this one with its ties drawn anew), and that counts as idle too.
-  EXPECT_GT(r.repair_restarts, 0u);
-  EXPECT_EQ(r.repair_iterations + r.repair_restarts, static_cast<std::size_t>(repair_only().repair_stall));
-  EXPECT_NE(r.why.find("repair left 1 collisions"), std::string::npos) << r.why;
+  // A corridor one cell wide without a pocket, two robots swapping its ends, 3-12 cells long:
+  // no plan exists. The repair alone gives up after its stall, quickly, saying so (not
+  // "infeasible": that is LaCAM's to say, having searched every configuration, below).
+  for (const double length : {3.0, 7.0, 12.0}) {
+    const Scenario s = corridor_swap(length, -1, 0.45);
+    const auto t0 = std::chrono::steady_clock::now();
+    const lattice::Result r = lattice::plan_pibt(s, repair_only(), {});
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0) << s.source;
+    EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound) << s.source;
+    // Every 64 idle neighbourhoods the first pass is planned again (in the other order, then in
+    // this one with its ties drawn anew), and that counts as idle too.
+    EXPECT_GT(r.repair_restarts, 0u) << s.source;
+    EXPECT_EQ(r.repair_iterations + r.repair_restarts, static_cast<std::size_t>(repair_only().repair_stall)) << s.source;
+    EXPECT_NE(r.why.find("repair left 1 collisions"), std::string::npos) << r.why;
+  }
 }
 
 TEST(Lattice, FirstPassInTheGoalsOrderOnMazes) {
@@ -406,11 +430,7 @@ TEST(Lattice, SwapInACorridorWithoutPocketsNotFoundByEither) {
   // several lengths: a tree, so the repair first, which gives up; then LaCAM, which searches
   // every configuration. Not found, both named, no timeout.
   for (const double length : {3.0, 6.0, 12.0}) {
-    Scenario s;
-    s.source = fmt::format("corridor-{}", length);
-    s.workspace.bounds = {{0, 0}, {length, 1}};
-    s.robots.push_back(scenes::make_robot("a", {0.5, 0.5}, {length - 0.5, 0.5}, 0.4));
-    s.robots.push_back(scenes::make_robot("b", {length - 0.5, 0.5}, {0.5, 0.5}, 0.4));
+    const Scenario s = corridor_swap(length, -1, 0.4);
     const lattice::Result r = lattice::plan_pibt(s, quick(), Termination::after_seconds(30));
     EXPECT_EQ(r.outcome, lattice::Outcome::kNotFound) << s.source;
     EXPECT_NE(r.why.find("the repair left"), std::string::npos) << r.why;
@@ -419,8 +439,8 @@ TEST(Lattice, SwapInACorridorWithoutPocketsNotFoundByEither) {
 }
 
 TEST(Lattice, MazePortfolioSameWithOneAndTwoThreads) {
-  // On mazes two repairs with their own seeds run in step, the first to leave no collision
-  // kept: the same paths (and the same repair kept) with one thread and with two, perfect mazes
+  // On mazes two repairs with their own seeds can run in step (maze_portfolio 2; one by
+  // default), the first to leave no collision kept: the same paths (and the same repair kept) with one thread and with two, perfect mazes
   // and with 5% of the walls opened, fleets of 30 and 50; each verified. Across the family both
   // repairs are kept somewhere (else the portfolio does nothing).
   std::set<std::size_t> kept;
@@ -433,7 +453,9 @@ TEST(Lattice, MazePortfolioSameWithOneAndTwoThreads) {
         std::vector<lattice::Result> runs;
         for (const int threads : {1, 2}) {
           tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-          runs.push_back(lattice::plan_pibt(s, repair_only(), {}));
+          lattice::Params p = repair_only();
+          p.maze_portfolio = 2;
+          runs.push_back(lattice::plan_pibt(s, p, {}));
         }
         EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, runs[0]);
         EXPECT_TRUE(runs[0].repaired) << s.source;

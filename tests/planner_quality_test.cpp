@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <stdexcept>
+#include <tbb/parallel_for.h>
 
 #include "scenes.hpp"
 
@@ -80,6 +82,46 @@ TEST(PlannerQuality, UTrapScenes) {
     EXPECT_FALSE(o.monotone);
     EXPECT_LE(o.auto_ratio, 1.01) << "seed " << seed;
     std::cout << fmt::format("u-trap {}: auto {:.4f}  pso {:.4f}\n", seed, o.auto_ratio, o.pso_ratio);
+  }
+}
+
+TEST(Environments, BuiltOnFirstUseOncePerRadiusFromAnyThread) {
+  // A fleet of four radii (one of them 0, two robots sharing one) on a cluttered map: one
+  // environment per distinct radius, built when first asked for, the same one for every thread
+  // that asks at once, equal to one built directly; none for a radius no robot has.
+  const std::vector<double> radii{0.0, 0.8, 2.5, 6.0};
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Scenario s = scenes::random_cluttered_scene(seed);
+    const Robot first = s.robots.front();
+    s.robots.clear();
+    for (std::size_t k = 0; k < 5; ++k) {
+      Robot r = first;
+      r.name = fmt::format("r{}", k);
+      r.radius = radii[k % radii.size()];
+      s.robots.push_back(r);
+    }
+    const Environments envs = build_environments(s, {});
+    EXPECT_EQ(envs.radii(), radii) << seed;
+    EXPECT_THROW(envs.at(1.0), std::out_of_range);
+    std::vector<const Environment*> seen(64);
+    tbb::parallel_for(std::size_t{0}, seen.size(), [&](std::size_t i) { seen[i] = &envs.at(radii[i % radii.size()]); });
+    for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], &envs.at(radii[i % radii.size()])) << i;
+    const auto all = envs.all();
+    ASSERT_EQ(all.size(), radii.size());
+    for (const double r : radii) {
+      EXPECT_EQ(all.at(r), &envs.at(r));
+      const Environment direct(s.workspace, r);
+      EXPECT_EQ(envs.at(r).corners().size(), direct.corners().size()) << r;
+      EXPECT_EQ(envs.at(r).inflated_obstacles().size(), direct.inflated_obstacles().size()) << r;
+      EXPECT_EQ(envs.at(r).radius(), r);
+    }
+    // Moved, the environments stay where they were.
+    const Environment* before = &envs.at(radii[1]);
+    Environments moved = build_environments(s, {});
+    const Environment* built = &moved.at(radii[1]);
+    const Environments kept = std::move(moved);
+    EXPECT_EQ(&kept.at(radii[1]), built);
+    EXPECT_NE(before, built);
   }
 }
 

@@ -467,8 +467,9 @@ bool few_loops(const Grid& grid) {
 /// break of PIBT's step rules (two robots at a vertex, a swap, following at right angles where
 /// not allowed). Each search is safe-interval path planning with collisions counted, not
 /// forbidden (in the spirit of LNS2's SIPPS): a vertex's time line splits into runs, free or
-/// taken, and a robot waits within a run at no cost (a taken one costs a collision a step).
-/// Collisions are counted exactly on the whole plan; the search's own count is a guide.
+/// taken, and a robot waits within a run at no cost (a taken one costs a collision a step; one
+/// with the make-way move's robot to keep clear of, kHeavy). Collisions are counted exactly on
+/// the whole plan; the search's own count is a guide.
 class LatticeRepair {
  public:
   LatticeRepair(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
@@ -512,8 +513,9 @@ class LatticeRepair {
     planned_ = true;
   }
 
-  /// One neighbourhood of the repair (or a new first pass where it stalled); false once it is
-  /// over: no collision left, its neighbourhoods spent, stalled, or the termination fired.
+  /// One neighbourhood of the repair (after one that lowered the collisions not at all, a
+  /// make-way move; or a new first pass where it stalled); false once it is over: no collision
+  /// left, its neighbourhoods spent, stalled, or the termination fired.
   bool advance(const Termination& termination) {
     const auto n = static_cast<std::int32_t>(robots_.size());
     if (!planned_ || total_ == 0 || step_ >= iterations_left_ || idle_ >= stall_ || termination.should_stop()) return false;
@@ -539,12 +541,16 @@ class LatticeRepair {
       return total > 0;
     }
     ++iterations_;
-    // The group: a colliding robot at random, then robots it collides with (and theirs, by a
-    // breadth-first walk over the collisions), then robots at random.
     std::vector<std::int32_t> colliding;
     for (std::int32_t i = 0; i < n; ++i) {
       if (!partners[i].empty()) colliding.push_back(i);
     }
+    if (idle % 2 == 1) {
+      make_way(colliding, termination);
+      return total > 0;
+    }
+    // The group: a colliding robot at random, then robots it collides with (and theirs, by a
+    // breadth-first walk over the collisions), then robots at random.
     std::vector<std::int32_t> members;
     std::vector<char> in(static_cast<std::size_t>(n), 0);
     auto take = [&](std::int32_t r) {
@@ -619,6 +625,73 @@ class LatticeRepair {
     }
     collisions_ = total;
     return total > 0;
+  }
+
+  /// Where the collisions stopped dropping (on perfect mazes: two robots head on in a corridor,
+  /// whose pockets others take when one would wait there): a colliding robot x and one it
+  /// collides with, y; x planned anew with a collision with y counted as kHeavy with others, so
+  /// that it keeps out of y's way at the others' cost; then the robots x's new path collides
+  /// with (those in the pockets) planned anew around it; kept as any group is.
+  void make_way(const std::vector<std::int32_t>& colliding, const Termination& termination) {
+    std::mt19937_64& rng = rng_;
+    const std::int32_t x = colliding[rng() % colliding.size()];
+    const std::int32_t y = partners_[x][rng() % partners_[x].size()];
+    std::vector<std::int32_t> members{x};
+    Replanned out;
+    out.before.push_back(paths_[x]);
+    out.old_sum = static_cast<long>(paths_[x].size());
+    take_out(x);
+    // Every other time y first waits at its start (1, 2, 4, ..., 32 steps in turn: the shortest
+    // hold first) and is planned anew without x: where x must flee ahead of y from the start
+    // (two robots side by side in a corridor, each to go through the other's start; one in a
+    // corridor's pocket while the other waits), x cannot keep out of a y that leaves at once.
+    const std::uint32_t move = make_ways_++;
+    const bool held = (move & 1) != 0;
+    if (held) {
+      members.push_back(y);
+      out.before.push_back(paths_[y]);
+      out.old_sum += static_cast<long>(paths_[y].size());
+      take_out(y);
+      hold_ = std::int32_t{1} << (move / 2 % 6);
+      plan(y, termination);
+      hold_ = 0;
+      put(y);
+      out.new_sum += static_cast<long>(paths_[y].size());
+    }
+    heavy_ = y;
+    plan(x, termination);
+    heavy_ = kNone;
+    put(x);
+    out.new_sum += static_cast<long>(paths_[x].size());
+    std::vector<std::vector<std::int32_t>> trial;
+    count_collisions(trial);
+    std::vector<std::int32_t> blockers = trial[x];
+    if (held) blockers.erase(std::remove(blockers.begin(), blockers.end(), y), blockers.end());
+    std::shuffle(blockers.begin(), blockers.end(), rng);
+    if (blockers.size() > 2 * group_) blockers.resize(2 * group_);
+    for (const std::int32_t r : blockers) {
+      members.push_back(r);
+      out.before.push_back(paths_[r]);
+      out.old_sum += static_cast<long>(paths_[r].size());
+      take_out(r);
+    }
+    for (const std::int32_t r : blockers) {
+      plan(r, termination);
+      put(r);
+      out.new_sum += static_cast<long>(paths_[r].size());
+    }
+    std::vector<std::vector<std::int32_t>> new_partners;
+    std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
+    const long now = count_collisions(new_partners);
+    idle_ = now < total_ ? 0 : idle_ + 1;
+    if (now <= total_) {
+      total_ = now;
+      partners_ = std::move(new_partners);
+    } else {
+      hit_ = std::move(hits_before);
+      restore(members, out.before);
+    }
+    collisions_ = total_;
   }
 
   /// No collision left (after `begin` and `advance`).
@@ -755,10 +828,11 @@ class LatticeRepair {
 
  private:
   static constexpr std::int32_t kForever = std::numeric_limits<std::int32_t>::max() / 4;  // room to add to
-  /// A run of a vertex's time line, [from, to] (to kForever: for good), free or taken.
+  /// A run of a vertex's time line, [from, to] (to kForever: for good), free (cost 0) or taken:
+  /// cost a step there, 1 (`kHeavy` where the robot there is `heavy_`).
   struct Run {
     std::int32_t from = 0, to = kForever;
-    bool taken = false;
+    int cost = 0;
   };
   /// A search node: a vertex's run, its arrival time and collisions, and the node before.
   struct Node {
@@ -856,25 +930,34 @@ class LatticeRepair {
     out.clear();
     const std::int32_t home = home_since_[v];
     std::int32_t t = 0;
-    auto add = [&](std::int32_t from, std::int32_t to, bool taken) {
+    auto add = [&](std::int32_t from, std::int32_t to, int cost) {
       if (from > to) return;
-      if (!out.empty() && out.back().taken == taken && out.back().to + 1 >= from) {
-        out.back().to = std::max(out.back().to, to);  // (two robots there at one time: one run)
+      if (!out.empty() && out.back().to >= from) {
+        // Two robots there at one time (the step `from`, the last run's last): the dearer counts.
+        if (out.back().cost >= cost) return;
+        if (out.back().from == from) {
+          out.pop_back();
+        } else {
+          out.back().to = from - 1;
+        }
+      }
+      if (!out.empty() && out.back().cost == cost && out.back().to + 1 >= from) {
+        out.back().to = std::max(out.back().to, to);
       } else {
-        out.push_back({from, to, taken});
+        out.push_back({from, to, cost});
       }
     };
     for (const auto& [when, who] : occupants_[v]) {
       if (home != kUnreached && when >= home) break;
-      add(t, when - 1, false);
-      add(when, when, true);
+      add(t, when - 1, 0);
+      add(when, when, who == heavy_ ? kHeavy : 1);
       t = when + 1;
     }
     if (home != kUnreached) {
-      add(t, home - 1, false);
-      add(std::max(t, home), kForever, true);
+      add(t, home - 1, 0);
+      add(std::max(t, home), kForever, heavy_ != kNone && goal_owner_[v] == heavy_ ? kHeavy : 1);
     } else {
-      add(t, kForever, false);
+      add(t, kForever, 0);
     }
     run_node_[v].assign(out.size(), kNone);
     return out;
@@ -885,12 +968,12 @@ class LatticeRepair {
     const std::int32_t k = one_at(t, u);
     if (k != kNone && k != i) {
       const std::int32_t w = where(k, t + 1);
-      if (w == v || (w != u && !may_follow(v, u, w))) ++c;
+      if (w == v || (w != u && !may_follow(v, u, w))) c += k == heavy_ ? kHeavy : 1;
     }
     const std::int32_t m = one_at(t + 1, v);
     if (m != kNone && m != i) {
       const std::int32_t x = where(m, t);
-      if (x != u && x != v && !may_follow(x, v, u)) ++c;
+      if (x != u && x != v && !may_follow(x, v, u)) c += m == heavy_ ? kHeavy : 1;
     }
     return c;
   }
@@ -909,7 +992,7 @@ class LatticeRepair {
     auto rest_after = [&](std::int32_t t) {
       int c = 0;
       for (const Run& q : at_goal) {
-        if (q.taken && q.to > t) c += q.to - std::max(q.from, t + 1) + 1;
+        if (q.cost > 0 && q.to > t) c += q.cost * (q.to - std::max(q.from, t + 1) + 1);
       }
       return c;
     };
@@ -945,10 +1028,14 @@ class LatticeRepair {
       open.push(item(W * c + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot));
     };
     {
+      // At the start until `hold_` (0 unless a make-way move holds r there): the taken steps
+      // until then count.
       const std::vector<Run>& here = runs(start);
       std::int32_t q = 0;
-      while (here[q].to < 0) ++q;
-      push(start, q, 0, here[q].taken ? 1 : 0, kNone);
+      int c = 0;
+      for (; here[q].to < hold_; ++q) c += here[q].cost * (here[q].to - std::max(here[q].from, 0) + 1);
+      c += here[q].cost * (hold_ - std::max(here[q].from, 0) + 1);
+      push(start, q, hold_, c, kNone);
     }
     std::int32_t done = kNone;
     std::size_t expansions = 0;
@@ -987,8 +1074,7 @@ class LatticeRepair {
             ++depart;
             edge = later;
           }
-          const int waited = run.taken ? depart - node.t : 0;
-          push(u, q, depart + 1, c + waited + edge + (target.taken ? 1 : 0), id);
+          push(u, q, depart + 1, c + run.cost * (depart - node.t) + edge + target.cost, id);
         }
       }
     }
@@ -1001,7 +1087,7 @@ class LatticeRepair {
     std::vector<std::int32_t> chain;
     for (std::int32_t k = done; k != kNone; k = nodes[k].parent) chain.push_back(k);
     std::reverse(chain.begin(), chain.end());
-    p.clear();
+    p.assign(static_cast<std::size_t>(nodes[chain[0]].t), start);  // (held there until then)
     for (std::size_t q = 0; q < chain.size(); ++q) {
       const Node& node = nodes[chain[q]];
       const std::int32_t until = q + 1 < chain.size() ? nodes[chain[q + 1]].t - 1 : node.t;
@@ -1080,6 +1166,7 @@ class LatticeRepair {
   }
 
   static constexpr std::size_t kMaxExpansions = 200'000;
+  static constexpr int kHeavy = 1024;  // a collision with `heavy_`, in collisions with others
   static constexpr std::int32_t kNearby = 16;  // the nearby neighbourhood's reach, steps
   const Grid& grid_;
   const std::vector<Located>& robots_;
@@ -1097,6 +1184,9 @@ class LatticeRepair {
   std::vector<std::int32_t> near_depth_;  // per vertex: steps from the collision (the nearby neighbourhood)
   std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
   std::uint32_t stamp_ = 0;
+  std::int32_t hold_ = 0;  // steps the robot `plan` plans waits at its start first (make-way moves)
+  std::uint32_t make_ways_ = 0;  // make-way moves so far (every other one holds)
+  std::int32_t heavy_ = kNone;  // the robot whose collisions count kHeavy in `plan` (make-way moves), or none
   bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;

@@ -28,11 +28,19 @@
 // on the same lattice under the same step rules: prioritized planning in which each robot takes
 // the path with the fewest collisions against those before it (safe-interval planning with
 // collisions counted), robots whose starts many others' ways pass first and those whose goals
-// many pass last; then groups around a collision replanned until none is left. Its plan is kept
-// where LaCAM has none or where its sum of arrival steps is lower. On maps with few loops
-// (mazes) the repair runs first, with robots planned after those whose ways pass their goals,
-// and LaCAM only where it gives up; there two repairs with their own seeds run side by side in
-// step (a portfolio against the heavy tail of one repair's time), the first to finish kept.
+// many pass last; then groups around a collision replanned until none is left. Where a
+// neighbourhood left the collisions as they were, the next is a make-way move (cpsm's): one
+// robot of a colliding pair planned anew to keep out of the other's way at any others' cost,
+// every other time with the other held at its start for 1-32 steps first, then the robots it
+// now runs into (those in the pockets it needs) planned anew around it; that settles what
+// groups of robots planned one after another rarely find: two robots head on in a corridor
+// whose pockets others take, or side by side at their starts, each to pass the other's (on
+// perfect mazes with 100 robots the repair's longest runs went from 164-264 neighbourhoods to
+// 26; with 1,000 robots on the room map from 630 to 365). Its plan is kept where LaCAM has
+// none or where its sum of arrival steps is lower. On maps with few loops (mazes) the repair
+// runs first, with robots planned after those whose ways pass their goals, and LaCAM only
+// where it gives up; there repairs with their own seeds can run side by side in step (a
+// portfolio, `Params::maze_portfolio`), the first to finish kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
@@ -78,9 +86,11 @@ struct Params {
   /// 16 runs), and independent repairs with their own seeds run side by side, in [1, 64]:
   /// advanced one neighbourhood at a time in step, the first to leave no collision kept (the
   /// lowest-numbered among those done in the same step), so the plan does not depend on the
-  /// thread count.
+  /// thread count. One by default: with the make-way moves one repair's time varies little
+  /// (perfect mazes, 100 robots, 48 runs: median 0.51 s with one, 0.71 s with two on this
+  /// machine's two cores, whose threads slow each other down).
   std::size_t maze_neighbourhood = 4;
-  int maze_portfolio = 2;
+  int maze_portfolio = 1;
   /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
   /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
   double share = 1.0;

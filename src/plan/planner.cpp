@@ -4,9 +4,13 @@
 #include <atomic>
 
 #include <chrono>
+#include <fmt/format.h>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_for_each.h>
 
 namespace cpsm {
 
@@ -88,17 +92,45 @@ RobotPath plan_robot(const Environment& env, Vec2 given_start, Vec2 given_goal, 
   return out;
 }
 
+struct Environments::Slot {
+  std::once_flag once;
+  std::optional<Environment> env;
+};
+
+Environments::Environments(const Workspace& workspace, const std::vector<double>& radii, const InflationParams& inflation)
+    : workspace_(std::make_shared<const Workspace>(workspace)), inflation_(inflation) {
+  for (const double r : radii) slots_.try_emplace(r, std::make_unique<Slot>());
+}
+Environments::Environments(Environments&&) noexcept = default;
+Environments& Environments::operator=(Environments&&) noexcept = default;
+Environments::~Environments() = default;
+
+const Environment& Environments::at(double radius) const {
+  const auto it = slots_.find(radius);
+  if (it == slots_.end()) throw std::out_of_range(fmt::format("Environments: no environment for radius {}", radius));
+  Slot& slot = *it->second;
+  std::call_once(slot.once, [&] { slot.env.emplace(*workspace_, radius, inflation_); });
+  return *slot.env;
+}
+
+std::vector<double> Environments::radii() const {
+  std::vector<double> out;
+  for (const auto& [radius, slot] : slots_) out.push_back(radius);
+  return out;
+}
+
+std::map<double, const Environment*> Environments::all() const {
+  const std::vector<double> radii = this->radii();
+  tbb::parallel_for_each(radii.begin(), radii.end(), [&](double radius) { at(radius); });
+  std::map<double, const Environment*> out;
+  for (const double radius : radii) out.emplace(radius, &at(radius));
+  return out;
+}
+
 Environments build_environments(const Scenario& scenario, const InflationParams& inflation) {
   std::vector<double> radii;
   for (const Robot& r : scenario.robots) radii.push_back(r.radius);
-  std::sort(radii.begin(), radii.end());
-  radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
-  std::vector<std::optional<Environment>> built(radii.size());
-  tbb::parallel_for(std::size_t{0}, radii.size(),
-                    [&](std::size_t k) { built[k].emplace(scenario.workspace, radii[k], inflation); });
-  Environments out;
-  for (std::size_t k = 0; k < radii.size(); ++k) out.emplace(radii[k], std::move(*built[k]));
-  return out;
+  return Environments(scenario.workspace, radii, inflation);
 }
 
 std::vector<RobotPath> plan_paths(const Scenario& scenario, const PlannerOptions& options,

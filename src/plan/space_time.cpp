@@ -11,11 +11,13 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <future>
 #include <map>
 #include <numeric>
 #include <queue>
 #include <random>
 #include <stdexcept>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for_each.h>
 #include <unordered_map>
 
@@ -1071,11 +1073,8 @@ const char* build_maps(const Scenario& scenario, const Environments& environment
                        const Termination& required, const std::vector<Path>* routes, SpaceTimeMaps::Impl& m) {
   std::map<double, Roadmap>& roadmaps = m.roadmaps;
   const std::size_t n = scenario.robots.size();
-  std::vector<double> radii;
-  for (const auto& [radius, env] : environments) {
-    radii.push_back(radius);
-    roadmaps.emplace(radius, Roadmap{});
-  }
+  const std::vector<double> radii = environments.radii();
+  for (const double radius : radii) roadmaps.emplace(radius, Roadmap{});
   // Where the lattice goes: around the obstacles, the boundary and the robots, with a margin of
   // a quarter of that box's size and of a few robot diameters.
   SceneScale scene = scene_scale(scenario.workspace);
@@ -1170,8 +1169,17 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
   // of its own share (dense rooms, 1,000 robots; perfect mazes), and kept where its sum of
   // arrival times is lower.
   std::optional<lattice::Result> grid;
+  bool lattice_cut = false;
   if (!initial && params.lattice && n > 1) {
     const auto t_lattice = std::chrono::steady_clock::now();
+    // The lattice planner plans on one core; the roadmaps' environments are built on the
+    // others meanwhile (on a 128 x 128 maze 0.13 s, which a limit of 1 s cannot spare), unless
+    // the solve is held to one thread.
+    std::future<void> environments_built;
+    const bool built_already = maps && maps->impl().built;
+    if (!built_already && tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) > 1) {
+      environments_built = std::async(std::launch::async, [&environments] { environments.all(); });
+    }
     lattice::Params lp;
     lp.seed = params.seed;
     lp.lns_iterations = 0;  // improved below only where it is kept
@@ -1179,8 +1187,10 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     lp.maze_share = params.lattice_maze_share;
     grid = lattice::plan_pibt(scenario, lp, required);
     result.lattice_seconds = since(t_lattice);
+    if (environments_built.valid()) environments_built.get();
     result.lattice_outcome = lattice_outcome(*grid);
     result.lattice_repair_iterations = grid->repair_iterations;
+    lattice_cut = grid->outcome == lattice::Outcome::kTimeout;
     if (grid->outcome != lattice::Outcome::kSolved) grid.reset();
   }
   // Roadmaps, one per robot size, and each robot's graph: built once per SpaceTimeMaps.
@@ -1193,6 +1203,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     result.message = std::move(what);
     return result;
   };
+  if (lattice_cut && required.should_stop()) return timed_out(0, "the time limit ran out while the lattice planner planned");
   if (!m.built) {
     if (const char* why = build_maps(scenario, environments, params, required, routes, m)) {
       if (!grid) return timed_out(0, why);

@@ -564,7 +564,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   // space-time planner then needs the time (room-100 at a limit of 1 s: CPSM's reroutings cut
   // at 0.45 s left it too little).
   std::size_t corners = 0;
-  for (const auto& [radius, env] : environments) corners = std::max(corners, env.corners().size());
+  for (const auto& [radius, env] : environments.all()) corners = std::max(corners, env->corners().size());
   const bool grid_like = corners >= kManyCorners;
   // In auto, CPSM's optional improvement runs once it is known to be worth its time.
   schedule_cpsm(scenario, options, automatic ? until(grid_like ? 0.25 : 0.45) : required_share, improvement_share,

@@ -7,8 +7,10 @@
 #include <cpsm/scenario/scenario.hpp>
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace cpsm {
 
@@ -38,9 +40,33 @@ struct RobotPath {
   std::optional<double> optimal_length;  ///< the visibility optimum, when it was computed
 };
 
-/// One environment per distinct robot radius, built in parallel; shared read-only (their
-/// visibility lists fill as they are used).
-using Environments = std::map<double, Environment>;
+/// One environment per distinct robot radius, each built on its first use (safe from any
+/// thread: the others wait for it), then shared read-only (their visibility lists fill as they
+/// are used). Lazy because not every solve needs them: a maze's lattice plan needs none, and on
+/// a 128 x 128 maze building the three radii's took 0.13 s of a 1 s limit.
+class Environments {
+ public:
+  Environments() = default;
+  Environments(const Workspace& workspace, const std::vector<double>& radii, const InflationParams& inflation);
+  Environments(Environments&&) noexcept;
+  Environments& operator=(Environments&&) noexcept;
+  ~Environments();
+
+  /// The environment of `radius` (one of the radii given), built now if it was not yet;
+  /// std::out_of_range for any other radius.
+  const Environment& at(double radius) const;
+  /// The radii given, ascending.
+  std::vector<double> radii() const;
+  /// Every radius's environment (those not built yet built now, in parallel), by radius.
+  std::map<double, const Environment*> all() const;
+
+ private:
+  struct Slot;
+  std::shared_ptr<const Workspace> workspace_;
+  InflationParams inflation_;
+  std::map<double, std::unique_ptr<Slot>> slots_;
+};
+/// The environments of `scenario`'s robot radii (built as they are used).
 Environments build_environments(const Scenario& scenario, const InflationParams& inflation);
 
 /// Plans each robot alone (the paper's Step 1). Robots with a given path keep it.
