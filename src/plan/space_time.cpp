@@ -1593,7 +1593,11 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         }
       }
       current = std::move(grid->trajectories);
-      for (std::uint32_t i = 0; i < n; ++i) reservations.set(i, segments_of(current[i], robots[i].radius, i));
+      // (The reservations serve the improvement below alone: not made where its time is up; a
+      // maze's 100 lattice trajectories of thousands of steps take 0.05 s.)
+      if (!improvement.should_stop()) {
+        for (std::uint32_t i = 0; i < n; ++i) reservations.set(i, segments_of(current[i], robots[i].radius, i));
+      }
     }
     result.planned.assign(n, true);
   }
