@@ -338,6 +338,11 @@ TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   ASSERT_TRUE(o.result.space_time);
   EXPECT_TRUE(o.result.space_time->lattice_plan);
   EXPECT_GT(o.result.space_time->lattice_repair_iterations, 0u);
+  // The plan states the passing order of each of its conflict zones (the lattice plan's
+  // improvement stops with the improvement's share, leaving the listing its time).
+  EXPECT_GT(o.result.schedule.zones.size(), 1000u);
+  EXPECT_EQ(o.result.schedule.decisions.size(), o.result.schedule.zones.size());
+  EXPECT_EQ(o.result.method_note.find("no passing orders"), std::string::npos) << o.result.method_note;
 }
 
 TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {

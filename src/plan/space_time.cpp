@@ -1577,14 +1577,16 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
       if (failed) {
         // Where it stands alone, the lattice plan improved on the lattice first (MAPF-LNS in
         // discrete time: thousands of neighbourhoods where the space-time search does tens),
-        // again within the lattice's share of the time left.
+        // again within the lattice's share of the improvement's time left (an improvement: the
+        // rest of the required time lists the plan's conflict zones for its passing orders, 0.3 s
+        // on a perfect maze with 100 robots).
         const auto t_lattice = std::chrono::steady_clock::now();
         lattice::Params lp;
         lp.seed = params.seed;
         lp.start_from = &grid->paths;
         lp.share = params.lattice_share;
         lp.maze_share = params.lattice_maze_share;
-        lattice::Result better = lattice::plan_pibt(scenario, lp, required);
+        lattice::Result better = lattice::plan_pibt(scenario, lp, improvement);
         result.lattice_seconds += since(t_lattice);
         if (better.outcome == lattice::Outcome::kSolved) {
           result.lattice_lns_iterations = better.lns_iterations;
