@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <random>
 
+#include "plan/lattice.hpp"
 #include "scenes.hpp"
 
 namespace cpsm {
@@ -109,6 +110,57 @@ TEST(Simulate, ThousandRandomDelaySetsStaySafe) {
   std::cout << fmt::format("{} delay sets, {} effective delays, worst extra makespan {:.1f}\n", sets, effective,
                            worst_extra);
   EXPECT_EQ(sets, 1000);
+}
+
+/// The lattice planner's plan of `s` as a plan file (robots one cell behind each other).
+PlanFile lattice_plan(const Scenario& s) {
+  lattice::Params p;
+  p.lns_iterations = 0;
+  const lattice::Result r = lattice::plan_pibt(s, p, Termination::after_seconds(60));
+  EXPECT_EQ(r.outcome, lattice::Outcome::kSolved) << s.source << ": " << r.why;
+  std::vector<RobotPath> paths(s.robots.size());
+  for (std::size_t i = 0; i < paths.size() && i < r.trajectories.size(); ++i) {
+    paths[i].path = traced_path(r.trajectories[i]);
+    paths[i].length = path_length(paths[i].path);
+    paths[i].method = "space-time";
+    paths[i].status = PlanStatus::kFeasible;
+  }
+  return timed_plan(s, paths, r.trajectories, "space-time", "");
+}
+
+TEST(Simulate, LatticePlansFollowingACellBehindStaySafeUnderDelays) {
+  // The lattice planner's robots follow one another one cell behind, closer than two disc
+  // widths (radii 0.40-0.49: 0.02-0.2 of slack): slices a disc width long cannot state who
+  // passes first there, and the orders so guessed waited on each other in a cycle even without
+  // delays. Cut finer where needed, every order is read off the plan: perfect and opened mazes,
+  // rooms and warehouses, and random delay sets; every execution verified, every robot home.
+  struct Case {
+    scenes::MapFamily family;
+    int robots;
+    double loops;
+  };
+  for (const Case c : {Case{scenes::MapFamily::kMaze, 30, 0.0}, Case{scenes::MapFamily::kMaze, 30, 0.05},
+                       Case{scenes::MapFamily::kRoom, 50, 0.0}, Case{scenes::MapFamily::kWarehouse, 40, 0.0}}) {
+    for (const std::uint64_t seed : {1}) {
+      scenes::MapfParams mp;
+      mp.robots = c.robots;
+      mp.seed = seed;
+      mp.maze_loops = c.loops;
+      const Scenario s = scenes::mapf_scene(c.family, mp);
+      const PlanFile plan = lattice_plan(s);
+      ASSERT_TRUE(verify_plan(plan).ok()) << s.source;
+      const SimulationResult base = simulate(plan);
+      expect_good_execution(plan, base, s.source);
+      EXPECT_EQ(base.orders_inferred, 0u) << s.source;
+      EXPECT_EQ(base.orders_read, base.zones) << s.source;
+      for (int k = 0; k < 3; ++k) {
+        SimulateOptions options;
+        options.delays = random_delays(plan, 1 + 4 * k, seed * 100 + k);
+        expect_good_execution(plan, simulate(plan, options), fmt::format("{} delay set {}", s.source, k));
+      }
+      if (::testing::Test::HasFailure()) return;
+    }
+  }
 }
 
 TEST(Simulate, SafeTimeHoldsUnderDelays) {

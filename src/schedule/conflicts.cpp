@@ -124,8 +124,9 @@ bool other_range(const PathGeometry& a, std::size_t sa, double from, double to, 
 }
 
 void make_slices(const PathGeometry& self, const PathGeometry& other, const std::vector<const Piece*>& pieces,
-                 bool self_is_i, double lo, double hi, double d, int max_slices, std::vector<ZoneSlice>& out) {
-  const int k = limits::clamped_count(std::ceil((hi - lo) / std::max(d, 1e-12)), 1, max_slices);
+                 bool self_is_i, double lo, double hi, double d, int max_slices, double slice_length,
+                 std::vector<ZoneSlice>& out) {
+  const int k = limits::clamped_count(std::ceil((hi - lo) / std::max(d * slice_length, 1e-12)), 1, max_slices);
   out.clear();
   // Each piece's pair of straight moves, set up once for all the slices (one square root per
   // slice and piece, where cutting a capsule for each slice took three and eight divisions);
@@ -286,8 +287,8 @@ void settle_pair(const std::vector<PathGeometry>& robots, std::uint32_t ri, std:
       }
     }
     z.point = lerp(gi.at(z.ci), gj.at(z.cj), 0.5);
-    make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices, i_slices);
-    make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices, j_slices);
+    make_slices(gi, gj, members, true, z.ai, z.bi, d, params.max_slices, params.slice_length, i_slices);
+    make_slices(gj, gi, members, false, z.aj, z.bj, d, params.max_slices, params.slice_length, j_slices);
     // Who holds the zone from the start or for ever after, judged slice by slice (the zone's
     // bounding box would see conflicts at the corners that do not exist).
     auto holds = [&](const std::vector<ZoneSlice>& slices, double self_length) {
@@ -311,6 +312,7 @@ ConflictZones find_conflicts(const std::vector<PathGeometry>& robots, const Conf
   if (params.max_slices < 1 || params.max_slices > ConflictParams::kMaxSlices) {
     throw std::invalid_argument("ConflictParams.max_slices must be in 1..65535");
   }
+  if (!(params.slice_length > 0 && params.slice_length <= 1)) throw std::invalid_argument("ConflictParams.slice_length must be in (0, 1]");
   // Segment boxes, padded below by the largest radius sum.
   double max_r = 0;
   std::vector<Seg> segs;

@@ -39,6 +39,9 @@ void SolveOptions::validate() const {
   if (schedule.conflicts.max_slices < 1 || schedule.conflicts.max_slices > ConflictParams::kMaxSlices) {
     throw std::invalid_argument("SolveOptions.schedule.conflicts.max_slices must be in 1..65535");
   }
+  if (!(schedule.conflicts.slice_length > 0 && schedule.conflicts.slice_length <= 1)) {
+    throw std::invalid_argument("SolveOptions.schedule.conflicts.slice_length must be in (0, 1]");
+  }
   if (max_repairs < -1) throw std::invalid_argument("SolveOptions.max_repairs must be >= -1");
   if (improvement_attempts < -1) throw std::invalid_argument("SolveOptions.improvement_attempts must be >= -1");
   if (!(auto_ratio >= 1)) throw std::invalid_argument("SolveOptions.auto_ratio must be >= 1");

@@ -105,6 +105,11 @@ struct ConflictParams {
   /// at least this much. > 0.
   double margin = 1e-7;
   int max_slices = 16;  ///< per zone and side, 1..kMaxSlices
+  /// The longest slice, as a share of the pair's distance apart (their radii and the margin),
+  /// in (0, 1]: where a plan lets one robot follow another closer than two such distances (a
+  /// lattice planner's robots, one cell behind), only slices shorter than the gap less that
+  /// distance state its order (`simulate` refines where the default cannot).
+  double slice_length = 1.0;
   static constexpr int kMaxSlices = 65535;
 };
 
