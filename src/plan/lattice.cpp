@@ -611,19 +611,7 @@ class LatticeRepair {
     }
     while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
     Replanned group_paths = replan(members, rng, termination);
-    const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
-    std::vector<std::vector<std::int32_t>> new_partners;
-    std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
-    const long now = count_collisions(new_partners);
-    idle = now < total ? 0 : idle + 1;
-    if (now < total || (now == total && new_sum <= old_sum)) {
-      total = now;
-      partners = std::move(new_partners);
-    } else {
-      hit_ = std::move(hits_before);
-      restore(members, group_paths.before);
-    }
-    collisions_ = total;
+    settle(members, group_paths, group_paths.new_sum <= group_paths.old_sum);
     return total > 0;
   }
 
@@ -680,18 +668,7 @@ class LatticeRepair {
       put(r);
       out.new_sum += static_cast<long>(paths_[r].size());
     }
-    std::vector<std::vector<std::int32_t>> new_partners;
-    std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
-    const long now = count_collisions(new_partners);
-    idle_ = now < total_ ? 0 : idle_ + 1;
-    if (now <= total_) {
-      total_ = now;
-      partners_ = std::move(new_partners);
-    } else {
-      hit_ = std::move(hits_before);
-      restore(members, out.before);
-    }
-    collisions_ = total_;
+    settle(members, out, true);
   }
 
   /// No collision left (after `begin` and `advance`).
@@ -905,6 +882,22 @@ class LatticeRepair {
       paths_[members[q]] = std::move(before[q]);
       put(members[q]);
     }
+  }
+  /// A replanned group's new paths kept where they leave fewer collisions (or as many, where
+  /// `keep_equal`), else its earlier paths put back; idle counted where none went.
+  void settle(const std::vector<std::int32_t>& members, Replanned& group, bool keep_equal) {
+    std::vector<std::vector<std::int32_t>> new_partners;
+    std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
+    const long now = count_collisions(new_partners);
+    idle_ = now < total_ ? 0 : idle_ + 1;
+    if (now < total_ || (now == total_ && keep_equal)) {
+      total_ = now;
+      partners_ = std::move(new_partners);
+    } else {
+      hit_ = std::move(hits_before);
+      restore(members, group.before);
+    }
+    collisions_ = total_;
   }
   /// Robot r's shortest way (down its distance field, the first direction on ties).
   std::vector<std::int32_t> shortest_way(std::int32_t r) const {
