@@ -626,7 +626,9 @@ class LatticeRepair {
     const std::int32_t y = partners_[x][rng() % partners_[x].size()];
     std::vector<std::int32_t> members{x};
     Replanned out;
-    lift(x, out);
+    out.before.push_back(paths_[x]);
+    out.old_sum = static_cast<long>(paths_[x].size());
+    take_out(x);
     // Every other time y first waits at its start (1, 2, 4, ..., 32 steps in turn: the shortest
     // hold first) and is planned anew without x: where x must flee ahead of y from the start
     // (two robots side by side in a corridor, each to go through the other's start; one in a
@@ -635,14 +637,20 @@ class LatticeRepair {
     const bool held = (move & 1) != 0;
     if (held) {
       members.push_back(y);
-      lift(y, out);
+      out.before.push_back(paths_[y]);
+      out.old_sum += static_cast<long>(paths_[y].size());
+      take_out(y);
       hold_ = std::int32_t{1} << (move / 2 % 6);
-      replant(y, out, termination);
+      plan(y, termination);
       hold_ = 0;
+      put(y);
+      out.new_sum += static_cast<long>(paths_[y].size());
     }
     heavy_ = y;
-    replant(x, out, termination);
+    plan(x, termination);
     heavy_ = kNone;
+    put(x);
+    out.new_sum += static_cast<long>(paths_[x].size());
     std::vector<std::vector<std::int32_t>> trial;
     count_collisions(trial);
     std::vector<std::int32_t> blockers = trial[x];
@@ -651,9 +659,15 @@ class LatticeRepair {
     if (blockers.size() > 2 * group_) blockers.resize(2 * group_);
     for (const std::int32_t r : blockers) {
       members.push_back(r);
-      lift(r, out);
+      out.before.push_back(paths_[r]);
+      out.old_sum += static_cast<long>(paths_[r].size());
+      take_out(r);
     }
-    for (const std::int32_t r : blockers) replant(r, out, termination);
+    for (const std::int32_t r : blockers) {
+      plan(r, termination);
+      put(r);
+      out.new_sum += static_cast<long>(paths_[r].size());
+    }
     settle(members, out, true);
   }
 
@@ -849,21 +863,17 @@ class LatticeRepair {
   Replanned replan(std::vector<std::int32_t>& members, std::mt19937_64& rng, const Termination& termination) {
     Replanned out;
     std::shuffle(members.begin(), members.end(), rng);
-    for (std::int32_t r : members) lift(r, out);
-    for (std::int32_t r : members) replant(r, out, termination);
+    for (std::int32_t r : members) {
+      out.before.push_back(paths_[r]);
+      out.old_sum += static_cast<long>(paths_[r].size());
+      take_out(r);
+    }
+    for (std::int32_t r : members) {
+      plan(r, termination);
+      put(r);
+      out.new_sum += static_cast<long>(paths_[r].size());
+    }
     return out;
-  }
-  /// Takes r out to be planned anew, its path kept in `group` to be put back.
-  void lift(std::int32_t r, Replanned& group) {
-    group.before.push_back(paths_[r]);
-    group.old_sum += static_cast<long>(paths_[r].size());
-    take_out(r);
-  }
-  /// Plans r anew against everyone placed, and places it.
-  void replant(std::int32_t r, Replanned& group, const Termination& termination) {
-    plan(r, termination);
-    put(r);
-    group.new_sum += static_cast<long>(paths_[r].size());
   }
   /// Puts the group's earlier paths back.
   void restore(const std::vector<std::int32_t>& members, std::vector<std::vector<std::int32_t>>& before) {
