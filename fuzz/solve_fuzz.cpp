@@ -67,6 +67,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.space_time.roadmap.max_lattice_nodes = 2000;
   options.space_time.lns_iterations = 10;
   options.space_time.restarts = 2;
+  // Bounded: each input within a limit well inside libFuzzer's 30 s timeout under the
+  // sanitizers, so an input that takes the whole limit (one the planner cannot solve) is not
+  // taken for a hang, and one that overruns it is.
+  options.time_limit = 5;
   const SolveResult solved = solve(s, options);
   if (solved.status == SolveStatus::kNoPath) {
     bool named = false;

@@ -285,6 +285,90 @@ TEST(SpaceTime, ParkedRobotsStepAsideIntoAPocket) {
   EXPECT_GE(stepped, 4) << "the family no longer needs a parked robot to make room";  // 6 of 12
 }
 
+/// A fast robot and a slow one that starts just clear of it, on its way out: the fast one in a
+/// corner of the bounds, against one wall, or in the open; the slow one's goal on the fast
+/// one's start, or beyond it, or elsewhere. Scales from a hundredth to a hundred, shifted far
+/// from the origin; the slow one of radius 0 up to the fast one's, with or without
+/// acceleration limits.
+Scenario slow_beside_fast_scene(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto pick = [&](std::initializer_list<double> v) { return *(v.begin() + rng() % v.size()); };
+  std::uniform_real_distribution<double> unit(0, 1);
+  const double L = pick({0.01, 1.0, 100.0});
+  const Vec2 shift = seed % 2 ? Vec2{12345.678, -1e6} * L : Vec2{};
+  Scenario s;
+  s.source = fmt::format("slow beside fast, seed {}", seed);
+  s.workspace.bounds = {shift, shift + Vec2{100, 100} * L};
+  const int place = static_cast<int>(rng() % 3);  // corner, wall, open
+  const Vec2 start = place == 0 ? Vec2{0, 0} : place == 1 ? Vec2{50, 0} : Vec2{50, 50};
+  const double R = pick({2.0, 3.5, 5.0});
+  const double r = pick({0.0, 0.3, 1.0}) * R;
+  // The slow one sits between the fast one and its goal, off its line by up to 40 degrees.
+  const double towards = place == 2 ? 2 * M_PI * unit(rng) : M_PI / 6 + unit(rng) * M_PI / 3;
+  const Vec2 to{std::cos(towards), std::sin(towards)};
+  const double off = (unit(rng) - 0.5) * 0.8 * M_PI / 2.25;
+  const Vec2 side{std::cos(towards + off), std::sin(towards + off)};
+  const Vec2 slow = start + side * (R + r + pick({0.01, 0.05, 0.3}));
+  const Vec2 far = start + to * 70;
+  Robot fast;
+  fast.name = "fast";
+  fast.start = start * L + shift;
+  fast.goal = far * L + shift;
+  fast.radius = R * L;
+  fast.max_speed = 2.0 * L;
+  if (rng() % 2) fast.max_accel = 1.0 * L;
+  const int goal = static_cast<int>(rng() % 3);  // its start, beyond it, elsewhere
+  const Vec2 slow_goal = goal == 0 ? start : goal == 1 ? start - side * (R + 2 * r + 1) : start + Vec2{side.y, -side.x} * (2 * R + 2 * r + 1);
+  Robot slow_robot;
+  slow_robot.name = "slow";
+  slow_robot.start = slow * L + shift;
+  slow_robot.goal = slow_goal * L + shift;
+  slow_robot.radius = r * L;
+  slow_robot.max_speed = pick({0.25, 0.5}) * L;
+  if (rng() % 2) slow_robot.max_accel = 0.2 * L;
+  for (Robot* robot : {&fast, &slow_robot}) {
+    robot->goal.x = std::clamp(robot->goal.x, s.workspace.bounds.min.x, s.workspace.bounds.max.x);
+    robot->goal.y = std::clamp(robot->goal.y, s.workspace.bounds.min.y, s.workspace.bounds.max.y);
+  }
+  s.robots = {fast, slow_robot};
+  return s;
+}
+
+TEST(SpaceTime, FastRobotDepartsLaterForASlowOneBesideIt) {
+  // Every way out of the fast robot's start runs over the slow one's (its roadmap is coarse:
+  // it is large), and the slow one cannot get out of the way of a fast robot leaving at once.
+  // The fast one then waits at its start while the slow one steps aside (or goes first), or the
+  // slow one waits while the fast one gets out of its way; every plan verified, by the
+  // space-time planner alone and by the whole pipeline (auto).
+  int later = 0, valid = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    Scenario s = slow_beside_fast_scene(seed);
+    try {
+      validate(s);
+    } catch (const ScenarioError&) {
+      continue;  // a goal the clamp put on the other robot's start, or a start off the bounds
+    }
+    ++valid;
+    const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 10.0);
+    if (o.result.status != SolveStatus::kSolved) {
+      ADD_FAILURE() << s.source << ": " << o.result.message;
+      continue;
+    }
+    EXPECT_TRUE(o.report.ok()) << s.source << ": " << o.report.violations.front().message;
+    ASSERT_TRUE(o.result.space_time) << s.source;
+    later += o.result.space_time->departed_later > 0;
+    if (seed <= 10) {
+      const Outcome a = solve_checked(s, CoordinationMethod::kAuto, 10.0);
+      EXPECT_SOLVED_AND_VERIFIED(a, s.source + " (auto)");
+    }
+  }
+  EXPECT_GE(valid, 30);  // 39 of 40
+  // 13 of the 39; 80 of 290 in seeds 1-300, every one of them refused before robots departed
+  // later (prioritized planning placed one where they collide, and the repair went round in
+  // circles until the limit).
+  EXPECT_GE(later, 6) << "the family no longer needs a robot to depart later";
+}
+
 TEST(SpaceTime, RepairGivesTheSameBytesWithOneAndTwoThreads) {
   const Scenario s = scenes::parked_aisles_scene(6, 15);
   std::string one, two;

@@ -82,6 +82,7 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"placed_colliding", st.placed_colliding},
                              {"made_room", st.made_room},
                              {"stepped_aside", st.stepped_aside},
+                             {"departed_later", st.departed_later},
                              {"searches_skipped", st.searches_skipped},
                              {"colliding_pairs", st.colliding_pairs},
                              {"repair_iterations", st.repair_iterations},

@@ -626,9 +626,7 @@ class LatticeRepair {
     const std::int32_t y = partners_[x][rng() % partners_[x].size()];
     std::vector<std::int32_t> members{x};
     Replanned out;
-    out.before.push_back(paths_[x]);
-    out.old_sum = static_cast<long>(paths_[x].size());
-    take_out(x);
+    lift(x, out);
     // Every other time y first waits at its start (1, 2, 4, ..., 32 steps in turn: the shortest
     // hold first) and is planned anew without x: where x must flee ahead of y from the start
     // (two robots side by side in a corridor, each to go through the other's start; one in a
@@ -637,20 +635,14 @@ class LatticeRepair {
     const bool held = (move & 1) != 0;
     if (held) {
       members.push_back(y);
-      out.before.push_back(paths_[y]);
-      out.old_sum += static_cast<long>(paths_[y].size());
-      take_out(y);
+      lift(y, out);
       hold_ = std::int32_t{1} << (move / 2 % 6);
-      plan(y, termination);
+      replant(y, out, termination);
       hold_ = 0;
-      put(y);
-      out.new_sum += static_cast<long>(paths_[y].size());
     }
     heavy_ = y;
-    plan(x, termination);
+    replant(x, out, termination);
     heavy_ = kNone;
-    put(x);
-    out.new_sum += static_cast<long>(paths_[x].size());
     std::vector<std::vector<std::int32_t>> trial;
     count_collisions(trial);
     std::vector<std::int32_t> blockers = trial[x];
@@ -659,15 +651,9 @@ class LatticeRepair {
     if (blockers.size() > 2 * group_) blockers.resize(2 * group_);
     for (const std::int32_t r : blockers) {
       members.push_back(r);
-      out.before.push_back(paths_[r]);
-      out.old_sum += static_cast<long>(paths_[r].size());
-      take_out(r);
+      lift(r, out);
     }
-    for (const std::int32_t r : blockers) {
-      plan(r, termination);
-      put(r);
-      out.new_sum += static_cast<long>(paths_[r].size());
-    }
+    for (const std::int32_t r : blockers) replant(r, out, termination);
     settle(members, out, true);
   }
 
@@ -863,17 +849,21 @@ class LatticeRepair {
   Replanned replan(std::vector<std::int32_t>& members, std::mt19937_64& rng, const Termination& termination) {
     Replanned out;
     std::shuffle(members.begin(), members.end(), rng);
-    for (std::int32_t r : members) {
-      out.before.push_back(paths_[r]);
-      out.old_sum += static_cast<long>(paths_[r].size());
-      take_out(r);
-    }
-    for (std::int32_t r : members) {
-      plan(r, termination);
-      put(r);
-      out.new_sum += static_cast<long>(paths_[r].size());
-    }
+    for (std::int32_t r : members) lift(r, out);
+    for (std::int32_t r : members) replant(r, out, termination);
     return out;
+  }
+  /// Takes r out to be planned anew, its path kept in `group` to be put back.
+  void lift(std::int32_t r, Replanned& group) {
+    group.before.push_back(paths_[r]);
+    group.old_sum += static_cast<long>(paths_[r].size());
+    take_out(r);
+  }
+  /// Plans r anew against everyone placed, and places it.
+  void replant(std::int32_t r, Replanned& group, const Termination& termination) {
+    plan(r, termination);
+    put(r);
+    group.new_sum += static_cast<long>(paths_[r].size());
   }
   /// Puts the group's earlier paths back.
   void restore(const std::vector<std::int32_t>& members, std::vector<std::vector<std::int32_t>>& before) {

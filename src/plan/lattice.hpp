@@ -36,7 +36,7 @@
 // groups of robots planned one after another rarely find: two robots head on in a corridor
 // whose pockets others take, or side by side at their starts, each to pass the other's (on
 // perfect mazes with 100 robots the repair's longest runs went from 164-264 neighbourhoods to
-// 26; with 1,000 robots on the room map from 630 to 365). Its plan is kept where LaCAM has
+// 38; with 1,000 robots on the room map from 630 to 365). Its plan is kept where LaCAM has
 // none or where its sum of arrival steps is lower. On maps with few loops (mazes) the repair
 // runs first, with robots planned after those whose ways pass their goals, and LaCAM only
 // where it gives up; there repairs with their own seeds can run side by side in step (a

@@ -1464,6 +1464,81 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
           }
           return out;
         };
+        // Later departures, where robot i cannot leave its start before planned robots run over
+        // it (a slow robot beside a fast one, in a corner, against a wall, on the other's way
+        // out). Either those robots wait at their starts first, for the time i needs to get
+        // clear of them and stop, and are planned from there around everyone but i, and i is
+        // placed around them (i steps aside, or goes first); or i waits at its start for the
+        // time they need to get clear of it, planned from there around everyone but them, and
+        // they are placed again around it (they step aside, and come back). Each with twice,
+        // four and eight times those waits where one is not enough. Where none of these lets
+        // every robot be placed, everything is as it was.
+        auto depart_later = [&](std::uint32_t i, bool& cut) {
+          const Vec2 p = scenario.robots[i].start;
+          std::vector<std::uint32_t> over;
+          std::vector<char> seen(n, 0);
+          const double r = robots[i].radius + pad;
+          reservations.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, none, [&](const Segment& seg) {
+            if (!planned_now[seg.robot] || seen[seg.robot] || !std::isfinite(seg.t1)) return;
+            if (unsafe_at(p, seg, robots[i].radius + seg.radius + pad)) {
+              seen[seg.robot] = 1;
+              over.push_back(seg.robot);
+            }
+          });
+          if (over.empty() || over.size() > static_cast<std::size_t>(params.neighbourhood)) return false;
+          std::sort(over.begin(), over.end());
+          double i_clears = 0, they_clear = 0;
+          for (std::uint32_t b : over) {
+            const double reach = robots[i].radius + robots[b].radius + pad;
+            i_clears = std::max(i_clears, travel_time(reach, robots[i].limits));
+            they_clear = std::max(they_clear, travel_time(reach, robots[b].limits));
+          }
+          std::vector<char> but_i(n, 0), but_them(n, 0);
+          but_i[i] = 1;
+          for (std::uint32_t b : over) but_them[b] = 1;
+          std::vector<Trajectory> saved;
+          for (std::uint32_t b : over) saved.push_back(current[b]);
+          auto restore = [&] {
+            for (std::size_t q = 0; q < over.size(); ++q) {
+              current[over[q]] = saved[q];
+              waiting[over[q]] = 0;
+              reservations.set(over[q], segments_of(saved[q], robots[over[q]].radius, over[q]));
+            }
+            wait_at_start(i);
+          };
+          // Robot j from its start, leaving it no earlier than `depart`, around everyone but those
+          // marked in `skip`.
+          auto plan_from_start_at = [&](std::uint32_t j, double depart, const std::vector<char>& skip) {
+            std::optional<Trajectory> t = planner.plan(j, skip, required, cut, std::pair{robots[j].graph.start, depart});
+            if (!t) return false;
+            t->insert(t->begin(), Knot{0.0, scenario.robots[j].start});
+            current[j] = std::move(*t);
+            waiting[j] = 0;
+            reservations.set(j, segments_of(current[j], robots[j].radius, j));
+            return true;
+          };
+          for (const bool they_wait : {true, false}) {
+            for (const double factor : {1.0, 2.0, 4.0, 8.0}) {
+              bool ok = true;
+              for (std::uint32_t b : over) reservations.clear(b);
+              if (they_wait) {
+                for (std::size_t q = 0; q < over.size() && ok; ++q) ok = plan_from_start_at(over[q], factor * i_clears, but_i) && !cut;
+                ok = ok && place(i, cut);
+              } else {
+                reservations.clear(i);
+                ok = plan_from_start_at(i, factor * they_clear, but_them) && !cut;
+                for (std::size_t q = 0; q < over.size() && ok; ++q) ok = place(over[q], cut);
+              }
+              if (ok && !cut) {
+                ++result.departed_later;
+                return true;
+              }
+              restore();
+              if (cut) return false;
+            }
+          }
+          return false;
+        };
         for (std::size_t k = 0; k < n && !failed; ++k) {
           const std::uint32_t i = order[k];
           if (progress) progress({"space-time", k, n});
@@ -1498,6 +1573,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
               }
             }
           }
+          if (!ok && !cut) ok = depart_later(i, cut);
           if (!ok && !cut && params.repair_collisions) {
             // Placed where it meets the fewest robots (the waiting ones ignored, as above), or
             // alone on the map when that search runs out of states; repaired below.

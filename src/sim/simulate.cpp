@@ -137,9 +137,9 @@ SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) 
   // robot following another closer than two disc widths (a lattice planner's robots, a cell
   // behind), or passing at a hair's breadth. The pair's zones are cut again into slices of a
   // quarter, a sixteenth, a sixty-fourth of that width until one order fits (on a perfect maze
-  // with 100 robots 442 of 16,648 zones, all read at a sixty-fourth; every zone so cut took
+  // with 100 robots 442 of 16,416 zones, all read so; every zone cut to 0.015 of the width took
   // 87 s there). What still fits no order keeps the first at the crossing.
-  std::map<std::size_t, ConflictZones> finer;  // zone -> the pair's zones, the one matching first
+  std::map<std::size_t, ConflictZones> finer;  // zone -> it alone, with its finer slices
   for (auto& [pair, list] : unread) {
     for (const double share : {0.25, 1.0 / 16, 1.0 / 64}) {
       if (list.empty()) break;
@@ -152,7 +152,10 @@ SimulationResult simulate(const PlanFile& plan, const SimulateOptions& options) 
         const ConflictZone& c = zones[z];
         const ConflictZone* match = nullptr;
         for (const ConflictZone& f : cut) {
-          if (f.ai == c.ai && f.bi == c.bi && f.aj == c.aj && f.bj == c.bj) match = &f;
+          if (f.ai == c.ai && f.bi == c.bi && f.aj == c.aj && f.bj == c.bj) {
+            match = &f;
+            break;
+          }
         }
         const bool i_fits = match && c.i_first_possible && fits(match->i_slices(), c.i, c.j);
         const bool j_fits = match && c.j_first_possible && fits(match->j_slices(), c.j, c.i);

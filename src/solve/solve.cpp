@@ -713,6 +713,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->placed_colliding = fresh.placed_colliding;
       improved->made_room = fresh.made_room;
       improved->stepped_aside = fresh.stepped_aside;
+      improved->departed_later = fresh.departed_later;
       improved->searches_skipped = fresh.searches_skipped;
       improved->colliding_pairs = fresh.colliding_pairs;
       improved->repair_iterations = fresh.repair_iterations;

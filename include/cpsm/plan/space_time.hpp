@@ -132,6 +132,7 @@ struct SpaceTimeResult {
   std::size_t placed_colliding = 0;  ///< robots prioritized planning placed with collisions (repair)
   std::size_t made_room = 0;         ///< robots prioritized planning placed by having parked robots make room
   std::size_t stepped_aside = 0;     ///< parked robots that made room (stepped aside from their goals, or planned again)
+  std::size_t departed_later = 0;    ///< robots placed once those running over their starts departed later
   /// Searches around everyone that the check of skip_cut_off_searches found cut off by the
   /// waiting robots' starts: skipped (or, with the skip off, run all the same).
   std::size_t searches_skipped = 0;
