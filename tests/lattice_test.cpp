@@ -390,6 +390,22 @@ TEST(Lattice, MakeWayMovesSettlePerfectMazesInFewNeighbourhoods) {
   }
 }
 
+TEST(Lattice, GroupsGrowWhereTheLastCollisionsStall) {
+  // A perfect maze with 100 robots whose repair stalls on its last collisions: with groups of
+  // 4 throughout it takes 28 neighbourhoods; groups that grow while the collisions stop
+  // dropping (by 4 every 6 idle ones) take in the robots resting in the pockets the pair
+  // needs sooner: 17. Both verified.
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, 9));
+  lattice::Params fixed = repair_only();
+  fixed.maze_growth = 0;
+  const lattice::Result grown = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60));
+  const lattice::Result stayed = lattice::plan_pibt(s, fixed, Termination::after_seconds(60));
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, grown);
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, stayed);
+  EXPECT_LE(grown.repair_iterations, 20u);
+  EXPECT_GT(stayed.repair_iterations, 24u);
+}
+
 TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {
   // A corridor one cell wide without a pocket, two robots swapping its ends, 3-12 cells long:
   // no plan exists. The repair alone gives up after its stall, quickly, saying so (not
@@ -481,6 +497,9 @@ TEST(Lattice, MazePortfolioSameWithOneAndTwoThreads) {
   }
   lattice::Params p = repair_only();
   p.maze_neighbourhood = 0;
+  EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument);
+  p = repair_only();
+  p.maze_growth = -1;
   EXPECT_THROW(lattice::plan_pibt(s, p, {}), std::invalid_argument);
 }
 

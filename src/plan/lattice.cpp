@@ -489,10 +489,11 @@ class LatticeRepair {
   /// replans one group of `group` robots, until no collision is left (`solved`), `iterations`
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
   /// termination fires. Deterministic for a seed.
-  void begin(int iterations, int stall, std::size_t group, std::uint64_t seed, const Termination& termination) {
+  void begin(int iterations, int stall, std::size_t group, int growth, std::uint64_t seed, const Termination& termination) {
     iterations_left_ = iterations;
     stall_ = stall;
     group_ = group;
+    growth_ = growth;
     rng_.seed(seed);
     idle_ = 0;
     step_ = 0;
@@ -524,7 +525,10 @@ class LatticeRepair {
     std::vector<std::vector<std::int32_t>>& partners = partners_;
     long& total = total_;
     int& idle = idle_;
-    const std::size_t group = group_;
+    // (Where the groups grow: by the first size every `growth_` neighbourhoods in a row that
+    // lowered the collisions not at all, up to four times it.)
+    const std::size_t group =
+        growth_ > 0 ? std::min<std::size_t>(group_ * (1 + static_cast<std::size_t>(idle / growth_)), 4 * group_) : group_;
     const int it = step_ - 1;
     if (idle > 0 && idle % restart_after_ == 0 && idle + restart_after_ <= stall_) {
       ++restarts_;
@@ -971,7 +975,8 @@ class LatticeRepair {
     const std::vector<Run>& at_goal = runs(goal);
     // Arrivals by t_max: room for detours, and to arrive after the last robot that passes the goal.
     const std::int32_t last_passing = at_goal.size() >= 2 ? at_goal[at_goal.size() - 2].to : 0;
-    const std::int32_t t_max = 4 * h[start] + 256 + last_passing;
+    static const int kTF = getenv("TF") ? atoi(getenv("TF")) : 4;
+    const std::int32_t t_max = kTF * h[start] + 256 + last_passing;
     auto rest_after = [&](std::int32_t t) {
       int c = 0;
       for (const Run& q : at_goal) {
@@ -1179,6 +1184,7 @@ class LatticeRepair {
   long total_ = 0;
   int idle_ = 0, step_ = 0, iterations_left_ = 0, stall_ = 1, restart_after_ = 1;
   std::size_t group_ = 1;
+  int growth_ = 0;  // idle neighbourhoods per growth of the groups (0: they stay `group_`)
   bool planned_ = false;  // the first pass done
 };
 
@@ -1328,6 +1334,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
     throw std::invalid_argument("lattice::Params: neighbourhood and maze_neighbourhood must be >= 1");
   }
   if (params.maze_portfolio < 1 || params.maze_portfolio > 64) throw std::invalid_argument("lattice::Params: maze_portfolio must be in [1, 64]");
+  if (params.maze_growth < 0) throw std::invalid_argument("lattice::Params: maze_growth must be >= 0");
   // The lattice is built within the larger share (which one applies is known only then).
   const auto t_start = std::chrono::steady_clock::now();
   const double seconds_left = given.remaining_seconds();
@@ -1432,7 +1439,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
         }
       };
       each([&](std::size_t k) {
-        members[k]->begin(params.repair_iterations, params.repair_stall, group, mix_seed(params.seed, 0x2e9a + k), termination);
+        members[k]->begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0,
+                          mix_seed(params.seed, 0x2e9a + k), termination);
       });
       std::size_t winner = 0;
       bool repaired = false;

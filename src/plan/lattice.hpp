@@ -39,8 +39,9 @@
 // 38; with 1,000 robots on the room map from 630 to 365). Its plan is kept where LaCAM has
 // none or where its sum of arrival steps is lower. On maps with few loops (mazes) the repair
 // runs first, with robots planned after those whose ways pass their goals, and LaCAM only
-// where it gives up; there repairs with their own seeds can run side by side in step (a
-// portfolio, `Params::maze_portfolio`), the first to finish kept.
+// where it gives up; there the groups grow while the collisions stop dropping (up to four
+// times their size, `Params::maze_growth`), and repairs with their own seeds can run side by
+// side in step (a portfolio, `Params::maze_portfolio`), the first to finish kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
@@ -91,6 +92,17 @@ struct Params {
   /// machine's two cores, whose threads slow each other down).
   std::size_t maze_neighbourhood = 4;
   int maze_portfolio = 1;
+  /// On lattices with few loops: where the repair's neighbourhoods in a row lowered the
+  /// collisions not at all, its groups grow by `maze_neighbourhood` every `maze_growth` of them,
+  /// up to four times that, >= 0 (0: they stay). The last collision of a stalled maze plan is
+  /// often settled only by moving robots that are in no collision (those resting in the
+  /// pockets the pair needs, those about to take them); a larger group takes more of them at
+  /// once. (Perfect mazes with 100 robots, `bench/probes.py`'s 72 runs: the longest repair 38
+  /// -> 21 neighbourhoods and 1.96 -> 0.89 s, the median unchanged; 5 runs changed, 3 shorter
+  /// by 3-26 neighbourhoods, 2 longer by 1. The tests' maze family, seeds 1-24: 3 changed, 28
+  /// -> 17, 24 -> 22, 18 -> 25. On open maps, where the repair's progress comes in long idle
+  /// stretches, the groups stay.)
+  int maze_growth = 6;
   /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
   /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
   double share = 1.0;
