@@ -648,6 +648,10 @@ class LatticeRepair {
     replant(x, out, termination);
     heavy_ = kNone;
     std::vector<std::vector<std::int32_t>> trial;
+    // (Where settle() below puts the earlier paths back, this leaves `hit_` as this trial's,
+    // x replanned and the robots in its way not yet: the next groups are drawn around those
+    // places. Keeping the plan's own instead changed 11 of the 72 maze runs of `maze_growth`,
+    // 6 neighbourhoods more in all, the longest 21 -> 30: left so.)
     count_collisions(trial);
     std::vector<std::int32_t> blockers = trial[x];
     if (held) blockers.erase(std::remove(blockers.begin(), blockers.end(), y), blockers.end());
