@@ -303,7 +303,7 @@ Scenario slow_beside_fast_scene(std::uint64_t seed) {
   const Vec2 start = place == 0 ? Vec2{0, 0} : place == 1 ? Vec2{50, 0} : Vec2{50, 50};
   const double R = pick({2.0, 3.5, 5.0});
   const double r = pick({0.0, 0.3, 1.0}) * R;
-  // The slow one sits between the fast one and its goal, off its line by up to 40 degrees.
+  // The slow one sits between the fast one and its goal, off its line by up to 32 degrees.
   const double towards = place == 2 ? 2 * M_PI * unit(rng) : M_PI / 6 + unit(rng) * M_PI / 3;
   const Vec2 to{std::cos(towards), std::sin(towards)};
   const double off = (unit(rng) - 0.5) * 0.8 * M_PI / 2.25;
@@ -363,9 +363,9 @@ TEST(SpaceTime, FastRobotDepartsLaterForASlowOneBesideIt) {
     }
   }
   EXPECT_GE(valid, 30);  // 39 of 40
-  // 13 of the 39; 80 of 290 in seeds 1-300, every one of them refused before robots departed
-  // later (prioritized planning placed one where they collide, and the repair went round in
-  // circles until the limit).
+  // 13 of the 39; 80 of 290 in seeds 1-300, as many as were refused before robots could
+  // depart later (prioritized planning placed one where they collide, and the repair went
+  // round in circles until the limit).
   EXPECT_GE(later, 6) << "the family no longer needs a robot to depart later";
 }
 

@@ -979,8 +979,7 @@ class LatticeRepair {
     const std::vector<Run>& at_goal = runs(goal);
     // Arrivals by t_max: room for detours, and to arrive after the last robot that passes the goal.
     const std::int32_t last_passing = at_goal.size() >= 2 ? at_goal[at_goal.size() - 2].to : 0;
-    static const int kTF = getenv("TF") ? atoi(getenv("TF")) : 4;
-    const std::int32_t t_max = kTF * h[start] + 256 + last_passing;
+    const std::int32_t t_max = 4 * h[start] + 256 + last_passing;
     auto rest_after = [&](std::int32_t t) {
       int c = 0;
       for (const Run& q : at_goal) {
