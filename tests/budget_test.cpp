@@ -197,6 +197,41 @@ TEST(Budget, CancelStopsTheSolveAsARequiredPhaseCut) {
   EXPECT_FALSE(r.culprits.empty());
 }
 
+TEST(Budget, AutoHandsOverToTheSpaceTimePlannerWhereThePlanningIsCut) {
+  // A perfect maze with 100 robots at a 1 s limit: the visibility paths need more than their
+  // 0.6 of it, and CPSM cannot go on without every path; auto then lets the space-time planner
+  // plan in the time left instead of stopping there. Where that is too little too, the cut is
+  // still the planning phase's, and the message says what the space-time planner found.
+  scenes::MapfParams p;
+  p.robots = 100;
+  p.min_radius = 0.4;
+  p.max_radius = 0.49;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+  SolveOptions options;
+  options.time_limit = 1.0;
+  const SolveResult r = solve(s, options);
+  const PhaseReport* planning = phase(r, "planning");
+  ASSERT_NE(planning, nullptr);
+  ASSERT_TRUE(planning->cut) << "the paths fit in the limit: the scene no longer cuts the planning phase";
+  const PhaseReport* space_time = phase(r, "space-time");
+  ASSERT_NE(space_time, nullptr) << r.message;
+  if (r.status == SolveStatus::kSolved) {
+    EXPECT_NE(r.method_note.find("the space-time planner took over"), std::string::npos) << r.method_note;
+    EXPECT_TRUE(r.verification.ok());
+  } else {
+    EXPECT_EQ(r.status, SolveStatus::kTimeout);
+    EXPECT_EQ(r.cut_phase, "planning");
+    EXPECT_FALSE(r.culprits.empty());
+    EXPECT_NE(r.message.find("the space-time planner took over"), std::string::npos) << r.message;
+  }
+  // Held to the paper's CPSM, it stops at the cut as before.
+  options.method = CoordinationMethod::kCpsm;
+  const SolveResult cpsm = solve(s, options);
+  EXPECT_EQ(cpsm.status, SolveStatus::kTimeout);
+  EXPECT_EQ(cpsm.cut_phase, "planning");
+  EXPECT_EQ(phase(cpsm, "space-time"), nullptr);
+}
+
 TEST(Budget, OptionsAreValidated) {
   SolveOptions options;
   options.time_limit = 0;

@@ -845,9 +845,33 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
       for (std::size_t i : unplanned) {
         if (result.paths[i].cut) culprits.push_back(i);
       }
-      stop("planning", std::move(culprits),
-                  fmt::format("the time limit ran out while planning: {} of {} robot(s) have no path yet",
-                              culprits.size(), n));
+      const std::string why = fmt::format("the time limit ran out while planning: {} of {} robot(s) have no path yet",
+                                          culprits.size(), n);
+      // auto: CPSM cannot go on without every path, but the space-time planner can (a robot
+      // without one plans on its roadmap alone, as with --method space-time): it takes over in
+      // the time left (on a perfect maze with 100 robots the visibility paths need more than
+      // their 0.6 of a 1 s limit). Not in the paper's node model, not with given paths or
+      // without repair (CPSM alone there), and not once the time is up or the solve cancelled.
+      const bool given = std::any_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
+      if (options.method == CoordinationMethod::kAuto && options.schedule.model != ConflictModel::kNodes && options.repair &&
+          !given && !all.should_stop()) {
+        for (RobotPath& p : result.paths) {
+          if (p.cut) p.status = PlanStatus::kNotFound;  // PSO's best so far is no route
+        }
+        SolveOptions handed = options;
+        handed.method = CoordinationMethod::kSpaceTime;
+        schedule_and_coordinate(scenario, handed, all, started, environments, result);
+        if (result.status == SolveStatus::kSolved) {
+          result.method_note = fmt::format("{}; CPSM needs every robot's path, so the space-time planner took over", why);
+        } else {
+          // Still the planning phase's cut (with more time CPSM might have gone on), saying what
+          // the space-time planner found.
+          const std::string after = result.message;
+          stop("planning", std::move(culprits), fmt::format("{}; the space-time planner took over: {}", why, after));
+        }
+        return;
+      }
+      stop("planning", std::move(culprits), why);
       return;
     }
     result.status = SolveStatus::kNoPath;
