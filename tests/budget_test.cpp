@@ -213,12 +213,20 @@ TEST(Budget, AutoHandsOverToTheSpaceTimePlannerWhereThePlanningIsCut) {
   const PhaseReport* planning = phase(r, "planning");
   ASSERT_NE(planning, nullptr);
   ASSERT_TRUE(planning->cut) << "the paths fit in the limit: the scene no longer cuts the planning phase";
+  // (Where the paths took the whole limit, as under the sanitizers, there is no time left to
+  // hand over: the solve stops at the cut as before.)
   const PhaseReport* space_time = phase(r, "space-time");
-  ASSERT_NE(space_time, nullptr) << r.message;
-  if (r.status == SolveStatus::kSolved) {
+  if (planning->seconds < 0.95 * options.time_limit) {
+    ASSERT_NE(space_time, nullptr) << r.message;
+  } else if (space_time == nullptr) {
+    EXPECT_EQ(r.status, SolveStatus::kTimeout);
+    EXPECT_EQ(r.cut_phase, "planning");
+    EXPECT_EQ(r.message.find("took over"), std::string::npos) << r.message;
+  }
+  if (space_time != nullptr && r.status == SolveStatus::kSolved) {
     EXPECT_NE(r.method_note.find("the space-time planner took over"), std::string::npos) << r.method_note;
     EXPECT_TRUE(r.verification.ok());
-  } else {
+  } else if (space_time != nullptr) {
     EXPECT_EQ(r.status, SolveStatus::kTimeout);
     EXPECT_EQ(r.cut_phase, "planning");
     EXPECT_FALSE(r.culprits.empty());
