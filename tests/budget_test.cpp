@@ -198,15 +198,14 @@ TEST(Budget, CancelStopsTheSolveAsARequiredPhaseCut) {
 }
 
 TEST(Budget, AutoHandsOverToTheSpaceTimePlannerWhereThePlanningIsCut) {
-  // A perfect maze with 100 robots at a 1 s limit: the visibility paths need more than their
-  // 0.6 of it, and CPSM cannot go on without every path; auto then lets the space-time planner
-  // plan in the time left instead of stopping there. Where that is too little too, the cut is
-  // still the planning phase's, and the message says what the space-time planner found.
+  // A warehouse with 200 robots at a 1 s limit: the visibility paths need more than their 0.6
+  // of it, and CPSM cannot go on without every path; auto then lets the space-time planner plan
+  // in the time left instead of stopping there. Where that is too little too, the cut is still
+  // the planning phase's, and the message says what the space-time planner found. (Mazes, where
+  // the paths took longest, are planned in space and time first: see SpaceTime tests.)
   scenes::MapfParams p;
-  p.robots = 100;
-  p.min_radius = 0.4;
-  p.max_radius = 0.49;
-  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+  p.robots = 200;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kWarehouse, p);
   SolveOptions options;
   options.time_limit = 1.0;
   const SolveResult r = solve(s, options);
@@ -226,6 +225,7 @@ TEST(Budget, AutoHandsOverToTheSpaceTimePlannerWhereThePlanningIsCut) {
   if (space_time != nullptr && r.status == SolveStatus::kSolved) {
     EXPECT_NE(r.method_note.find("the space-time planner took over"), std::string::npos) << r.method_note;
     EXPECT_TRUE(r.verification.ok());
+    for (const std::string& m : r.trajectory_method) EXPECT_EQ(m, "space-time");
   } else if (space_time != nullptr) {
     EXPECT_EQ(r.status, SolveStatus::kTimeout);
     EXPECT_EQ(r.cut_phase, "planning");

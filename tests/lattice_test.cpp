@@ -512,15 +512,41 @@ TEST(Lattice, SurveyTellsMazesFromOpenMaps) {
       scenes::MapfParams mp = params(20, 0.4, 0.49, seed);
       mp.maze_loops = loops;
       const lattice::Survey v = lattice::survey(scenes::mapf_scene(scenes::MapFamily::kMaze, mp), {}, {});
-      EXPECT_TRUE(v.applicable && v.few_loops) << loops << " " << v.why;
+      EXPECT_TRUE(v.applicable && v.few_loops && v.walled_maze) << loops << " " << v.why;
       EXPECT_GT(v.vertices, 5000u);
     }
     for (const auto family : {scenes::MapFamily::kRoom, scenes::MapFamily::kRandom, scenes::MapFamily::kWarehouse}) {
       const lattice::Survey v = lattice::survey(scenes::mapf_scene(family, params(30, 0.4, 0.49, seed)), {}, {});
       EXPECT_TRUE(v.applicable) << v.why;
       EXPECT_FALSE(v.few_loops);
+      EXPECT_FALSE(v.walled_maze);
     }
   }
+  // Few loops for the map's shape, not its walls: no maze. Two robots swapping on an open map
+  // (the lattice through their starts: two or three points) at several scales, and a strip one
+  // lattice point high; the same strip inside walls on a wider map is one.
+  for (const double scale : {0.01, 1.0, 100.0}) {
+    for (const double along : {20.0, 33.0}) {
+      Scenario open;
+      open.workspace.bounds = {{0, 0}, Vec2{100, 100} * scale};
+      open.robots.push_back(scenes::make_robot("a", Vec2{50 - along, 50} * scale, Vec2{50 + along, 50} * scale, scale));
+      open.robots.push_back(scenes::make_robot("b", Vec2{50 + along, 50} * scale, Vec2{50 - along, 50} * scale, scale));
+      const lattice::Survey v = lattice::survey(open, {}, {});
+      EXPECT_FALSE(v.walled_maze) << scale << " " << along;
+    }
+  }
+  Scenario strip;
+  strip.workspace.bounds = {{0, 0}, {12, 1}};
+  strip.robots.push_back(scenes::make_robot("a", {0.5, 0.5}, {9.5, 0.5}, 0.4));
+  strip.robots.push_back(scenes::make_robot("b", {11.5, 0.5}, {3.5, 0.5}, 0.4));
+  const lattice::Survey flat = lattice::survey(strip, {}, {});
+  EXPECT_TRUE(flat.applicable && flat.few_loops) << flat.why;
+  EXPECT_FALSE(flat.walled_maze);
+  strip.workspace.bounds = {{0, 0}, {12, 3}};
+  strip.workspace.obstacles = {RectangleShape{{0, 0}, {12, 1}}, RectangleShape{{0, 2}, {12, 3}}};
+  for (Robot& r : strip.robots) r.start.y = r.goal.y = 1.5;
+  const lattice::Survey walled = lattice::survey(strip, {}, {});
+  EXPECT_TRUE(walled.applicable && walled.walled_maze) << walled.why;
   Scenario off = scenes::mapf_scene(scenes::MapFamily::kMaze, params(20, 0.4, 0.49, 1));
   off.robots[3].goal.x += 0.3;  // the lattice through every start and goal: 0.1 apart
   const lattice::Survey v = lattice::survey(off, {}, {});

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <iostream>
 #include <fmt/format.h>
+#include <numeric>
 #include <random>
 #include <tbb/global_control.h>
 
@@ -433,8 +434,10 @@ TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {
   // On mazes the lattice planner plans first and needs no routes: the space-time method there
   // spends no time on the visibility planner's paths (no "planning" phase), perfect and with 5%
   // of the walls opened, every robot's trajectory is the space-time planner's and the lattice
-  // planner solved (its plan, or the roadmap's where that came out lower, kept); on a room map
-  // (many loops) the routes come first as before.
+  // planner solved (its plan, or the roadmap's where that came out lower, kept). auto too plans
+  // in space and time first there (fixed paths meet head on in corridors one robot wide), and
+  // says so; held to CPSM, the paths come first. On a room map (many loops) the routes come
+  // first as before, and auto plans the paper's paths first.
   auto has_planning = [](const SolveResult& r) {
     return std::any_of(r.phases.begin(), r.phases.end(), [](const PhaseReport& p) { return p.name == "planning"; });
   };
@@ -445,19 +448,35 @@ TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {
       p.seed = seed;
       p.maze_loops = loops;
       const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
-      const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 20.0);
-      EXPECT_SOLVED_AND_VERIFIED(o, s.source);
-      EXPECT_FALSE(has_planning(o.result)) << s.source;
-      EXPECT_EQ(std::count(o.result.trajectory_method.begin(), o.result.trajectory_method.end(), "space-time"), 30) << s.source;
-      ASSERT_TRUE(o.result.space_time);
-      EXPECT_EQ(o.result.space_time->lattice_outcome, "solved") << s.source;
+      for (const auto method : {CoordinationMethod::kSpaceTime, CoordinationMethod::kAuto}) {
+        const std::string what = fmt::format("{} by {}", s.source, to_string(method));
+        const Outcome o = solve_checked(s, method, 20.0);
+        EXPECT_SOLVED_AND_VERIFIED(o, what);
+        EXPECT_FALSE(has_planning(o.result)) << what;
+        EXPECT_EQ(std::count(o.result.trajectory_method.begin(), o.result.trajectory_method.end(), "space-time"), 30) << what;
+        ASSERT_TRUE(o.result.space_time);
+        EXPECT_EQ(o.result.space_time->lattice_outcome, "solved") << what;
+        if (method == CoordinationMethod::kAuto) {
+          EXPECT_NE(o.result.method_note.find("auto plans in space and time first"), std::string::npos) << o.result.method_note;
+        }
+      }
+      if (seed == 1) {
+        const Outcome cpsm = solve_checked(s, CoordinationMethod::kCpsm, 2.0);
+        ASSERT_FALSE(cpsm.result.phases.empty());
+        EXPECT_EQ(cpsm.result.phases.front().name, "planning") << s.source;
+      }
     }
   }
   scenes::MapfParams p;
   p.robots = 20;
-  const Outcome room = solve_checked(scenes::mapf_scene(scenes::MapFamily::kRoom, p), CoordinationMethod::kSpaceTime, 20.0);
+  const Scenario room_scene = scenes::mapf_scene(scenes::MapFamily::kRoom, p);
+  const Outcome room = solve_checked(room_scene, CoordinationMethod::kSpaceTime, 20.0);
   EXPECT_SOLVED_AND_VERIFIED(room, "room-20");
   EXPECT_TRUE(has_planning(room.result));
+  const Outcome room_auto = solve_checked(room_scene, CoordinationMethod::kAuto, 20.0);
+  EXPECT_SOLVED_AND_VERIFIED(room_auto, "room-20 by auto");
+  ASSERT_FALSE(room_auto.result.phases.empty());
+  EXPECT_EQ(room_auto.result.phases.front().name, "planning");
 }
 
 TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
@@ -470,6 +489,82 @@ TEST(SpaceTime, TrulyInfeasibleIsRefusedNamingTheRobotsAndThePlace) {
   EXPECT_EQ(o.result.culprits.size(), 2u);
   EXPECT_NE(o.result.message.find("found no plan"), std::string::npos) << o.result.message;
   EXPECT_LT(o.seconds, 10.0);
+}
+
+/// Two robots in a closed tube too narrow for them to pass, whose goals lie the other way
+/// round: no plan exists. The tube 1 or 4 wide, 7 to 60 long, across or up the map, the robots
+/// of radius 0.26 to 0.49 of its width (0.26: nearly two fit), their starts and goals anywhere
+/// inside, on the map's unit cells (a lattice with no loop: a maze to auto) or not; scales
+/// from a hundredth to a hundred, shifted far from the origin.
+Scenario closed_tube_family(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto pick = [&](std::initializer_list<double> v) { return *(v.begin() + rng() % v.size()); };
+  std::uniform_real_distribution<double> unit(0, 1);
+  const double L = pick({0.01, 1.0, 100.0});
+  const Vec2 shift = seed % 3 == 0 ? Vec2{-98765.4, 4321.0} * L : Vec2{};
+  const double width = pick({1.0, 4.0}), length = pick({7.0, 20.0, 60.0}) * width;
+  const double radius = pick({0.26, 0.35, 0.49}) * width;
+  const bool cells = width == 1.0 && rng() % 2;  // starts and goals on cell centres
+  const bool up = rng() % 2;
+  auto at = [&](double along, double) {
+    const Vec2 p = up ? Vec2{width / 2 + 1, along} : Vec2{along, width / 2 + 1};
+    return p * L + shift;
+  };
+  // Four places along the tube, a radius from its ends and clear of each other: four sorted
+  // draws, spread by the room each needs (on cells: four of the cells, two apart at least).
+  std::vector<double> along(4);
+  if (cells) {
+    std::vector<int> pool(static_cast<std::size_t>(length) - 3);
+    std::iota(pool.begin(), pool.end(), 0);
+    std::shuffle(pool.begin(), pool.end(), rng);
+    std::sort(pool.begin(), pool.begin() + 4);
+    for (int k = 0; k < 4; ++k) along[k] = pool[k] + k + 0.5;
+  } else {
+    const double gap = 2.2 * radius, span = length - 2 * radius - 3 * gap;
+    for (double& x : along) x = unit(rng) * span;
+    std::sort(along.begin(), along.end());
+    for (int k = 0; k < 4; ++k) along[k] += radius + k * gap;
+  }
+  // a left of b, a's goal right of b's: the order along the tube must flip, and it cannot.
+  const int form = static_cast<int>(rng() % 3);
+  const double sa = along[0], sb = form == 0 ? along[3] : along[1];
+  const double gb = form == 0 ? along[1] : form == 1 ? along[0] : along[2];
+  const double ga = form == 0 ? along[2] : form == 1 ? along[3] : along[3];
+  Scenario s;
+  s.source = fmt::format("closed tube, seed {}", seed);
+  const Vec2 size = up ? Vec2{width + 2, length} : Vec2{length, width + 2};
+  s.workspace.bounds = {shift, shift + size * L};
+  const Vec2 wall = up ? Vec2{1, length} : Vec2{length, 1};
+  const Vec2 across = up ? Vec2{width + 1, 0} : Vec2{0, width + 1};
+  s.workspace.obstacles.push_back(RectangleShape{shift, shift + wall * L});
+  s.workspace.obstacles.push_back(RectangleShape{shift + across * L, shift + (across + wall) * L});
+  s.robots.push_back(scenes::make_robot("a", at(sa, 0), at(ga, 0), radius * L, L));
+  s.robots.push_back(scenes::make_robot("b", at(sb, 0), at(gb, 0), radius * L, L));
+  return s;
+}
+
+TEST(SpaceTime, TwoRobotsThatCannotPassInATubeAreRefusedWellWithinTheLimit) {
+  // The space-time repair gives up where 1,000 groups in a row settle nothing (it spun until the
+  // limit before), and auto then lets CPSM refuse, naming both robots and the place; by the
+  // space-time method alone, "no plan found". Neither is a timeout.
+  int space_time_first = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const Scenario s = closed_tube_family(seed);
+    validate(s);
+    for (const auto method : {CoordinationMethod::kAuto, CoordinationMethod::kSpaceTime}) {
+      const Outcome o = solve_checked(s, method, 20.0);
+      const std::string what = fmt::format("{} by {}", s.source, to_string(method));
+      EXPECT_EQ(o.result.status, SolveStatus::kNoSchedule) << what << ": " << o.result.message;
+      EXPECT_NE(o.result.message.find("not prove"), std::string::npos) << what << ": " << o.result.message;
+      if (method == CoordinationMethod::kAuto) {
+        EXPECT_EQ(o.result.culprits.size(), 2u) << what << ": " << o.result.message;
+        ASSERT_FALSE(o.result.phases.empty()) << what;
+        space_time_first += o.result.phases.front().name == "space-time";  // a lattice with no loop
+      }
+    }
+  }
+  EXPECT_GE(space_time_first, 2) << "the family no longer has tubes on a lattice";
+  EXPECT_LE(space_time_first, 8) << "the family no longer has tubes off a lattice";
 }
 
 TEST(SpaceTime, SameBytesWithOneAndTwoThreads) {

@@ -62,6 +62,11 @@ struct SolveOptions {
   /// neither its makespan nor its sum of arrival times is higher than CPSM's. The paper's node
   /// model (ConflictModel::kNodes), robots with given paths and `repair` off (no path may
   /// change) make kAuto use CPSM alone; kSpaceTime with the node model is refused (validate()).
+  /// Two exceptions to CPSM first: where the time limit cuts the paths, the space-time planner
+  /// plans every robot in the time left; and on a maze (every start and goal on a lattice whose
+  /// walls closed its loops, lattice::Survey::walled_maze), where fixed paths meet head on in
+  /// corridors one robot wide, the space-time planner plans first, and the paper's method runs
+  /// only where it found no plan before the limit.
   CoordinationMethod method = CoordinationMethod::kAuto;
   double auto_ratio = 1.1;  ///< >= 1
   SpaceTimeParams space_time;

@@ -1325,6 +1325,8 @@ Survey survey(const Scenario& scenario, const Params& params, const Termination&
   }
   out.applicable = true;
   out.few_loops = few_loops(built->grid);
+  const Grid& g = built->grid;
+  out.walled_maze = out.few_loops && 4 * (g.nx - 1) * (g.ny - 1) >= g.nx * g.ny;
   out.vertices = built->grid.size();
   return out;
 }

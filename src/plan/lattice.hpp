@@ -146,6 +146,10 @@ struct Result {
 struct Survey {
   bool applicable = false;  ///< a lattice carries every start and goal (`why` where not)
   bool few_loops = false;   ///< fewer than one loop per four vertices (mazes)
+  /// few_loops where the lattice's whole rectangle would have one loop per four points or
+  /// more: the walls closed the loops (a maze), not the map's shape (a strip, or a lattice of
+  /// two points between two robots' starts on an open map).
+  bool walled_maze = false;
   std::size_t vertices = 0;
   std::string why;
 };

@@ -28,6 +28,7 @@ void SpaceTimeParams::validate() const {
   if (restarts < 0) throw std::invalid_argument("SpaceTimeParams.restarts must be >= 0");
   if (lns_iterations < 0) throw std::invalid_argument("SpaceTimeParams.lns_iterations must be >= 0");
   if (lns_stall < 1) throw std::invalid_argument("SpaceTimeParams.lns_stall must be >= 1");
+  if (repair_stall < 0) throw std::invalid_argument("SpaceTimeParams.repair_stall must be >= 0");
   if (!(lns_target >= 0)) throw std::invalid_argument("SpaceTimeParams.lns_target must be >= 0");
   if (neighbourhood < 1) throw std::invalid_argument("SpaceTimeParams.neighbourhood must be >= 1");
   if (max_expansions < 1000) throw std::invalid_argument("SpaceTimeParams.max_expansions must be >= 1000");
@@ -940,10 +941,12 @@ double arrival_of(const Trajectory& t) { return t.empty() ? 0.0 : t.back().t; }
 /// filled up with robots whose motion runs near theirs; otherwise a random walk in the graph) is
 /// replanned, one at a time in a random order, each where it meets the fewest others; the new
 /// trajectories are kept unless the pairs that collide grow. Returns a robot that still collides
-/// when the termination fires, nothing once no pair collides.
+/// when the termination fires or after `params.repair_stall` groups in a row left the pairs no
+/// fewer than their fewest so far (`stalled` then set), nothing once no pair collides.
 std::optional<std::uint32_t> repair(Planner& planner, Reservations& reservations, std::vector<Trajectory>& current,
                                     const std::vector<RobotInfo>& robots, const SpaceTimeParams& params, double spacing,
-                                    const Termination& termination, const ProgressFn& progress, SpaceTimeResult& result) {
+                                    const Termination& termination, const ProgressFn& progress, SpaceTimeResult& result,
+                                    bool& stalled) {
   const auto n = static_cast<std::uint32_t>(current.size());
   std::vector<std::vector<std::uint32_t>> partners(n);
   std::size_t pairs = 0;
@@ -964,12 +967,22 @@ std::optional<std::uint32_t> repair(Planner& planner, Reservations& reservations
   const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(std::max(params.neighbourhood, 2)), n);
   const std::vector<char> none(n, 0), everyone(n, 1);
   std::vector<char> in(n, 0);
+  std::size_t fewest = pairs, since_fewest = 0;
+  stalled = false;
   while (pairs > 0) {
     std::vector<std::uint32_t> colliding;
     for (std::uint32_t i = 0; i < n; ++i) {
       if (!partners[i].empty()) colliding.push_back(i);
     }
     if (termination.should_stop()) return colliding.front();
+    if (pairs < fewest) {
+      fewest = pairs;
+      since_fewest = 0;
+    } else if (params.repair_stall > 0 && since_fewest >= static_cast<std::size_t>(params.repair_stall)) {
+      stalled = true;
+      return colliding.front();
+    }
+    ++since_fewest;
     if (progress) progress({"repairing", result.colliding_pairs - std::min(pairs, result.colliding_pairs), result.colliding_pairs});
     ++result.repair_iterations;
     // The group.
@@ -1600,8 +1613,20 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
         if (!failed && result.placed_colliding > 0) {
           result.planning_seconds = since(t0);
           const auto t_repair = std::chrono::steady_clock::now();
-          const std::optional<std::uint32_t> left = repair(planner, reservations, current, robots, params, spacing, required, progress, result);
+          bool stalled = false;
+          const std::optional<std::uint32_t> left =
+              repair(planner, reservations, current, robots, params, spacing, required, progress, result, stalled);
           result.repair_seconds = since(t_repair);
+          if (left && stalled) {
+            // Not the limit's doing: no proof either, but no reason to spin until the limit.
+            result.failed_robot = *left;
+            result.status = SpaceTimeStatus::kNotFound;
+            result.message = fmt::format(
+                "no plan found: prioritized planning placed {} robot(s) where they collide, and {} repair(s) in a row "
+                "left as many pairs colliding or more ({} among them); this does not prove that no plan exists",
+                result.placed_colliding, params.repair_stall, scenario.robots[*left].name);
+            return result;
+          }
           if (left) {
             return timed_out(*left, fmt::format("no plan found within the time limit: prioritized planning placed {} robot(s) "
                                                 "where they collide, and after {} repair(s) robots still collide ({} among them); "

@@ -782,52 +782,20 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
   result.space_time = std::move(fresh);
 }
 
-/// Steps 1 and 2 and what goes beyond the paper: the paths, the schedule, the repairs and the
-/// space-time coordination, up to `result.schedule`.
-void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveResult& result) {
+/// The paper's Step 1 (a path for every robot) and Step 2 with what cpsm adds
+/// (schedule_and_coordinate), the paths within `planning_share`.
+void plan_paths_and_schedule(const Scenario& scenario, const SolveOptions& options, const Termination& all,
+                             const Termination& planning_share, std::chrono::steady_clock::time_point started,
+                             const Environments& environments, SolveResult& result) {
   const std::size_t n = scenario.robots.size();
-  Termination all;
-  if (options.cancel) all.with_cancel(options.cancel);
-  all = all.within(options.time_limit);
-  const Termination planning_share = all.within(0.6 * options.time_limit);
-  const auto started = std::chrono::steady_clock::now();
   auto stop = [&](const std::string& phase, std::vector<std::size_t> culprits, std::string message) {
     result.status = SolveStatus::kTimeout;
     result.cut_phase = phase;
     result.culprits = std::move(culprits);
     result.message = std::move(message);
   };
-
-  // Step 1: a path for every robot (the space-time planner alone plans its own).
-  auto t0 = std::chrono::steady_clock::now();
-  const Environments environments = build_environments(scenario, options.planner.inflation);
-  // The space-time planner alone needs only each robot's shortest route (to follow where it
-  // need not give way): the visibility planner's, not PSO's, within a quarter of the limit (a
-  // robot without one plans on the roadmap alone).
-  PlannerOptions planner = options.planner;
-  const bool routes_only = options.method == CoordinationMethod::kSpaceTime && options.schedule.model != ConflictModel::kNodes &&
-                           std::none_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
-  if (routes_only) planner.method = PlannerMethod::kVisibility;
-  // On a lattice with few loops (a maze of one-cell corridors) the lattice planner plans first
-  // and needs no routes; the roadmap's robots there plan without them (on a perfect maze with
-  // 100 robots the routes took 0.4 s of a 1 s limit, and the lattice planner then ran out).
-  if (routes_only && options.space_time.lattice && scenario.robots.size() > 1 &&
-      lattice::survey(scenario, {}, all.within(0.25 * options.time_limit)).few_loops) {
-    result.paths.assign(n, RobotPath{});
-    for (RobotPath& p : result.paths) p.method = "space-time";
-    schedule_and_coordinate(scenario, options, all, started, environments, result);
-    return;
-  }
-  result.paths = plan_paths(scenario, planner, environments, routes_only ? all.within(0.25 * options.time_limit) : planning_share,
-                            options.progress);
-  if (routes_only) {
-    result.phases.push_back({"planning", since(t0), n, n});
-    for (RobotPath& p : result.paths) {
-      if (p.cut) p.status = PlanStatus::kNotFound;  // PSO's best so far is no route
-    }
-    schedule_and_coordinate(scenario, options, all, started, environments, result);
-    return;
-  }
+  const auto t0 = std::chrono::steady_clock::now();
+  result.paths = plan_paths(scenario, options.planner, environments, planning_share, options.progress);
   PhaseReport planning{"planning", since(t0), 0, n};
   std::vector<std::size_t> unplanned, cut;
   for (std::size_t i = 0; i < n; ++i) {
@@ -881,6 +849,93 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
   }
 
   schedule_and_coordinate(scenario, options, all, started, environments, result);
+}
+
+/// Steps 1 and 2 and what goes beyond the paper: the paths, the schedule, the repairs and the
+/// space-time coordination, up to `result.schedule`.
+void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveResult& result) {
+  const std::size_t n = scenario.robots.size();
+  Termination all;
+  if (options.cancel) all.with_cancel(options.cancel);
+  all = all.within(options.time_limit);
+  const Termination planning_share = all.within(0.6 * options.time_limit);
+  const auto started = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Environments environments = build_environments(scenario, options.planner.inflation);
+  const bool given = std::any_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
+  const bool nodes = options.schedule.model == ConflictModel::kNodes;
+  // The space-time planner alone needs only each robot's shortest route (to follow where it
+  // need not give way): the visibility planner's, not PSO's, within a quarter of the limit (a
+  // robot without one plans on the roadmap alone).
+  const bool routes_only = options.method == CoordinationMethod::kSpaceTime && !nodes && !given;
+  // auto where it may choose (not in the paper's node model, with given paths or without repair).
+  const bool choosing = options.method == CoordinationMethod::kAuto && !nodes && !given && options.repair;
+  // A lattice with few loops (a maze of one-cell corridors; lattice::survey, 7 ms on a 128 x 128
+  // maze), where the lattice planner plans first in the space-time planner and needs no routes;
+  // auto goes there first where the walls closed the loops.
+  bool maze = false;
+  if ((routes_only || choosing) && options.space_time.lattice && n > 1) {
+    const lattice::Survey survey = lattice::survey(scenario, {}, all.within(0.25 * options.time_limit));
+    maze = routes_only ? survey.few_loops : survey.walled_maze;
+  }
+  if (maze) {
+    // The space-time planner first, without paths: the roadmap's robots plan without routes
+    // (on a perfect maze with 100 robots the routes took 0.4 s of a 1 s limit, and the lattice
+    // planner then ran out). In auto too: there fixed paths meet head on in corridors one robot
+    // wide, and CPSM found no schedule on any maze measured (20, 50 and 100 robots), after
+    // spending the paths' 1 s and its own share of the limit on it (14 s of the default 60 s;
+    // docs/BENCHMARKS.md); at a 1 s limit it left the space-time planner no time at all.
+    result.paths.assign(n, RobotPath{});
+    for (RobotPath& p : result.paths) p.method = "space-time";
+    SolveOptions first = options;
+    first.method = CoordinationMethod::kSpaceTime;
+    schedule_and_coordinate(scenario, first, all, started, environments, result);
+    if (routes_only) return;
+    if (result.status == SolveStatus::kSolved) {
+      result.method_note = "on a lattice with few loops (a maze), where fixed paths meet head on in corridors one robot "
+                           "wide, auto plans in space and time first";
+      return;
+    }
+    // Cut by the limit, the space-time planner leaves the paper's method nothing (the tenth of
+    // the limit left is the verifier's and the plan file's).
+    if (result.status == SolveStatus::kTimeout || all.should_stop()) {
+      result.message += "; auto planned in space and time first on this lattice with few loops (a maze), and the time "
+                        "limit left the paper's method no time";
+      return;
+    }
+    // The paper's method in the time left, the space-time planner's failure kept for the note.
+    const std::string space_time_first = result.message;
+    result.status = SolveStatus::kSolved;
+    result.message.clear();
+    result.culprits.clear();
+    result.cut_phase.clear();
+    result.method.clear();
+    SolveOptions paper = options;
+    paper.method = CoordinationMethod::kCpsm;
+    plan_paths_and_schedule(scenario, paper, all, planning_share, started, environments, result);
+    if (result.status == SolveStatus::kSolved) {
+      result.method_note = fmt::format("on this lattice with few loops (a maze) auto planned in space and time first, "
+                                       "and found no plan ({}); CPSM did",
+                                       space_time_first);
+    } else {
+      result.message += fmt::format("; the space-time planner, first on this lattice with few loops (a maze), found "
+                                    "no plan either: {}",
+                                    space_time_first);
+    }
+    return;
+  }
+  if (routes_only) {
+    PlannerOptions visibility = options.planner;
+    visibility.method = PlannerMethod::kVisibility;
+    result.paths = plan_paths(scenario, visibility, environments, all.within(0.25 * options.time_limit), options.progress);
+    result.phases.push_back({"planning", since(t0), n, n});
+    for (RobotPath& p : result.paths) {
+      if (p.cut) p.status = PlanStatus::kNotFound;  // PSO's best so far is no route
+    }
+    schedule_and_coordinate(scenario, options, all, started, environments, result);
+    return;
+  }
+  plan_paths_and_schedule(scenario, options, all, planning_share, started, environments, result);
 }
 
 /// The project section of the plan file: the diagram with robots and nodes named.

@@ -65,6 +65,11 @@ struct SpaceTimeParams {
   /// and kept when the number of colliding pairs does not grow, until none is left or the time
   /// runs out.
   bool repair_collisions = true;
+  /// The repair gives up (not found, no proof) after this many groups in a row left the
+  /// colliding pairs no fewer than their fewest so far, >= 0 (0: only the time limit ends it).
+  /// The repairs that settled every collision in the tests took at most 28 in a row; two robots
+  /// that cannot pass in a closed tube took 47,000 groups (the whole 9 s) before.
+  int repair_stall = 1000;
   /// Most neighbourhoods the improvement replans, >= 0 (0: no improvement).
   int lns_iterations = 200;
   /// The improvement ends after this many neighbourhoods in a row brought nothing, >= 1.
