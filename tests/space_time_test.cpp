@@ -413,8 +413,8 @@ TEST(SpaceTime, MapfFamiliesSlow) {
 
 TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   // A perfect 128 x 128 maze (every corridor one cell wide, no loops) with 100 robots of mixed
-  // radii, the paper's method first: solved within the default limit, by the lattice planner's
-  // repair (prioritized planning leaves pairs colliding there).
+  // radii, by auto (the space-time planner first on mazes): solved within the default limit, by
+  // the lattice planner's repair (prioritized planning leaves pairs colliding there).
   scenes::MapfParams p;
   p.robots = 100;
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
@@ -428,6 +428,32 @@ TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   EXPECT_GT(o.result.schedule.zones.size(), 1000u);
   EXPECT_EQ(o.result.schedule.decisions.size(), o.result.schedule.zones.size());
   EXPECT_EQ(o.result.method_note.find("no passing orders"), std::string::npos) << o.result.method_note;
+}
+
+TEST(SpaceTime, MazeRoutesPlannedAfterTheLatticePlanWhereTimeIsLeftSlow) {
+  // On mazes the lattice planner plans first without routes (for speed); where its improvement
+  // ends before the improvement's share, the visibility routes are planned and the roadmap's
+  // plan along them is kept where it is no worse in either and better in one (the lattice's
+  // corners are turned cell by cell). Perfect and with 5% of the walls opened, two seeds.
+  int along = 0;
+  for (const double loops : {0.0, 0.05}) {
+    for (const std::uint64_t seed : {1, 2}) {
+      scenes::MapfParams p;
+      p.robots = 20;
+      p.seed = seed;
+      p.maze_loops = loops;
+      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+      const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 30.0);
+      EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+      if (o.result.method_note.find("along the visibility routes") != std::string::npos) {
+        ++along;
+        ASSERT_TRUE(o.result.space_time);
+        EXPECT_FALSE(o.result.space_time->lattice_plan) << s.source;
+        EXPECT_EQ(o.result.space_time->lattice_outcome, "solved") << s.source;
+      }
+    }
+  }
+  EXPECT_GE(along, 1) << "the roadmap's plan along the routes no longer beats the lattice's on any maze of the family";
 }
 
 TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {

@@ -546,9 +546,41 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     const std::vector<Path> routes = routes_of(result.paths);
     SpaceTimeResult st = plan_space_time(scenario, environments, options.space_time, required_share, improvement_share,
                                          nullptr, options.progress, &routes);
+    std::string along;
+    // Planned without routes (a maze: the lattice planner first, for speed) and done before the
+    // improvement's share ran out: the visibility routes now, and the roadmap's plan along them,
+    // kept where it is no worse in either and better in one. The lattice's paths are not the
+    // shortest (corners turned cell by cell): on the maze with 20 robots at 30 s its plan stood
+    // at 1.15 and 1.30 times the bounds, the roadmap's along the routes at 1.00 and 1.17.
+    const bool routeless = n > 1 && std::all_of(routes.begin(), routes.end(), [](const Path& r) { return r.empty(); });
+    if (st.status == SpaceTimeStatus::kSolved && routeless && !improvement_share.should_stop()) {
+      PlannerOptions visibility = options.planner;
+      visibility.method = PlannerMethod::kVisibility;
+      const std::vector<Path> found = routes_of(plan_paths(scenario, visibility, environments, improvement_share, nullptr));
+      if (!improvement_share.should_stop()) {
+        SpaceTimeParams roadmap_only = options.space_time;
+        roadmap_only.lattice = false;
+        SpaceTimeResult second = plan_space_time(scenario, environments, roadmap_only, improvement_share, improvement_share,
+                                                 nullptr, options.progress, &found);
+        const double eps = 1e-9 * std::max(1.0, st.makespan);
+        if (second.status == SpaceTimeStatus::kSolved && second.makespan <= st.makespan + eps &&
+            second.sum_of_arrivals <= st.sum_of_arrivals + eps &&
+            second.sum_of_arrivals + second.makespan < st.sum_of_arrivals + st.makespan - eps) {
+          along = fmt::format("; the roadmap's plan along the visibility routes (makespan {:.1f}, sum of arrival times "
+                              "{:.1f}) kept over the first (makespan {:.1f}, sum {:.1f})",
+                              second.makespan, second.sum_of_arrivals, st.makespan, st.sum_of_arrivals);
+          second.lattice_outcome = st.lattice_outcome;
+          second.lattice_seconds = st.lattice_seconds;
+          second.lattice_repair_iterations = st.lattice_repair_iterations;
+          second.lattice_lns_iterations = st.lattice_lns_iterations;
+          second.lattice_lns_kept = st.lattice_lns_kept;
+          st = std::move(second);
+        }
+      }
+    }
     result.phases.push_back(space_time_phase(st, since(t0), n));
     if (st.status == SpaceTimeStatus::kSolved) {
-      result.method_note = "the space-time planner, as asked";
+      result.method_note = "the space-time planner, as asked" + along;
       adopt_space_time(scenario, options, std::move(st), required_share, result);
       return;
     }
@@ -892,8 +924,10 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
     schedule_and_coordinate(scenario, first, all, started, environments, result);
     if (routes_only) return;
     if (result.status == SolveStatus::kSolved) {
+      const std::string asked = "the space-time planner, as asked";
+      if (result.method_note.rfind(asked, 0) == 0) result.method_note.erase(0, asked.size());
       result.method_note = "on a lattice with few loops (a maze), where fixed paths meet head on in corridors one robot "
-                           "wide, auto plans in space and time first";
+                           "wide, auto plans in space and time first" + result.method_note;
       return;
     }
     // Cut by the limit, the space-time planner leaves the paper's method nothing (the tenth of
