@@ -613,6 +613,24 @@ TEST(SpaceTime, SameBytesWithOneAndTwoThreads) {
   EXPECT_EQ(one, two);
 }
 
+TEST(SpaceTime, MazeByAutoSameBytesWithOneAndTwoThreadsSlow) {
+  // auto on a maze: the lattice planner first, its improvement, then the routes (planned in
+  // parallel) and the roadmap's plan along them; the same bytes with one thread and two, well
+  // within the limit.
+  scenes::MapfParams p;
+  p.robots = 20;
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+  std::string plans[2];
+  for (const int threads : {1, 2}) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    const Outcome o = solve_checked(s, CoordinationMethod::kAuto, 120.0);
+    EXPECT_SOLVED_AND_VERIFIED(o, s.source);
+    EXPECT_NE(o.result.method_note.find("along the visibility routes"), std::string::npos) << o.result.method_note;
+    plans[threads - 1] = plan_to_json(o.plan);
+  }
+  EXPECT_EQ(plans[0], plans[1]);
+}
+
 TEST(SpaceTime, RoadmapsKeptBetweenRunsGiveTheSamePlans) {
   // The auto method's two runs (prioritized planning, then the improvement from its plan) share
   // one SpaceTimeMaps: reusing it must change nothing but the time.
