@@ -430,6 +430,15 @@ TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   EXPECT_EQ(o.result.method_note.find("no passing orders"), std::string::npos) << o.result.method_note;
 }
 
+/// The tests' maze family: `robots` robots, a planner seed, a share of the walls opened.
+Scenario maze_scene(int robots, std::uint64_t seed, double loops) {
+  scenes::MapfParams p;
+  p.robots = robots;
+  p.seed = seed;
+  p.maze_loops = loops;
+  return scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+}
+
 TEST(SpaceTime, MazeRoutesPlannedAfterTheLatticePlanWhereTimeIsLeftSlow) {
   // On mazes the lattice planner plans first without routes (for speed); where its improvement
   // ends before the improvement's share, the visibility routes are planned and the roadmap's
@@ -438,11 +447,7 @@ TEST(SpaceTime, MazeRoutesPlannedAfterTheLatticePlanWhereTimeIsLeftSlow) {
   int along = 0;
   for (const double loops : {0.0, 0.05}) {
     for (const std::uint64_t seed : {1, 2}) {
-      scenes::MapfParams p;
-      p.robots = 20;
-      p.seed = seed;
-      p.maze_loops = loops;
-      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+      const Scenario s = maze_scene(20, seed, loops);
       const Outcome o = solve_checked(s, CoordinationMethod::kSpaceTime, 30.0);
       EXPECT_SOLVED_AND_VERIFIED(o, s.source);
       if (o.result.method_note.find("along the visibility routes") != std::string::npos) {
@@ -469,11 +474,7 @@ TEST(SpaceTime, MazesPlannedWithoutRoutesFirst) {
   };
   for (const double loops : {0.0, 0.05}) {
     for (const std::uint64_t seed : {1, 2}) {
-      scenes::MapfParams p;
-      p.robots = 30;
-      p.seed = seed;
-      p.maze_loops = loops;
-      const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+      const Scenario s = maze_scene(30, seed, loops);
       for (const auto method : {CoordinationMethod::kSpaceTime, CoordinationMethod::kAuto}) {
         const std::string what = fmt::format("{} by {}", s.source, to_string(method));
         const Outcome o = solve_checked(s, method, 20.0);

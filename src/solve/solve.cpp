@@ -526,6 +526,9 @@ PhaseReport space_time_phase(const SpaceTimeResult& st, double seconds, std::siz
   return p;
 }
 
+/// The note of a plan by the space-time planner that the method asked for.
+constexpr const char* kAsAsked = "the space-time planner, as asked";
+
 /// Step 2 and what cpsm adds: CPSM, and the space-time planner where the method says so.
 void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& options, const Termination& all,
                              std::chrono::steady_clock::time_point started, const Environments& environments,
@@ -580,7 +583,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
     }
     result.phases.push_back(space_time_phase(st, since(t0), n));
     if (st.status == SpaceTimeStatus::kSolved) {
-      result.method_note = "the space-time planner, as asked" + along;
+      result.method_note = kAsAsked + along;
       adopt_space_time(scenario, options, std::move(st), required_share, result);
       return;
     }
@@ -849,7 +852,7 @@ void plan_paths_and_schedule(const Scenario& scenario, const SolveOptions& optio
                                           culprits.size(), n);
       // auto: CPSM cannot go on without every path, but the space-time planner can (a robot
       // without one plans on its roadmap alone, as with --method space-time): it takes over in
-      // the time left (on a perfect maze with 100 robots the visibility paths need more than
+      // the time left (on a warehouse with 200 robots the visibility paths need more than
       // their 0.6 of a 1 s limit). Not in the paper's node model, not with given paths or
       // without repair (CPSM alone there), and not once the time is up or the solve cancelled.
       const bool given = std::any_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
@@ -924,7 +927,7 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
     schedule_and_coordinate(scenario, first, all, started, environments, result);
     if (routes_only) return;
     if (result.status == SolveStatus::kSolved) {
-      const std::string asked = "the space-time planner, as asked";
+      const std::string asked = kAsAsked;  // what follows it said what else was kept
       if (result.method_note.rfind(asked, 0) == 0) result.method_note.erase(0, asked.size());
       result.method_note = "on a lattice with few loops (a maze), where fixed paths meet head on in corridors one robot "
                            "wide, auto plans in space and time first" + result.method_note;
