@@ -5,6 +5,8 @@
 #include <cpsm/seed.hpp>
 #include <tbb/parallel_for.h>
 
+#include <boost/heap/d_ary_heap.hpp>
+
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -1010,7 +1012,8 @@ class LatticeRepair {
     const bool long_way = quantum > 1;
     const std::int64_t earliest = long_way ? last_passing + 1 : 0;
     auto rounded = [&](std::int64_t f) { return (f + quantum - 1) / quantum * quantum; };
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    OpenList& open = open_;
+    open.clear();
     auto push = [&](std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
       std::int32_t& slot = run_node_[v][static_cast<std::size_t>(q)];
       if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
@@ -1042,7 +1045,8 @@ class LatticeRepair {
       const Node node = nodes[id];
       const int c = node.collisions;
       if (run_node_[node.v][static_cast<std::size_t>(node.run)] != id) continue;  // bettered since
-      const Run run = runs(node.v)[node.run];
+      const std::vector<Run>& here = runs(node.v);  // (runs(u) below leaves v's in place)
+      const Run run = here[node.run];
       // Arriving at the goal and staying: the collisions of the taken steps after.
       if (node.v == goal) open.push(item(W * (c + rest_after(node.t)) + rounded(node.t), long_way ? -1 : -node.t, -1 - id));
       for (int d = 0; d < 4; ++d) {
@@ -1059,7 +1063,11 @@ class LatticeRepair {
           std::int32_t depart = std::max(node.t, target.from - 1);
           const std::int32_t last = std::min(run.to, target.to - 1);
           if (depart > last || depart + 1 + h[u] > t_max) continue;
-          int edge = edge_collisions(r, node.v, u, depart);
+          // Nobody at u as r leaves v and nobody at v as r reaches u (both runs free): no swap
+          // and no following, known without looking the robots up.
+          const int u_then = depart >= target.from ? target.cost : next[q - 1].cost;
+          const int v_then = depart + 1 <= run.to ? run.cost : here[node.run + 1].cost;
+          int edge = u_then == 0 && v_then == 0 ? 0 : edge_collisions(r, node.v, u, depart);
           for (int tries = 0; edge > 0 && tries < 8 && depart < last; ++tries) {
             const int later = edge_collisions(r, node.v, u, depart + 1);
             ++depart;
@@ -1156,6 +1164,10 @@ class LatticeRepair {
     return total;
   }
 
+  /// The search's open list: a 4-ary heap (its pops, sifting down through 16-byte items, took a
+  /// quarter of the search as a binary heap), kept between searches for its memory.
+  using OpenList = boost::heap::d_ary_heap<unsigned __int128, boost::heap::arity<4>, boost::heap::compare<std::greater<unsigned __int128>>>;
+  OpenList open_;
   static constexpr std::size_t kMaxExpansions = 200'000;
   static constexpr int kHeavy = 1024;  // a collision with `heavy_`, in collisions with others
   static constexpr std::int32_t kNearby = 16;  // the nearby neighbourhood's reach, steps

@@ -1,5 +1,7 @@
 #pragma once
 // Running the cpsm program from black-box tests.
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,12 +18,21 @@ struct CommandResult {
 };
 
 /// This test process's own scratch directory (ctest -j runs tests in parallel processes, so no
-/// two of them share a path).
+/// two of them share a path), removed when the process ends unless a test failed (then it is
+/// kept to look at).
 inline std::filesystem::path scratch_dir() {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("cpsm_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  struct Scratch {
+    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("cpsm_test_" + std::to_string(::getpid()));
+    Scratch() { std::filesystem::create_directories(dir); }
+    ~Scratch() {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  };
+  static const Scratch scratch;
+  std::filesystem::create_directories(scratch.dir);  // (a test may have removed it)
+  return scratch.dir;
 }
 
 /// Runs a shell command line; output captured through a file named after `log`.
