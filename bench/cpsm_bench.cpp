@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 #include <cpsm/plan/planner.hpp>
 #include <cpsm/schedule/scheduler.hpp>
+#include <cpsm/solve.hpp>
 #include <tbb/global_control.h>
 
 #include <random>
@@ -98,6 +99,27 @@ void BM_ScheduleGivenPaths(benchmark::State& state) {
   state.counters["zones"] = static_cast<double>(zones);
 }
 BENCHMARK(BM_ScheduleGivenPaths)->Arg(10)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+/// Issue 10's speed goal: 100 robots on a perfect 128 x 128 maze (the tests' family, map = the
+/// argument) by `solve` at a 1 s limit, `auto` as a user runs it. Counters: solved (1, or 0
+/// where the limit cut it), the lattice planner's seconds and its repair's neighbourhoods.
+void BM_Maze100AtOneSecond(benchmark::State& state) {
+  scenes::MapfParams p;
+  p.robots = 100;
+  p.seed = static_cast<std::uint64_t>(state.range(0));
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, p);
+  SolveOptions options;
+  options.time_limit = 1.0;
+  SolveResult r;
+  for (auto _ : state) {
+    r = solve(s, options);
+    benchmark::DoNotOptimize(r.status);
+  }
+  state.counters["solved"] = r.status == SolveStatus::kSolved ? 1 : 0;
+  state.counters["lattice_s"] = r.space_time ? r.space_time->lattice_seconds : 0.0;
+  state.counters["neighbourhoods"] = r.space_time ? static_cast<double>(r.space_time->lattice_repair_iterations) : 0.0;
+}
+BENCHMARK(BM_Maze100AtOneSecond)->DenseRange(1, 24)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace cpsm
