@@ -216,6 +216,8 @@ TEST(Cli, JsonSummaryIsCompleteOnSuccessAndOnFailure) {
   EXPECT_NE(f["status"], "solved");
   EXPECT_TRUE(f.contains("message"));
   EXPECT_EQ(f["culprits"].size(), 2u) << f.dump();
+  // No plan: no robot's trajectory is said to come from any method.
+  for (const auto& robot : f["robots"]) EXPECT_FALSE(robot.contains("trajectory")) << robot.dump();
   EXPECT_FALSE(fs::exists(temp("json_none.json")));
 }
 

@@ -135,7 +135,7 @@ struct SolveResult {
   std::string method = "cpsm";
   std::string method_note;
   /// Per robot, what produced its trajectory: "cpsm" or "space-time" (within a space-time plan,
-  /// robots the improvement left alone keep CPSM's).
+  /// robots the improvement left alone keep CPSM's); empty where no plan was found.
   std::vector<std::string> trajectory_method;
   /// The space-time planner's run, when it ran (its trajectories moved into `schedule`).
   std::optional<SpaceTimeResult> space_time;

@@ -1043,7 +1043,11 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
   options.validate();
   SolveResult result;
   run_pipeline(scenario, options, result);
-  if (result.status == SolveStatus::kSolved) finish(scenario, options, result);
+  if (result.status == SolveStatus::kSolved) {
+    finish(scenario, options, result);
+  } else {
+    result.trajectory_method.clear();  // no plan: no trajectory came from any method
+  }
   return result;
 }
 
