@@ -455,8 +455,9 @@ TEST(Lattice, SwapInACorridorWithoutPocketsNotFoundByEither) {
 }
 
 TEST(Lattice, MazePortfolioSameWithOneAndTwoThreads) {
-  // On mazes two repairs with their own seeds can run in step (maze_portfolio 2; one by
-  // default), the first to leave no collision kept: the same paths (and the same repair kept) with one thread and with two, perfect mazes
+  // On mazes two repairs with their own seeds can race (maze_portfolio 2; one by default), the
+  // one that leaves no collision with the least work kept: the same paths (and the same repair
+  // kept) with one thread and with two, perfect mazes
   // and with 5% of the walls opened, fleets of 30 and 50; each verified. Across the family both
   // repairs are kept somewhere (else the portfolio does nothing).
   std::set<std::size_t> kept;

@@ -8,6 +8,7 @@
 #include <boost/heap/d_ary_heap.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -507,7 +508,7 @@ class LatticeRepair {
     restart_after_ = corridors_ ? 64 : stall + 1;
     const std::vector<std::int32_t> order = planning_order(rng_, corridors_);
     for (std::int32_t r : order) {
-      if (termination.should_stop()) return;  // not planned: not solved
+      if (termination.should_stop() || outrun()) return;  // not planned: not solved
       plan(r, termination);
       put(r);
     }
@@ -521,7 +522,9 @@ class LatticeRepair {
   /// left, its neighbourhoods spent, stalled, or the termination fired.
   bool advance(const Termination& termination) {
     const auto n = static_cast<std::int32_t>(robots_.size());
-    if (!planned_ || total_ == 0 || step_ >= iterations_left_ || idle_ >= stall_ || termination.should_stop()) return false;
+    if (!planned_ || total_ == 0 || step_ >= iterations_left_ || idle_ >= stall_ || termination.should_stop() || outrun()) {
+      return false;
+    }
     ++step_;
     std::mt19937_64& rng = rng_;
     std::vector<std::vector<std::int32_t>>& partners = partners_;
@@ -669,6 +672,13 @@ class LatticeRepair {
 
   /// No collision left (after `begin` and `advance`).
   bool solved() const { return planned_ && collisions_ == 0; }
+  /// The work done so far: the searches' expansions and the collision counts' robot-steps / 32,
+  /// a clock that does not depend on the machine or the threads (a portfolio's winner is the
+  /// repair that finished with the least of it).
+  std::uint64_t work() const { return work_; }
+  /// A portfolio's bound: the least work of a repair that has finished (this one gives up once
+  /// its work exceeds it: it cannot win), or nullptr.
+  void race_against(const std::atomic<std::uint64_t>* finished) { finished_ = finished; }
 
   /// The order of the first pass (ties drawn by `rng`). `by_goals` (where the lattice has few
   /// loops): a robot whose goal lies on another's shortest way after that one, as far as these
@@ -800,6 +810,11 @@ class LatticeRepair {
   long first_collisions() const { return first_collisions_; }
 
  private:
+  /// Outrun: another repair of the portfolio finished with less work than this one has done
+  /// (plus `extra`, the search's own so far).
+  bool outrun(std::uint64_t extra = 0) const {
+    return finished_ != nullptr && work_ + extra > finished_->load(std::memory_order_relaxed);
+  }
   static constexpr std::int32_t kForever = std::numeric_limits<std::int32_t>::max() / 4;  // room to add to
   /// A run of a vertex's time line, [from, to] (to kForever: for good), free (cost 0) or taken:
   /// cost a step there, 1 (`kHeavy` where the robot there is `heavy_`).
@@ -1034,7 +1049,7 @@ class LatticeRepair {
     std::int32_t done = kNone;
     std::size_t expansions = 0;
     while (!open.empty()) {
-      if ((++expansions & 255) == 0 && termination.should_stop()) break;
+      if ((++expansions & 255) == 0 && (termination.should_stop() || outrun(expansions))) break;
       if (expansions > kMaxExpansions) break;
       const auto id = static_cast<std::int32_t>(static_cast<std::uint32_t>(open.top()) ^ 0x80000000u);
       open.pop();
@@ -1077,6 +1092,7 @@ class LatticeRepair {
         }
       }
     }
+    work_ += expansions;
     std::vector<std::int32_t>& p = paths_[r];
     if (done == kNone) {
       p = shortest_way(r);  // regardless of the others
@@ -1101,6 +1117,7 @@ class LatticeRepair {
     partners.assign(n, {});
     std::size_t longest = 0;
     for (const auto& p : paths_) longest = std::max(longest, p.size());
+    work_ += longest * n / 32;
     if (head_.size() < grid_.size()) head_.assign(grid_.size(), kNone);
     next_.assign(n, kNone);
     hit_.assign(n, {-1, kNone});
@@ -1193,6 +1210,8 @@ class LatticeRepair {
   bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;
+  std::uint64_t work_ = 0;  // see work()
+  const std::atomic<std::uint64_t>* finished_ = nullptr;  // see race_against()
   // The repair's state between `begin` and `advance`.
   std::mt19937_64 rng_;
   std::vector<std::vector<std::int32_t>> partners_;
@@ -1435,43 +1454,44 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   } else {
     // The repair, its figures in `result`: its paths where it leaves no collision.
     auto repair = [&]() -> std::optional<std::vector<std::vector<std::int32_t>>> {
-      // On lattices with few loops, a portfolio: independent repairs with their own seeds, in
-      // step one neighbourhood at a time (side by side on the cores), the first to leave no
-      // collision kept (the lowest-numbered among those done in the same step), so that the
-      // plan does not depend on the thread count. (On perfect mazes with 100 robots the time
-      // one repair takes varies 0.3-15 s with the seed, and the slow runs stall on their last
-      // collisions: the first of two is much less often slow.)
+      // On lattices with few loops, a portfolio: independent repairs with their own seeds race
+      // side by side on the cores, and the one that leaves no collision with the least work
+      // (`LatticeRepair::work`, the lowest-numbered among equals) is kept; a repair gives up
+      // once its work exceeds that of one finished (it cannot win). The winner does not depend
+      // on the thread count or the machine's speed, only where the termination fires. (On
+      // perfect mazes with 100 robots the time one repair takes varies 0.3-5 s with the seed,
+      // and the slow runs stall on their last collisions: the least of two is much less often
+      // slow.)
       const std::size_t count = maze ? static_cast<std::size_t>(params.maze_portfolio) : 1;
       const std::size_t group = maze ? params.maze_neighbourhood : params.neighbourhood;
       std::vector<std::unique_ptr<LatticeRepair>> members;
+      std::atomic<std::uint64_t> finished{std::numeric_limits<std::uint64_t>::max()};
       for (std::size_t k = 0; k < count; ++k) {
         members.push_back(std::make_unique<LatticeRepair>(grid, located, dist, result.side_following, maze));
+        if (count > 1) members.back()->race_against(&finished);
       }
-      std::vector<char> going(count, 1);
-      auto each = [&](const auto& work) {
-        if (count == 1) {
-          work(std::size_t{0});
-        } else {
-          tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) { work(k); });
+      auto run = [&](std::size_t k) {
+        LatticeRepair& member = *members[k];
+        member.begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0,
+                     mix_seed(params.seed, 0x2e9a + k), termination);
+        while (!member.solved() && member.advance(termination)) {
+        }
+        if (!member.solved()) return;
+        for (std::uint64_t least = finished.load(); member.work() < least && !finished.compare_exchange_weak(least, member.work());) {
         }
       };
-      each([&](std::size_t k) {
-        members[k]->begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0,
-                          mix_seed(params.seed, 0x2e9a + k), termination);
-      });
+      if (count == 1) {
+        run(0);
+      } else {
+        tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) { run(k); }, tbb::simple_partitioner{});
+      }
       std::size_t winner = 0;
       bool repaired = false;
-      for (;;) {
-        for (std::size_t k = 0; k < count && !repaired; ++k) {
-          if (members[k]->solved()) {
-            winner = k;
-            repaired = true;
-          }
+      for (std::size_t k = 0; k < count; ++k) {
+        if (members[k]->solved() && (!repaired || members[k]->work() < members[winner]->work())) {
+          winner = k;
+          repaired = true;
         }
-        if (repaired || std::none_of(going.begin(), going.end(), [](char g) { return g != 0; })) break;
-        each([&](std::size_t k) {
-          if (going[k]) going[k] = members[k]->advance(termination) ? 1 : 0;
-        });
       }
       const LatticeRepair& repair = *members[winner];
       result.repair_iterations = repair.iterations();

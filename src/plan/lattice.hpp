@@ -40,8 +40,8 @@
 // none or where its sum of arrival steps is lower. On maps with few loops (mazes) the repair
 // runs first, with robots planned after those whose ways pass their goals, and LaCAM only
 // where it gives up; there the groups grow while the collisions stop dropping (up to four
-// times their size, `Params::maze_growth`), and repairs with their own seeds can run side by
-// side in step (a portfolio, `Params::maze_portfolio`), the first to finish kept.
+// times their size, `Params::maze_growth`), and repairs with their own seeds can race side by
+// side (a portfolio, `Params::maze_portfolio`), the one finished with the least work kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
 #include <cpsm/scenario/scenario.hpp>
@@ -84,12 +84,19 @@ struct Params {
   bool repair_when_solved = true;
   /// On lattices with few loops (mazes, see `maze_share`): robots the repair replans together,
   /// >= 1 (on perfect mazes with 100 robots 4 took a median 1.1 s against 1.9 s with 8, over
-  /// 16 runs), and independent repairs with their own seeds run side by side, in [1, 64]:
-  /// advanced one neighbourhood at a time in step, the first to leave no collision kept (the
-  /// lowest-numbered among those done in the same step), so the plan does not depend on the
-  /// thread count. One by default: with the make-way moves one repair's time varies little
-  /// (perfect mazes, 100 robots, 48 runs: median 0.51 s with one, 0.71 s with two on this
-  /// machine's two cores, whose threads slow each other down).
+  /// 16 runs), and independent repairs with their own seeds that race side by side, in
+  /// [1, 64]: the one that leaves no collision with the least work (its searches' expansions
+  /// and its collision counts, not the clock; the lowest-numbered among equals) is kept, and a
+  /// repair gives up once its work exceeds that of one finished, so the plan does not depend
+  /// on the thread count or the machine. Give it no more than the cores: the repairs beyond
+  /// them wait, and must then still reach the winner's work. One by default. Measured on the
+  /// tests' perfect mazes with 100 robots, maps 1-24, the lattice planner alone: one repair
+  /// median 0.44 s, mean 0.52 s, the slowest 1.02 s, 4 over 0.8 s; two, 0.43, 0.47, 0.98 s and
+  /// 3 (map 13 0.97 -> 0.30 s); three on the two cores 0.80, 0.86, 1.73 s. Inside `solve` at a
+  /// 1 s limit two solve 22 of those 24 mazes where one solves 20-21, but on the 48 mazes of
+  /// `bench/probes.py` the lattice planner's median grows from 0.52 to 0.63 s and its slowest
+  /// from 0.80 to 0.91 s: the roadmaps' environments are built beside it there, the second
+  /// repair falls behind, and the race waits for it to reach the winner's work.
   std::size_t maze_neighbourhood = 4;
   int maze_portfolio = 1;
   /// On lattices with few loops: where the repair's neighbourhoods in a row lowered the
