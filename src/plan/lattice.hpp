@@ -94,9 +94,10 @@ struct Params {
   /// median 0.44 s, mean 0.52 s, the slowest 1.02 s, 4 over 0.8 s; two, 0.43, 0.47, 0.98 s and
   /// 3 (map 13 0.97 -> 0.30 s); three on the two cores 0.80, 0.86, 1.73 s. Inside `solve` at a
   /// 1 s limit two solve 22 of those 24 mazes where one solves 20-21, but on the 48 mazes of
-  /// `bench/probes.py` the lattice planner's median grows from 0.52 to 0.63 s and its slowest
-  /// from 0.80 to 0.91 s: the roadmaps' environments are built beside it there, the second
-  /// repair falls behind, and the race waits for it to reach the winner's work.
+  /// `bench/probes.py` (all solved either way) the first lattice plan takes a median 0.56 s
+  /// instead of 0.39 s and at most 0.90 s instead of 0.74 s: the roadmaps' environments are
+  /// built beside it there (0.15-0.18 s), the second repair falls behind, and the race waits
+  /// for it to reach the winner's work.
   std::size_t maze_neighbourhood = 4;
   int maze_portfolio = 1;
   /// On lattices with few loops: where the repair's neighbourhoods in a row lowered the
