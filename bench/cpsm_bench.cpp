@@ -102,7 +102,8 @@ BENCHMARK(BM_ScheduleGivenPaths)->Arg(10)->Arg(100)->Arg(300)->Arg(1000)->Unit(b
 
 /// Issue 10's speed goal: 100 robots on a perfect 128 x 128 maze (the tests' family, map = the
 /// argument) by `solve` at a 1 s limit, `auto` as a user runs it. Counters: solved (1, or 0
-/// where the limit cut it), the lattice planner's seconds and its repair's neighbourhoods.
+/// where the limit cut it), the lattice planner's seconds (its plan's improvement, which runs
+/// on into the time left, included) and its repair's neighbourhoods.
 void BM_Maze100AtOneSecond(benchmark::State& state) {
   scenes::MapfParams p;
   p.robots = 100;
