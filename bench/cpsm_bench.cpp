@@ -102,8 +102,8 @@ BENCHMARK(BM_ScheduleGivenPaths)->Arg(10)->Arg(100)->Arg(300)->Arg(1000)->Unit(b
 
 /// Issue 10's speed goal: 100 robots on a perfect 128 x 128 maze (the tests' family, map = the
 /// argument) by `solve` at a 1 s limit, `auto` as a user runs it. Counters: solved (1, or 0
-/// where the limit cut it), the lattice planner's seconds (its plan's improvement, which runs
-/// on into the time left, included) and its repair's neighbourhoods.
+/// where the limit cut it), the lattice planner's first plan's seconds and its repair's
+/// neighbourhoods.
 void BM_Maze100AtOneSecond(benchmark::State& state) {
   scenes::MapfParams p;
   p.robots = 100;
@@ -117,7 +117,7 @@ void BM_Maze100AtOneSecond(benchmark::State& state) {
     benchmark::DoNotOptimize(r.status);
   }
   state.counters["solved"] = r.status == SolveStatus::kSolved ? 1 : 0;
-  state.counters["lattice_s"] = r.space_time ? r.space_time->lattice_seconds : 0.0;
+  state.counters["lattice_plan_s"] = r.space_time ? r.space_time->lattice_plan_seconds : 0.0;
   state.counters["neighbourhoods"] = r.space_time ? static_cast<double>(r.space_time->lattice_repair_iterations) : 0.0;
 }
 BENCHMARK(BM_Maze100AtOneSecond)->DenseRange(1, 24)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -423,6 +423,8 @@ TEST(SpaceTime, PerfectMazeWithAHundredRobotsSlow) {
   ASSERT_TRUE(o.result.space_time);
   EXPECT_TRUE(o.result.space_time->lattice_plan);
   EXPECT_GT(o.result.space_time->lattice_repair_iterations, 0u);
+  EXPECT_GT(o.result.space_time->lattice_plan_seconds, 0.0);
+  EXPECT_LE(o.result.space_time->lattice_plan_seconds, o.result.space_time->lattice_seconds);
   // The plan states the passing order of each of its conflict zones (the lattice plan's
   // improvement stops with the improvement's share, leaving the listing its time).
   EXPECT_GT(o.result.schedule.zones.size(), 1000u);

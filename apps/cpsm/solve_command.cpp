@@ -90,6 +90,7 @@ Json summary_json(const SolveArgs& args, const Scenario& scenario, const SolveRe
                              {"lattice", st.lattice_outcome},
                              {"lattice_plan", st.lattice_plan},
                              {"lattice_seconds", st.lattice_seconds},
+                             {"lattice_plan_seconds", st.lattice_plan_seconds},
                              {"lattice_lns_iterations", st.lattice_lns_iterations},
                              {"lattice_lns_kept", st.lattice_lns_kept},
                              {"lattice_repair_iterations", st.lattice_repair_iterations},

@@ -1199,7 +1199,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
     lp.share = params.lattice_share;
     lp.maze_share = params.lattice_maze_share;
     grid = lattice::plan_pibt(scenario, lp, required);
-    result.lattice_seconds = since(t_lattice);
+    result.lattice_seconds = result.lattice_plan_seconds = since(t_lattice);
     if (environments_built.valid()) environments_built.get();
     result.lattice_outcome = lattice_outcome(*grid);
     result.lattice_repair_iterations = grid->repair_iterations;

@@ -526,6 +526,16 @@ PhaseReport space_time_phase(const SpaceTimeResult& st, double seconds, std::siz
   return p;
 }
 
+/// The lattice planner's figures of one space-time run carried over to the run that replaced it.
+void copy_lattice_figures(const SpaceTimeResult& from, SpaceTimeResult& to) {
+  to.lattice_outcome = from.lattice_outcome;
+  to.lattice_seconds = from.lattice_seconds;
+  to.lattice_plan_seconds = from.lattice_plan_seconds;
+  to.lattice_repair_iterations = from.lattice_repair_iterations;
+  to.lattice_lns_iterations = from.lattice_lns_iterations;
+  to.lattice_lns_kept = from.lattice_lns_kept;
+}
+
 /// The note of a plan by the space-time planner that the method asked for.
 constexpr const char* kAsAsked = "the space-time planner, as asked";
 
@@ -572,11 +582,7 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
           along = fmt::format("; the roadmap's plan along the visibility routes (makespan {:.1f}, sum of arrival times "
                               "{:.1f}) kept over the first (makespan {:.1f}, sum {:.1f})",
                               second.makespan, second.sum_of_arrivals, st.makespan, st.sum_of_arrivals);
-          second.lattice_outcome = st.lattice_outcome;
-          second.lattice_seconds = st.lattice_seconds;
-          second.lattice_repair_iterations = st.lattice_repair_iterations;
-          second.lattice_lns_iterations = st.lattice_lns_iterations;
-          second.lattice_lns_kept = st.lattice_lns_kept;
+          copy_lattice_figures(st, second);
           st = std::move(second);
         }
       }
@@ -755,12 +761,8 @@ void schedule_and_coordinate(const Scenario& scenario, const SolveOptions& optio
       improved->repair_kept = fresh.repair_kept;
       improved->planning_seconds = fresh.planning_seconds;
       improved->repair_seconds = fresh.repair_seconds;
-      improved->lattice_outcome = fresh.lattice_outcome;
       improved->lattice_plan = fresh.lattice_plan;
-      improved->lattice_seconds = fresh.lattice_seconds;
-      improved->lattice_lns_iterations = fresh.lattice_lns_iterations;
-      improved->lattice_lns_kept = fresh.lattice_lns_kept;
-      improved->lattice_repair_iterations = fresh.lattice_repair_iterations;
+      copy_lattice_figures(fresh, *improved);
     }
   }
   space_time_seconds += since(t0);

@@ -151,7 +151,8 @@ struct SpaceTimeResult {
   /// "not found", "timeout", or empty where it did not run.
   std::string lattice_outcome;
   bool lattice_plan = false;         ///< the plan before the improvement is the lattice planner's
-  double lattice_seconds = 0;        ///< wall time of the lattice planner
+  double lattice_seconds = 0;        ///< wall time of the lattice planner, its plan's improvement included
+  double lattice_plan_seconds = 0;   ///< of that, its first plan (the improvement runs on into the time left)
   /// Where the lattice plan stands alone (prioritized planning failed or ran out): its
   /// improvement on the lattice, neighbourhoods replanned and kept.
   std::size_t lattice_lns_iterations = 0, lattice_lns_kept = 0;
