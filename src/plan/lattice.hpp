@@ -92,7 +92,9 @@ struct Params {
   /// them wait, and must then still reach the winner's work. One by default. Measured on the
   /// tests' perfect mazes with 100 robots, maps 1-24, the lattice planner alone: one repair
   /// median 0.44 s, mean 0.52 s, the slowest 1.02 s, 4 over 0.8 s; two, 0.43, 0.47, 0.98 s and
-  /// 3 (map 13 0.97 -> 0.30 s); three on the two cores 0.80, 0.86, 1.73 s. Inside `solve` at a
+  /// 3 (map 13 0.97 -> 0.30 s); three on the two cores 0.80, 0.86, 1.73 s (a later rerun, the
+  /// host's second core unsteady: two 0.65, 0.69, 1.41 s against one's 0.46, 0.53, 1.04 s;
+  /// `bench/lattice_alone`). Inside `solve` at a
   /// 1 s limit two solve 22 of those 24 mazes where one solves 20-21, but on the 48 mazes of
   /// `bench/probes.py` (all solved either way) the first lattice plan takes a median 0.56 s
   /// instead of 0.39 s and at most 0.90 s instead of 0.74 s: the roadmaps' environments are
