@@ -394,16 +394,39 @@ TEST(Lattice, GroupsGrowWhereTheLastCollisionsStall) {
   // A perfect maze with 100 robots whose repair stalls on its last collisions: with groups of
   // 4 throughout it takes 28 neighbourhoods; groups that grow while the collisions stop
   // dropping (by 4 every 6 idle ones) take in the robots resting in the pockets the pair
-  // needs sooner: 17. Both verified.
+  // needs sooner: 17. Both verified. (Groups drawn around the collision alone: the delayed
+  // robot's groups, below, settle this one as soon either way, 22 and 22.)
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, 9));
-  lattice::Params fixed = repair_only();
+  lattice::Params around = repair_only();
+  around.maze_delayed = false;
+  lattice::Params fixed = around;
   fixed.maze_growth = 0;
-  const lattice::Result grown = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60));
+  const lattice::Result grown = lattice::plan_pibt(s, around, Termination::after_seconds(60));
   const lattice::Result stayed = lattice::plan_pibt(s, fixed, Termination::after_seconds(60));
   EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, grown);
   EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, stayed);
   EXPECT_LE(grown.repair_iterations, 20u);
   EXPECT_GT(stayed.repair_iterations, 24u);
+}
+
+TEST(Lattice, DelayedRobotsGroupsSettleTheLastCollision) {
+  // Perfect mazes with 100 robots whose repairs stall for long on their last collision: a robot
+  // held up so long that it meets one resting at its goal, or a pocket taken. Groups drawn
+  // around the collision never take the robots that held it up (map 4 with planner seed 2:
+  // 118 neighbourhoods, a new first pass after 64 idle ones); every other group after a stall
+  // being the most delayed robot and those in its shortest way, 8. Both verified.
+  const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, 4));
+  lattice::Params delayed = repair_only();
+  delayed.seed = 2;
+  lattice::Params around = delayed;
+  around.maze_delayed = false;
+  const lattice::Result with = lattice::plan_pibt(s, delayed, Termination::after_seconds(60));
+  const lattice::Result without = lattice::plan_pibt(s, around, Termination::after_seconds(60));
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, with);
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, without);
+  EXPECT_LE(with.repair_iterations, 30u);
+  EXPECT_GT(without.repair_iterations, 64u);
+  EXPECT_GT(without.repair_restarts, 0u);
 }
 
 TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {

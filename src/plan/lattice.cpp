@@ -492,8 +492,10 @@ class LatticeRepair {
   /// replans one group of `group` robots, until no collision is left (`solved`), `iterations`
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
   /// termination fires. Deterministic for a seed.
-  void begin(int iterations, int stall, std::size_t group, int growth, std::uint64_t seed, const Termination& termination) {
+  void begin(int iterations, int stall, std::size_t group, int growth, bool delayed, std::uint64_t seed,
+             const Termination& termination) {
     iterations_left_ = iterations;
+    delayed_ = delayed;
     stall_ = stall;
     group_ = group;
     growth_ = growth;
@@ -556,6 +558,10 @@ class LatticeRepair {
     }
     if (idle % 2 == 1) {
       make_way(colliding, termination);
+      return total > 0;
+    }
+    if (delayed_ && corridors_ && idle % 4 == 2) {
+      delayed_group(colliding, group, termination);
       return total > 0;
     }
     // The group: a colliding robot at random, then robots it collides with (and theirs, by a
@@ -622,6 +628,47 @@ class LatticeRepair {
     Replanned group_paths = replan(members, rng, termination);
     settle(members, group_paths, group_paths.new_sum <= group_paths.old_sum);
     return total > 0;
+  }
+
+  /// Where the collisions stopped dropping on a lattice with few loops, every other group (after
+  /// the make-way move): MAPF-LNS's agent-based neighbourhood (Li et al. 2021), the most delayed
+  /// of a colliding robot and its partners, x, then the robots in the way of x's shortest way
+  /// timed as if x were alone (there within a step of when x would pass), then x's partners;
+  /// planned in that order, x first, and kept as any group is. The last collisions of a stalled
+  /// maze plan are often a robot held up so long that it meets one resting at its goal, or
+  /// passes a pocket after another took it; groups drawn around the collision never take the
+  /// robots that held it up. (The tests' maze family, 100 robots, maps 1-24 x seeds 1-3: the
+  /// longest repair 5.6 -> 1.5 s, the mean 0.70 -> 0.56 s.)
+  void delayed_group(const std::vector<std::int32_t>& colliding, std::size_t group, const Termination& termination) {
+    const std::int32_t first = colliding[rng_() % colliding.size()];
+    auto delay = [&](std::int32_t r) { return static_cast<std::int32_t>(paths_[r].size()) - 1 - dist_[r][robots_[r].start]; };
+    std::int32_t x = first;
+    for (const std::int32_t k : partners_[first]) {
+      if (delay(k) > delay(x)) x = k;
+    }
+    std::vector<std::int32_t> members{x};
+    std::vector<char> in(robots_.size(), 0);
+    in[x] = 1;
+    std::vector<std::int32_t> blockers;
+    const std::vector<std::int32_t> way = shortest_way(x);
+    for (std::size_t i = 0; i < way.size(); ++i) {
+      for (std::int32_t t = std::max<std::int32_t>(0, static_cast<std::int32_t>(i) - 1); t <= static_cast<std::int32_t>(i) + 1; ++t) {
+        const std::int32_t k = one_at(t, way[i]);
+        if (k != kNone && !in[k]) {
+          in[k] = 1;
+          blockers.push_back(k);
+        }
+      }
+    }
+    std::shuffle(blockers.begin(), blockers.end(), rng_);
+    for (const std::int32_t k : partners_[x]) {
+      if (!in[k]) blockers.push_back(k);
+    }
+    for (std::size_t q = 0; q < blockers.size() && members.size() < group; ++q) members.push_back(blockers[q]);
+    Replanned out;
+    for (const std::int32_t r : members) lift(r, out);
+    for (const std::int32_t r : members) replant(r, out, termination);
+    settle(members, out, out.new_sum <= out.old_sum);
   }
 
   /// Where the collisions stopped dropping (on perfect mazes: two robots head on in a corridor,
@@ -1207,6 +1254,7 @@ class LatticeRepair {
   std::int32_t hold_ = 0;  // steps the robot `plan` plans waits at its start first (make-way moves)
   std::uint32_t make_ways_ = 0;  // make-way moves so far (every other one holds)
   std::int32_t heavy_ = kNone;  // the robot whose collisions count kHeavy in `plan` (make-way moves), or none
+  bool delayed_ = false;  // the delayed robot's groups where stalled (Params::maze_delayed)
   bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;
@@ -1472,7 +1520,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       }
       auto run = [&](std::size_t k) {
         LatticeRepair& member = *members[k];
-        member.begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0,
+        member.begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0, params.maze_delayed,
                      mix_seed(params.seed, 0x2e9a + k), termination);
         while (!member.solved() && member.advance(termination)) {
         }

@@ -39,8 +39,10 @@
 // 38; with 1,000 robots on the room map from 630 to 365). Its plan is kept where LaCAM has
 // none or where its sum of arrival steps is lower. On maps with few loops (mazes) the repair
 // runs first, with robots planned after those whose ways pass their goals, and LaCAM only
-// where it gives up; there the groups grow while the collisions stop dropping (up to four
-// times their size, `Params::maze_growth`), and repairs with their own seeds can race side by
+// where it gives up; there, while the collisions stop dropping, the groups grow (up to four
+// times their size, `Params::maze_growth`) and every other one is MAPF-LNS's agent-based
+// neighbourhood (Li et al., IJCAI 2021: the most delayed robot of a collision and the robots
+// in its shortest way, `Params::maze_delayed`), and repairs with their own seeds can race side by
 // side (a portfolio, `Params::maze_portfolio`), the one finished with the least work kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
@@ -113,6 +115,14 @@ struct Params {
   /// -> 17, 24 -> 22, 18 -> 25. On open maps, where the repair's progress comes in long idle
   /// stretches, the groups stay.)
   int maze_growth = 6;
+  /// On lattices with few loops: where the collisions stopped dropping, every other group is
+  /// MAPF-LNS's agent-based neighbourhood (the most delayed robot of a collision and those in
+  /// its shortest way), not one drawn around the collision. (The tests' perfect mazes with 100
+  /// robots, maps 1-24 x seeds 1-3, the lattice planner alone: the slowest repair 5.6 -> 1.5 s
+  /// and 134 -> 43 neighbourhoods, the mean 0.70 -> 0.56 s, the median 0.50 -> 0.48 s, the sum
+  /// of arrival steps +0.02%; but on `bench/probes.py`'s mazes, seeds 1-2, as many runs over
+  /// 0.8 s as without; `bench/lattice_alone --no-delayed`, docs/BENCHMARKS.md §7.)
+  bool maze_delayed = true;
   /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
   /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
   double share = 1.0;
