@@ -1,8 +1,8 @@
 // The lattice planner alone (no roadmaps, no improvement): its first plan's time and figures
 // per scenario and planner seed, as CSV. A scenario is a YAML file, or `tests-maze:N`, the
 // tests' perfect 128 x 128 maze N with 100 robots (scenes::mapf_scene); `--portfolio K` races
-// K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed` turns
-// maze_delayed off, `--limit S` stops each plan after S seconds. The maze figures of
+// K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed` and
+// `--no-bound` turn maze_delayed and maze_bound off, `--limit S` stops each plan after S seconds. The maze figures of
 // docs/BENCHMARKS.md §7 come from it ("the 72 runs"; the portfolio table):
 //   for m in $(seq 1 48); do python3 bench/probes.py maze 100 $m > m$m.yaml; done
 //   build/bench/lattice_alone m{1..24}.yaml -- 1 2; build/bench/lattice_alone m{25..48}.yaml -- 1
@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   double limit = 1e9;  // (none)
   int growth = cpsm::lattice::Params{}.maze_growth;
   bool delayed = true;
+  bool bound = true;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--portfolio" && k + 1 < argc) {
@@ -39,6 +40,8 @@ int main(int argc, char** argv) {
       growth = std::atoi(argv[++k]);
     } else if (a == "--no-delayed") {
       delayed = false;
+    } else if (a == "--no-bound") {
+      bound = false;
     } else if (a == "--") {
       after_dashes = true;
     } else if (after_dashes) {
@@ -48,11 +51,11 @@ int main(int argc, char** argv) {
     }
   }
   if (files.empty()) {
-    std::cerr << "usage: lattice_alone [--portfolio K] [--limit SECONDS] [--growth G] [--no-delayed] SCENARIO.yaml|tests-maze:N... [-- SEED...]   (default seed 1)\n";
+    std::cerr << "usage: lattice_alone [--portfolio K] [--limit SECONDS] [--growth G] [--no-delayed] [--no-bound] SCENARIO.yaml|tests-maze:N... [-- SEED...]   (default seed 1)\n";
     return 2;
   }
   if (seeds.empty()) seeds.push_back(1);
-  std::cout << "scenario,seed,seconds,outcome,steps,sum,neighbourhoods,first_collisions\n";
+  std::cout << "scenario,seed,seconds,outcome,steps,sum,neighbourhoods,first_collisions,work\n";
   try {
     for (const std::string& file : files) {
       const std::string tests_maze = "tests-maze:";
@@ -72,12 +75,13 @@ int main(int argc, char** argv) {
         p.maze_portfolio = portfolio;
         p.maze_growth = growth;
         p.maze_delayed = delayed;
+        p.maze_bound = bound;
         const auto t0 = std::chrono::steady_clock::now();
         const cpsm::lattice::Result r = cpsm::lattice::plan_pibt(scenario, p, cpsm::Termination::after_seconds(limit));
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::cout << fmt::format("{},{},{:.3f},{},{},{},{},{}\n", file, seed, seconds,
+        std::cout << fmt::format("{},{},{:.3f},{},{},{},{},{},{}\n", file, seed, seconds,
                                  r.outcome == cpsm::lattice::Outcome::kSolved ? "solved" : "not solved", r.repair_steps,
-                                 r.repair_sum, r.repair_iterations, r.repair_first_collisions)
+                                 r.repair_sum, r.repair_iterations, r.repair_first_collisions, r.repair_work)
                   << std::flush;
       }
     }

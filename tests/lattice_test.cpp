@@ -51,6 +51,15 @@ lattice::Params repair_only() {
   return p;
 }
 
+/// `s` planned with `a` and with `b` (60 s each), both checked solved and verified.
+void plan_both_verified(const Scenario& s, const lattice::Params& a, const lattice::Params& b, lattice::Result& ra,
+                        lattice::Result& rb) {
+  ra = lattice::plan_pibt(s, a, Termination::after_seconds(60));
+  rb = lattice::plan_pibt(s, b, Termination::after_seconds(60));
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, ra);
+  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, rb);
+}
+
 /// Every robot's goal another's start (a random permutation without fixed points): each starts
 /// in another's way.
 Scenario goals_on_starts(Scenario s, std::uint64_t seed) {
@@ -379,13 +388,14 @@ TEST(Lattice, MakeWayMovesSettlePerfectMazesInFewNeighbourhoods) {
   // Perfect mazes with 100 robots where the repair's groups alone stalled on their last
   // collisions for 190-1,891 neighbourhoods (two robots head on in a corridor whose pockets
   // others take; two side by side at their starts, each to pass the other's): with the
-  // make-way moves at most 20 here (43 over seeds 1-24). Verified, and the same twice.
+  // make-way moves at most 20 here (43 over seeds 1-24); 16, 22 and 17 with the search's
+  // collision bound (`maze_bound`). Verified, and the same twice.
   for (const std::uint64_t seed : {7, 17, 19}) {
     const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, seed));
     const lattice::Result r = lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60));
     EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, r);
     EXPECT_TRUE(r.repaired) << s.source;
-    EXPECT_LE(r.repair_iterations, 20u) << s.source;
+    EXPECT_LE(r.repair_iterations, 24u) << s.source;
     EXPECT_EQ(lattice::plan_pibt(s, repair_only(), Termination::after_seconds(60)).paths, r.paths) << s.source;
   }
 }
@@ -394,17 +404,17 @@ TEST(Lattice, GroupsGrowWhereTheLastCollisionsStall) {
   // A perfect maze with 100 robots whose repair stalls on its last collisions: with groups of
   // 4 throughout it takes 28 neighbourhoods; groups that grow while the collisions stop
   // dropping (by 4 every 6 idle ones) take in the robots resting in the pockets the pair
-  // needs sooner: 17. Both verified. (Groups drawn around the collision alone: the delayed
-  // robot's groups, below, settle this one as soon either way, 22 and 22.)
+  // needs sooner: 17. Both verified. (Groups drawn around the collision alone, the search
+  // without its collision bound, as when this was measured: the delayed robot's groups, below,
+  // settle this one as soon either way, 22 and 22; with the bound it stalls no longer, 11.)
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, 9));
   lattice::Params around = repair_only();
   around.maze_delayed = false;
+  around.maze_bound = false;
   lattice::Params fixed = around;
   fixed.maze_growth = 0;
-  const lattice::Result grown = lattice::plan_pibt(s, around, Termination::after_seconds(60));
-  const lattice::Result stayed = lattice::plan_pibt(s, fixed, Termination::after_seconds(60));
-  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, grown);
-  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, stayed);
+  lattice::Result grown, stayed;
+  ASSERT_NO_FATAL_FAILURE(plan_both_verified(s, around, fixed, grown, stayed));
   EXPECT_LE(grown.repair_iterations, 20u);
   EXPECT_GT(stayed.repair_iterations, 24u);
 }
@@ -414,19 +424,40 @@ TEST(Lattice, DelayedRobotsGroupsSettleTheLastCollision) {
   // held up so long that it meets one resting at its goal, or a pocket taken. Groups drawn
   // around the collision never take the robots that held it up (map 4 with planner seed 2:
   // 118 neighbourhoods, a new first pass after 64 idle ones); every other group after a stall
-  // being the most delayed robot and those in its shortest way, 8. Both verified.
+  // being the most delayed robot and those in its shortest way, 8. Both verified. (The search
+  // without its collision bound, as when this was measured; with it, this repair does not
+  // stall: 13 neighbourhoods even without the delayed groups.)
   const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, 4));
   lattice::Params delayed = repair_only();
   delayed.seed = 2;
+  delayed.maze_bound = false;
   lattice::Params around = delayed;
   around.maze_delayed = false;
-  const lattice::Result with = lattice::plan_pibt(s, delayed, Termination::after_seconds(60));
-  const lattice::Result without = lattice::plan_pibt(s, around, Termination::after_seconds(60));
-  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, with);
-  EXPECT_LATTICE_SOLVED_AND_VERIFIED(s, without);
+  lattice::Result with, without;
+  ASSERT_NO_FATAL_FAILURE(plan_both_verified(s, delayed, around, with, without));
   EXPECT_LE(with.repair_iterations, 30u);
   EXPECT_GT(without.repair_iterations, 64u);
   EXPECT_GT(without.repair_restarts, 0u);
+}
+
+TEST(Lattice, CollisionBoundCutsTheRepairsSearchOnPerfectMazes) {
+  // Perfect mazes with 100 robots (maps 1-6): where a robot can no longer pass one that comes
+  // to rest on its one way before it arrives, its search takes the collision as certain
+  // instead of first searching every collision-free state. The first passes' work (expansions
+  // and collision counts, independent of the machine) over the family: 5.79 M with the bound
+  // against 6.12 M without (the whole repairs' 13.7 M against 14.5 M; the gain is largest in
+  // the stalled repairs, docs/BENCHMARKS.md §7). Every plan verified.
+  std::uint64_t with = 0, without = 0;
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, seed));
+    lattice::Params unbounded = repair_only();
+    unbounded.maze_bound = false;
+    lattice::Result a, b;
+    ASSERT_NO_FATAL_FAILURE(plan_both_verified(s, repair_only(), unbounded, a, b));
+    with += a.repair_first_work;
+    without += b.repair_first_work;
+  }
+  EXPECT_LT(static_cast<double>(with), 0.97 * static_cast<double>(without));
 }
 
 TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {

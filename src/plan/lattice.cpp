@@ -432,9 +432,8 @@ class Lacam {
   std::size_t successors() const { return successors_; }
 };
 
-/// Fewer than one loop per four vertices (loops: edges - vertices + components): 0 on a perfect
-/// maze, 0.57-0.78 on the benchmark's rooms, random grids and warehouses.
-bool few_loops(const Grid& grid) {
+/// The lattice's independent loops: edges - vertices + components (0: a forest, a perfect maze).
+std::size_t loops(const Grid& grid) {
   std::size_t edges = 0, components = 0;
   for (const std::uint8_t m : grid.moves) edges += static_cast<std::size_t>(std::popcount(m));
   edges /= 2;
@@ -458,8 +457,12 @@ bool few_loops(const Grid& grid) {
       }
     }
   }
-  return 4 * (edges + components - std::min(edges + components, grid.size())) < grid.size();
+  return edges + components - std::min(edges + components, grid.size());
 }
+
+/// Fewer than one loop per four vertices: 0 on a perfect maze, 0.57-0.78 per vertex on the
+/// benchmark's rooms, random grids and warehouses.
+bool few_loops(const Grid& grid) { return 4 * loops(grid) < grid.size(); }
 
 /// MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, "MAPF-LNS2: Fast repairing for multi-agent path
 /// finding via large neighborhood search", AAAI 2022) on the lattice, for where LaCAM does not
@@ -478,13 +481,14 @@ class LatticeRepair {
   LatticeRepair(const Grid& grid, const std::vector<Located>& robots, const std::vector<std::vector<std::int32_t>>& dist,
                 bool side_following, bool corridors)
       : grid_(grid), robots_(robots), dist_(dist), side_following_(side_following), corridors_(corridors) {
+    bound_stamp_.assign(grid_.size(), 0);
+    bound_.assign(grid_.size(), 0);
     occupants_.resize(grid_.size());
     home_since_.assign(grid_.size(), kUnreached);
     goal_owner_.assign(grid_.size(), kNone);
     for (std::size_t i = 0; i < robots_.size(); ++i) goal_owner_[robots_[i].goal] = static_cast<std::int32_t>(i);
     paths_.resize(robots_.size());
     runs_.resize(grid_.size());
-    run_node_.resize(grid_.size());
     runs_stamp_.assign(grid_.size(), 0);
   }
 
@@ -492,10 +496,11 @@ class LatticeRepair {
   /// replans one group of `group` robots, until no collision is left (`solved`), `iterations`
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
   /// termination fires. Deterministic for a seed.
-  void begin(int iterations, int stall, std::size_t group, int growth, bool delayed, std::uint64_t seed,
+  void begin(int iterations, int stall, std::size_t group, int growth, bool delayed, bool bound, std::uint64_t seed,
              const Termination& termination) {
     iterations_left_ = iterations;
     delayed_ = delayed;
+    tree_ = bound && corridors_ && loops(grid_) == 0;
     stall_ = stall;
     group_ = group;
     growth_ = growth;
@@ -516,6 +521,7 @@ class LatticeRepair {
     }
     total_ = count_collisions(partners_);
     first_collisions_ = collisions_ = total_;
+    first_work_ = work_;
     planned_ = true;
   }
 
@@ -723,6 +729,8 @@ class LatticeRepair {
   /// a clock that does not depend on the machine or the threads (a portfolio's winner is the
   /// repair that finished with the least of it).
   std::uint64_t work() const { return work_; }
+  /// The work of the first pass.
+  std::uint64_t first_work() const { return first_work_; }
   /// A portfolio's bound: the least work of a repair that has finished (this one gives up once
   /// its work exceeds it: it cannot win), or nullptr.
   void race_against(const std::atomic<std::uint64_t>* finished) { finished_ = finished; }
@@ -868,6 +876,7 @@ class LatticeRepair {
   struct Run {
     std::int32_t from = 0, to = kForever;
     int cost = 0;
+    std::int32_t node = kNone;  // the search's node in this run, if any
   };
   /// A search node: a vertex's run, its arrival time and collisions, and the node before.
   struct Node {
@@ -978,7 +987,7 @@ class LatticeRepair {
     return p;
   }
   /// The runs of v's time line against everyone placed (cached for one search).
-  const std::vector<Run>& runs(std::int32_t v) {
+  std::vector<Run>& runs(std::int32_t v) {
     if (runs_stamp_[v] == stamp_) return runs_[v];
     runs_stamp_[v] = stamp_;
     std::vector<Run>& out = runs_[v];
@@ -999,7 +1008,7 @@ class LatticeRepair {
       if (!out.empty() && out.back().cost == cost && out.back().to + 1 >= from) {
         out.back().to = std::max(out.back().to, to);
       } else {
-        out.push_back({from, to, cost});
+        out.push_back({from, to, cost, kNone});
       }
     };
     for (const auto& [when, who] : occupants_[v]) {
@@ -1014,8 +1023,42 @@ class LatticeRepair {
     } else {
       add(t, kForever, 0);
     }
-    run_node_[v].assign(out.size(), kNone);
     return out;
+  }
+  /// On a forest (a perfect maze), the latest t + h[v] at which a robot at v (h: its distance
+  /// field, goal its goal) can still pass every vertex w on its one way to the goal before the
+  /// robot resting at w arrives there (min over those w after v of home_since(w) + h[w]); a
+  /// robot at v at a later t meets one of them: at least one collision more (cached for one
+  /// search: `stamp_`).
+  std::int32_t latest(std::int32_t v, const std::vector<std::int32_t>& h, std::int32_t goal) {
+    chain_.clear();
+    std::int32_t x = v;
+    while (x != goal && bound_stamp_[x] != stamp_) {
+      chain_.push_back(x);
+      std::int32_t next = x;
+      for (int d = 0; d < 4; ++d) {
+        if ((grid_.moves[x] & (1u << d)) && h[grid_.step(x, d)] < h[next]) next = grid_.step(x, d);
+      }
+      if (next == x) break;  // (not reached from the goal: no bound)
+      x = next;
+    }
+    std::int32_t above = x == goal || bound_stamp_[x] != stamp_ ? kForever : bound_[x];
+    if (x == goal) {
+      bound_stamp_[x] = stamp_;
+      bound_[x] = kForever;
+    }
+    for (auto k = chain_.size(); k-- > 0;) {
+      const std::int32_t w = chain_[k];
+      // x: the vertex after w on the way (its bound `above` known).
+      if (x != w) {
+        const std::int32_t home = home_since_[x];
+        if (home != kUnreached && x != goal) above = std::min(above, home + h[x]);
+      }
+      bound_stamp_[w] = stamp_;
+      bound_[w] = above;
+      x = w;
+    }
+    return bound_stamp_[v] == stamp_ ? bound_[v] : kForever;
   }
   /// Swaps and following at right angles of a step from v (at t) to u (at t + 1).
   int edge_collisions(std::int32_t i, std::int32_t v, std::int32_t u, std::int32_t t) const {
@@ -1053,7 +1096,8 @@ class LatticeRepair {
     };
     std::vector<Node>& nodes = nodes_;
     nodes.clear();
-    // Collisions first, then f = t + h (both in one key), later arrivals first among equals.
+    // Collisions first (on a forest, plus one where one more is certain: latest()), then
+    // f = t + h (both in one key), later arrivals first among equals.
     // Where the way is 256 steps or longer, f is rounded up to a quantum of h / 128 steps and
     // taken no sooner than the step after the last robot passes the goal (an arrival before it
     // costs a collision), and among equals the node nearest the goal comes first: a robot that
@@ -1076,22 +1120,23 @@ class LatticeRepair {
     auto rounded = [&](std::int64_t f) { return (f + quantum - 1) / quantum * quantum; };
     OpenList& open = open_;
     open.clear();
-    auto push = [&](std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
-      std::int32_t& slot = run_node_[v][static_cast<std::size_t>(q)];
+    auto push = [&](std::vector<Run>& at, std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
+      std::int32_t& slot = at[static_cast<std::size_t>(q)].node;
       if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
       slot = static_cast<std::int32_t>(nodes.size());  // (a new node where bettered: the old one's children keep theirs)
       nodes.push_back({v, q, t, parent, c});
-      open.push(item(W * c + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot));
+      const int ahead = tree_ && t + h[v] > latest(v, h, goal) ? 1 : 0;  // (a lower bound of the collisions still to come)
+      open.push(item(W * (c + ahead) + rounded(std::max<std::int64_t>(t + h[v], earliest)), long_way ? h[v] : -t, slot));
     };
     {
       // At the start until `hold_` (0 unless a make-way move holds r there): the taken steps
       // until then count.
-      const std::vector<Run>& here = runs(start);
+      std::vector<Run>& here = runs(start);
       std::int32_t q = 0;
       int c = 0;
       for (; here[q].to < hold_; ++q) c += here[q].cost * (here[q].to - std::max(here[q].from, 0) + 1);
       c += here[q].cost * (hold_ - std::max(here[q].from, 0) + 1);
-      push(start, q, hold_, c, kNone);
+      push(here, start, q, hold_, c, kNone);
     }
     std::int32_t done = kNone;
     std::size_t expansions = 0;
@@ -1106,15 +1151,15 @@ class LatticeRepair {
       }
       const Node node = nodes[id];
       const int c = node.collisions;
-      if (run_node_[node.v][static_cast<std::size_t>(node.run)] != id) continue;  // bettered since
       const std::vector<Run>& here = runs(node.v);  // (runs(u) below leaves v's in place)
-      const Run run = here[node.run];
+      const Run run = here[static_cast<std::size_t>(node.run)];
+      if (run.node != id) continue;  // bettered since
       // Arriving at the goal and staying: the collisions of the taken steps after.
       if (node.v == goal) open.push(item(W * (c + rest_after(node.t)) + rounded(node.t), long_way ? -1 : -node.t, -1 - id));
       for (int d = 0; d < 4; ++d) {
         if (!(grid_.moves[node.v] & (1u << d))) continue;
         const std::int32_t u = grid_.step(node.v, d);
-        const std::vector<Run>& next = runs(u);
+        std::vector<Run>& next = runs(u);
         // The runs of u from the one at node.t + 1 on (they are ordered, and end one before the next).
         const auto first = std::partition_point(next.begin(), next.end(), [&](const Run& q) { return q.to < node.t + 1; });
         for (auto q = static_cast<std::int32_t>(first - next.begin()); q < static_cast<std::int32_t>(next.size()); ++q) {
@@ -1135,7 +1180,7 @@ class LatticeRepair {
             ++depart;
             edge = later;
           }
-          push(u, q, depart + 1, c + run.cost * (depart - node.t) + edge + target.cost, id);
+          push(next, u, q, depart + 1, c + run.cost * (depart - node.t) + edge + target.cost, id);
         }
       }
     }
@@ -1244,7 +1289,6 @@ class LatticeRepair {
   std::vector<std::int32_t> home_since_;  // per goal vertex: from when its robot rests there
   std::vector<std::int32_t> goal_owner_;  // per vertex: the robot whose goal it is
   std::vector<std::vector<Run>> runs_;
-  std::vector<std::vector<std::int32_t>> run_node_;  // per vertex and run: the search's node there
   std::vector<std::uint32_t> runs_stamp_;
   std::vector<Node> nodes_;
   std::vector<std::int32_t> head_, next_;
@@ -1255,10 +1299,13 @@ class LatticeRepair {
   std::uint32_t make_ways_ = 0;  // make-way moves so far (every other one holds)
   std::int32_t heavy_ = kNone;  // the robot whose collisions count kHeavy in `plan` (make-way moves), or none
   bool delayed_ = false;  // the delayed robot's groups where stalled (Params::maze_delayed)
+  bool tree_ = false;  // a forest: collisions still to come bounded below (see latest())
+  std::vector<std::uint32_t> bound_stamp_;
+  std::vector<std::int32_t> bound_, chain_;  // per vertex: latest(), for one search; latest()'s walk
   bool corridors_;  // few loops (`few_loops`): the first pass in the goals' order, new first passes where it stalls
   std::size_t iterations_ = 0, kept_ = 0, restarts_ = 0;
   long collisions_ = 0, first_collisions_ = 0;
-  std::uint64_t work_ = 0;  // see work()
+  std::uint64_t work_ = 0, first_work_ = 0;  // see work()
   const std::atomic<std::uint64_t>* finished_ = nullptr;  // see race_against()
   // The repair's state between `begin` and `advance`.
   std::mt19937_64 rng_;
@@ -1521,6 +1568,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       auto run = [&](std::size_t k) {
         LatticeRepair& member = *members[k];
         member.begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0, params.maze_delayed,
+                     params.maze_bound,
                      mix_seed(params.seed, 0x2e9a + k), termination);
         while (!member.solved() && member.advance(termination)) {
         }
@@ -1546,6 +1594,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       result.repair_collisions = static_cast<std::size_t>(repair.collisions());
       result.repair_restarts = repair.restarts();
       result.repair_first_collisions = static_cast<std::size_t>(repair.first_collisions());
+      result.repair_work = repair.work();
+      result.repair_first_work = repair.first_work();
       result.repair_member = winner;
       if (!repaired) return std::nullopt;
       for (const auto& p : repair.paths()) {

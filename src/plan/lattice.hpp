@@ -42,7 +42,9 @@
 // where it gives up; there, while the collisions stop dropping, the groups grow (up to four
 // times their size, `Params::maze_growth`) and every other one is MAPF-LNS's agent-based
 // neighbourhood (Li et al., IJCAI 2021: the most delayed robot of a collision and the robots
-// in its shortest way, `Params::maze_delayed`), and repairs with their own seeds can race side by
+// in its shortest way, `Params::maze_delayed`); on perfect mazes the search counts a collision
+// that has become certain (a robot resting on the one way ahead, reached too late) before it
+// happens (`Params::maze_bound`); and repairs with their own seeds can race side by
 // side (a portfolio, `Params::maze_portfolio`), the one finished with the least work kept.
 #include <cpsm/geometry/trajectory.hpp>
 #include <cpsm/plan/termination.hpp>
@@ -123,6 +125,16 @@ struct Params {
   /// of arrival steps +0.02%; but on `bench/probes.py`'s mazes, seeds 1-2, as many runs over
   /// 0.8 s as without; `bench/lattice_alone --no-delayed`, docs/BENCHMARKS.md §7.)
   bool maze_delayed = true;
+  /// On lattices without a loop (perfect mazes): the repair's search orders its states by their
+  /// collisions plus a lower bound of those still to come (one, where the robot can no longer
+  /// pass every robot that comes to rest on its one way to the goal before it arrives there),
+  /// so that it no longer searches every collision-free state before it takes a collision that
+  /// it cannot avoid. (The lattice planner alone, the tests' perfect mazes with 100 robots,
+  /// maps 1-24 x seeds 1-3: median 0.50 -> 0.45 s, mean 0.60 -> 0.51 s, runs over 0.9 s 12 ->
+  /// 5; `bench/probes.py`'s, maps 1-48 x seeds 1-2: 0.37 -> 0.34 s, 0.47 -> 0.38 s, the
+  /// slowest 6.2 -> 1.1 s; sums of arrival steps 0.1-0.2% lower; `bench/lattice_alone
+  /// --no-bound`.)
+  bool maze_bound = true;
   /// The share of the termination's time left that one call may use, in (0, 1]; on lattices
   /// with few loops (mazes: fewer than one per four vertices) `maze_share`.
   double share = 1.0;
@@ -156,6 +168,8 @@ struct Result {
   std::size_t repair_iterations = 0, repair_collisions = 0;  ///< the repair's neighbourhoods, and collisions left
   std::size_t repair_restarts = 0;       ///< first passes planned again where the repair stalled
   std::size_t repair_first_collisions = 0;  ///< collisions the repair's first pass left
+  std::uint64_t repair_work = 0;         ///< the kept repair's work: its searches' expansions and its collision counts' robot-steps / 32
+  std::uint64_t repair_first_work = 0;   ///< the part of it its first pass did
   std::size_t repair_member = 0;         ///< the portfolio's repair whose figures these are (the one kept, else the first)
   std::vector<std::vector<std::int32_t>> paths;  ///< per robot, its lattice vertex at each step (for `Params::start_from`)
 };
