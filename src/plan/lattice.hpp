@@ -103,7 +103,9 @@ struct Params {
   /// `bench/probes.py` (all solved either way) the first lattice plan takes a median 0.56 s
   /// instead of 0.39 s and at most 0.90 s instead of 0.74 s: the roadmaps' environments are
   /// built beside it there (0.15-0.18 s), the second repair falls behind, and the race waits
-  /// for it to reach the winner's work.
+  /// for it to reach the winner's work. Again with `maze_bound`: inside `solve` at 1 s two
+  /// solve 23 of the 24 where one solves 22, the probes' 48 either way, their planning at
+  /// most 0.90 s against 0.83 s.
   std::size_t maze_neighbourhood = 4;
   int maze_portfolio = 1;
   /// On lattices with few loops: where the repair's neighbourhoods in a row lowered the
