@@ -124,8 +124,8 @@ struct Params {
   /// its shortest way), not one drawn around the collision. (The tests' perfect mazes with 100
   /// robots, maps 1-24 x seeds 1-3, the lattice planner alone: the slowest repair 5.6 -> 1.5 s
   /// and 134 -> 43 neighbourhoods, the mean 0.70 -> 0.56 s, the median 0.50 -> 0.48 s, the sum
-  /// of arrival steps +0.02%; but on `bench/probes.py`'s mazes, seeds 1-2, as many runs over
-  /// 0.8 s as without; `bench/lattice_alone --no-delayed`, docs/BENCHMARKS.md §7.)
+  /// of arrival steps +0.02%; but on `bench/probes.py`'s mazes, seeds 1-2, 4 runs over 0.8 s
+  /// against 3 without; `bench/lattice_alone --no-delayed`, docs/BENCHMARKS.md §7.)
   bool maze_delayed = true;
   /// On lattices without a loop (perfect mazes): the repair's search orders its states by their
   /// collisions plus a lower bound of those still to come (one, where the robot can no longer
