@@ -462,7 +462,8 @@ std::size_t loops(const Grid& grid) {
 
 /// Fewer than one loop per four vertices: 0 on a perfect maze, 0.57-0.78 per vertex on the
 /// benchmark's rooms, random grids and warehouses.
-bool few_loops(const Grid& grid) { return 4 * loops(grid) < grid.size(); }
+bool few_loops(std::size_t loops, std::size_t vertices) { return 4 * loops < vertices; }
+bool few_loops(const Grid& grid) { return few_loops(loops(grid), grid.size()); }
 
 /// MAPF-LNS2 (Li, Chen, Harabor, Stuckey, Koenig, "MAPF-LNS2: Fast repairing for multi-agent path
 /// finding via large neighborhood search", AAAI 2022) on the lattice, for where LaCAM does not
@@ -495,12 +496,14 @@ class LatticeRepair {
   /// The repair in steps: `begin` plans every robot (the first pass), then each `advance`
   /// replans one group of `group` robots, until no collision is left (`solved`), `iterations`
   /// neighbourhoods are spent, `stall` in a row lowered the collisions not at all, or the
-  /// termination fires. Deterministic for a seed.
-  void begin(int iterations, int stall, std::size_t group, int growth, bool delayed, bool bound, std::uint64_t seed,
+  /// termination fires; `delayed`: the delayed robot's groups where stalled (on few loops);
+  /// `forest_bound`: the search's bound of the collisions to come (the lattice a forest only).
+  /// Deterministic for a seed.
+  void begin(int iterations, int stall, std::size_t group, int growth, bool delayed, bool forest_bound, std::uint64_t seed,
              const Termination& termination) {
     iterations_left_ = iterations;
     delayed_ = delayed;
-    tree_ = bound && corridors_ && loops(grid_) == 0;
+    tree_ = forest_bound;
     stall_ = stall;
     group_ = group;
     growth_ = growth;
@@ -1049,7 +1052,8 @@ class LatticeRepair {
     }
     for (auto k = chain_.size(); k-- > 0;) {
       const std::int32_t w = chain_[k];
-      // x: the vertex after w on the way (its bound `above` known).
+      // x: the vertex after w on the way (its bound `above` known); x == w only at the end of
+      // a walk that found no way on (no bound there).
       if (x != w) {
         const std::int32_t home = home_since_[x];
         if (home != kUnreached && x != goal) above = std::min(above, home + h[x]);
@@ -1483,7 +1487,8 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
   const Grid& grid = built->grid;
   const double h = built->h, v_min = built->v_min, r_max = built->r_max;
   const Vec2 origin = built->origin;
-  const bool maze = few_loops(grid);
+  const std::size_t grid_loops = loops(grid);
+  const bool maze = few_loops(grid_loops, grid.size());
   termination = given.within((maze ? params.maze_share : params.share) * seconds_left -
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   if (static_cast<double>(n) * static_cast<double>(grid.size()) > static_cast<double>(params.max_table)) {
@@ -1568,8 +1573,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       auto run = [&](std::size_t k) {
         LatticeRepair& member = *members[k];
         member.begin(params.repair_iterations, params.repair_stall, group, maze ? params.maze_growth : 0, params.maze_delayed,
-                     params.maze_bound,
-                     mix_seed(params.seed, 0x2e9a + k), termination);
+                     params.maze_bound && grid_loops == 0, mix_seed(params.seed, 0x2e9a + k), termination);
         while (!member.solved() && member.advance(termination)) {
         }
         if (!member.solved()) return;
