@@ -2,7 +2,9 @@
 // per scenario and planner seed, as CSV. A scenario is a YAML file, or `tests-maze:N`, the
 // tests' perfect 128 x 128 maze N with 100 robots (scenes::mapf_scene); `--portfolio K` races
 // K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed` and
-// `--no-bound` turn maze_delayed and maze_bound off, `--limit S` stops each plan after S seconds. The maze figures of
+// `--no-bound` turn maze_delayed and maze_bound off, `--limit S` stops each plan after S seconds; the work
+// columns count the repair's search expansions (and collision counts' robot-steps / 32), the whole and its
+// first pass: a clock that does not depend on the machine (docs/BENCHMARKS.md §7). The maze figures of
 // docs/BENCHMARKS.md §7 come from it ("the 72 runs"; the portfolio table):
 //   for m in $(seq 1 48); do python3 bench/probes.py maze 100 $m > m$m.yaml; done
 //   build/bench/lattice_alone m{1..24}.yaml -- 1 2; build/bench/lattice_alone m{25..48}.yaml -- 1
@@ -55,7 +57,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (seeds.empty()) seeds.push_back(1);
-  std::cout << "scenario,seed,seconds,outcome,steps,sum,neighbourhoods,first_collisions,work\n";
+  std::cout << "scenario,seed,seconds,outcome,steps,sum,neighbourhoods,first_collisions,work,first_work\n";
   try {
     for (const std::string& file : files) {
       const std::string tests_maze = "tests-maze:";
@@ -79,9 +81,10 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const cpsm::lattice::Result r = cpsm::lattice::plan_pibt(scenario, p, cpsm::Termination::after_seconds(limit));
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::cout << fmt::format("{},{},{:.3f},{},{},{},{},{},{}\n", file, seed, seconds,
+        std::cout << fmt::format("{},{},{:.3f},{},{},{},{},{},{},{}\n", file, seed, seconds,
                                  r.outcome == cpsm::lattice::Outcome::kSolved ? "solved" : "not solved", r.repair_steps,
-                                 r.repair_sum, r.repair_iterations, r.repair_first_collisions, r.repair_work)
+                                 r.repair_sum, r.repair_iterations, r.repair_first_collisions, r.repair_work,
+                                 r.repair_first_work)
                   << std::flush;
       }
     }

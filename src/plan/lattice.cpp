@@ -522,7 +522,7 @@ class LatticeRepair {
       plan(r, termination);
       put(r);
     }
-    total_ = count_collisions(partners_);
+    total_ = count_collisions(partners_, events_);
     first_collisions_ = collisions_ = total_;
     first_work_ = work_;
     planned_ = true;
@@ -555,7 +555,7 @@ class LatticeRepair {
         plan(r, termination);
         put(r);
       }
-      total = count_collisions(partners);
+      total = count_collisions(partners, events_);
       collisions_ = total;
       ++idle;
       return total > 0;
@@ -676,7 +676,7 @@ class LatticeRepair {
     for (std::size_t q = 0; q < blockers.size() && members.size() < group; ++q) members.push_back(blockers[q]);
     Replanned out;
     for (const std::int32_t r : members) lift(r, out);
-    for (const std::int32_t r : members) replant(r, out, termination);
+    replant_all(members, out, total_, events_, termination);
     settle(members, out, out.new_sum <= out.old_sum);
   }
 
@@ -705,15 +705,16 @@ class LatticeRepair {
       replant(y, out, termination);
       hold_ = 0;
     }
-    heavy_ = y;
+    weigh_heavy(y);
     replant(x, out, termination);
-    heavy_ = kNone;
+    weigh_heavy(kNone);
     std::vector<std::vector<std::int32_t>> trial;
+    std::vector<long> trial_events;
     // (Where settle() below puts the earlier paths back, this leaves `hit_` as this trial's,
     // x replanned and the robots in its way not yet: the next groups are drawn around those
     // places. Keeping the plan's own instead changed 11 of the 72 maze runs of `maze_growth`,
     // 6 neighbourhoods more in all, the longest 21 -> 30: left so.)
-    count_collisions(trial);
+    const long trial_collisions = count_collisions(trial, trial_events);
     std::vector<std::int32_t> blockers = trial[x];
     if (held) blockers.erase(std::remove(blockers.begin(), blockers.end(), y), blockers.end());
     std::shuffle(blockers.begin(), blockers.end(), rng);
@@ -722,7 +723,7 @@ class LatticeRepair {
       members.push_back(r);
       lift(r, out);
     }
-    for (const std::int32_t r : blockers) replant(r, out, termination);
+    replant_all(blockers, out, trial_collisions, trial_events, termination);
     settle(members, out, true);
   }
 
@@ -846,11 +847,12 @@ class LatticeRepair {
         for (std::size_t t = 0; t < way.size() && members.size() < group; ++t) take(one_at(static_cast<std::int32_t>(t), way[t]));
       }
       while (members.size() < std::min<std::size_t>(group, static_cast<std::size_t>(n))) take(static_cast<std::int32_t>(rng() % n));
-      Replanned group_paths = replan(members, rng, termination);
+      Replanned group_paths = replan(members, rng, termination, false);
       const long old_sum = group_paths.old_sum, new_sum = group_paths.new_sum;
       ++iterations_;
       std::vector<std::vector<std::int32_t>> partners;
-      if (new_sum < old_sum && count_collisions(partners) == 0) {
+      std::vector<long> events;
+      if (new_sum < old_sum && count_collisions(partners, events) == 0) {
         idle = 0;
         ++kept_;
       } else {
@@ -879,7 +881,7 @@ class LatticeRepair {
   struct Run {
     std::int32_t from = 0, to = kForever;
     int cost = 0;
-    std::int32_t node = kNone;  // the search's node in this run, if any
+    std::int32_t node = kNone;  // the search's node in this run, if any (or an earlier search's: see plan())
   };
   /// A search node: a vertex's run, its arrival time and collisions, and the node before.
   struct Node {
@@ -887,6 +889,12 @@ class LatticeRepair {
     int collisions;
   };
 
+  /// Collisions with r weigh kHeavy in the searches from now on (kNone: none); the time lines
+  /// built so far are then stale.
+  void weigh_heavy(std::int32_t r) {
+    heavy_ = r;
+    ++runs_epoch_;
+  }
   /// The robot resting at v (its goal) from time t on, if any.
   std::int32_t home_owner(std::int32_t v, std::int32_t t) const {
     const std::int32_t since = home_since_[v];
@@ -912,8 +920,10 @@ class LatticeRepair {
       auto& list = occupants_[p[t]];
       const std::pair<std::int32_t, std::int32_t> entry{static_cast<std::int32_t>(t), r};
       list.insert(std::upper_bound(list.begin(), list.end(), entry), entry);
+      runs_stamp_[p[t]] = 0;
     }
     home_since_[robots_[r].goal] = static_cast<std::int32_t>(p.size() - 1);
+    runs_stamp_[robots_[r].goal] = 0;
   }
   void take_out(std::int32_t r) {
     const std::vector<std::int32_t>& p = paths_[r];
@@ -921,21 +931,50 @@ class LatticeRepair {
       auto& list = occupants_[p[t]];
       const auto it = std::lower_bound(list.begin(), list.end(), std::pair{static_cast<std::int32_t>(t), r});
       if (it != list.end() && it->second == r) list.erase(it);
+      runs_stamp_[p[t]] = 0;
     }
     home_since_[robots_[r].goal] = kUnreached;
+    runs_stamp_[robots_[r].goal] = 0;
   }
   /// A group's paths before it was replanned, and the sums of its paths' lengths before and after.
   struct Replanned {
     std::vector<std::vector<std::int32_t>> before;
     long old_sum = 0, new_sum = 0;
+    long at_least = 0;      // the collisions the group leaves, at least (see replant_all)
+    bool hopeless = false;  // at_least above the plan's: stopped
   };
-  /// Replans `members` one after another in random order, each against everyone else.
-  Replanned replan(std::vector<std::int32_t>& members, std::mt19937_64& rng, const Termination& termination) {
+  /// Replans `members` one after another in random order, each against everyone else;
+  /// `bounded`: in the repair, stopped where it cannot lower the collisions (see replant_all).
+  Replanned replan(std::vector<std::int32_t>& members, std::mt19937_64& rng, const Termination& termination, bool bounded = true) {
     Replanned out;
     std::shuffle(members.begin(), members.end(), rng);
     for (std::int32_t r : members) lift(r, out);
-    for (std::int32_t r : members) replant(r, out, termination);
+    if (bounded) {
+      replant_all(members, out, total_, events_, termination);
+    } else {
+      for (std::int32_t r : members) replant(r, out, termination);
+    }
     return out;
+  }
+  /// Plans `rs` (lifted) anew one after another, each against everyone placed; stops where the
+  /// collisions the group will leave can no longer come below the plan's (`total_`): at least
+  /// `collisions` (the plan's with `rs` in it, `events`: each robot's in it) less those of `rs`,
+  /// plus the collisions each replanned robot's search took (a lower bound of those its path
+  /// has with the robots placed before it). settle() then puts the earlier paths back without
+  /// counting, as it would have after counting: the same plans, less work.
+  void replant_all(const std::vector<std::int32_t>& rs, Replanned& group, long collisions, const std::vector<long>& events,
+                   const Termination& termination) {
+    group.at_least = collisions;
+    for (const std::int32_t r : rs) group.at_least -= events[r];
+    for (const std::int32_t r : rs) {
+      replant(r, group, termination, total_ - group.at_least);
+      if (group.hopeless) return;
+      group.at_least += searched_collisions_;
+      if (group.at_least > total_) {
+        group.hopeless = true;
+        return;
+      }
+    }
   }
   /// Takes r out to be planned anew, its path kept in `group` to be put back.
   void lift(std::int32_t r, Replanned& group) {
@@ -944,8 +983,11 @@ class LatticeRepair {
     take_out(r);
   }
   /// Plans r anew against everyone placed, and places it.
-  void replant(std::int32_t r, Replanned& group, const Termination& termination) {
-    plan(r, termination);
+  void replant(std::int32_t r, Replanned& group, const Termination& termination, long ceiling = kNoCeiling) {
+    if (!plan(r, termination, ceiling)) {
+      group.hopeless = true;  // (r left out: settle() puts the earlier paths back)
+      return;
+    }
     put(r);
     group.new_sum += static_cast<long>(paths_[r].size());
   }
@@ -960,13 +1002,21 @@ class LatticeRepair {
   /// A replanned group's new paths kept where they leave fewer collisions (or as many, where
   /// `keep_equal`), else its earlier paths put back; idle counted where none went.
   void settle(const std::vector<std::int32_t>& members, Replanned& group, bool keep_equal) {
+    if (group.hopeless) {
+      ++idle_;
+      restore(members, group.before);
+      collisions_ = total_;
+      return;
+    }
     std::vector<std::vector<std::int32_t>> new_partners;
+    std::vector<long> new_events;
     std::vector<std::pair<std::int32_t, std::int32_t>> hits_before = hit_;
-    const long now = count_collisions(new_partners);
+    const long now = count_collisions(new_partners, new_events);
     idle_ = now < total_ ? 0 : idle_ + 1;
     if (now < total_ || (now == total_ && keep_equal)) {
       total_ = now;
       partners_ = std::move(new_partners);
+      events_ = std::move(new_events);
     } else {
       hit_ = std::move(hits_before);
       restore(members, group.before);
@@ -989,10 +1039,11 @@ class LatticeRepair {
     }
     return p;
   }
-  /// The runs of v's time line against everyone placed (cached for one search).
+  /// The runs of v's time line against everyone placed (cached until somebody's path there, or
+  /// heavy_, changes: between two searches of a group most of the maze stays as it was).
   std::vector<Run>& runs(std::int32_t v) {
-    if (runs_stamp_[v] == stamp_) return runs_[v];
-    runs_stamp_[v] = stamp_;
+    if (runs_stamp_[v] == runs_epoch_) return runs_[v];
+    runs_stamp_[v] = runs_epoch_;
     std::vector<Run>& out = runs_[v];
     out.clear();
     const std::int32_t home = home_since_[v];
@@ -1082,7 +1133,7 @@ class LatticeRepair {
   /// Robot r's path with the fewest collisions against everyone placed and, among those, the
   /// earliest arrival (one label per run: a guide, not an exact optimum), arriving by
   /// `t_max`; else r's shortest way regardless.
-  void plan(std::int32_t r, const Termination& termination) {
+  bool plan(std::int32_t r, const Termination& termination, long ceiling = kNoCeiling) {
     ++stamp_;
     const std::int32_t start = robots_[r].start, goal = robots_[r].goal;
     const std::vector<std::int32_t>& h = dist_[r];
@@ -1126,7 +1177,12 @@ class LatticeRepair {
     open.clear();
     auto push = [&](std::vector<Run>& at, std::int32_t v, std::int32_t q, std::int32_t t, int c, std::int32_t parent) {
       std::int32_t& slot = at[static_cast<std::size_t>(q)].node;
-      if (slot != kNone && std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) return;
+      // (A node of an earlier search left in the run's slot is none: not one of this search at
+      // this run. One of this search there is the run's latest: each new one took the slot.)
+      if (slot != kNone && static_cast<std::size_t>(slot) < nodes.size() && nodes[slot].v == v && nodes[slot].run == q &&
+          std::tie(nodes[slot].collisions, nodes[slot].t) <= std::tie(c, t)) {
+        return;
+      }
       slot = static_cast<std::int32_t>(nodes.size());  // (a new node where bettered: the old one's children keep theirs)
       nodes.push_back({v, q, t, parent, c});
       const int ahead = tree_ && t + h[v] > latest(v, h, goal) ? 1 : 0;  // (a lower bound of the collisions still to come)
@@ -1148,6 +1204,11 @@ class LatticeRepair {
       if ((++expansions & 255) == 0 && (termination.should_stop() || outrun(expansions))) break;
       if (expansions > kMaxExpansions) break;
       const auto id = static_cast<std::int32_t>(static_cast<std::uint32_t>(open.top()) ^ 0x80000000u);
+      // The collisions (with those still to come, known) of every path left: above `ceiling`, stop.
+      if (static_cast<long>((static_cast<std::uint64_t>(open.top() >> 64) ^ (std::uint64_t{1} << 63)) >> 32) > ceiling) {
+        work_ += expansions;
+        return false;
+      }
       open.pop();
       if (id < 0) {
         done = -1 - id;
@@ -1189,10 +1250,12 @@ class LatticeRepair {
       }
     }
     work_ += expansions;
+    // (Collisions with `heavy_` weigh kHeavy: no count.)
+    searched_collisions_ = done == kNone || heavy_ != kNone ? 0 : nodes[done].collisions + rest_after(nodes[done].t);
     std::vector<std::int32_t>& p = paths_[r];
     if (done == kNone) {
       p = shortest_way(r);  // regardless of the others
-      return;
+      return true;
     }
     // Back along the parents: each node's vertex from its arrival until the next departure.
     std::vector<std::int32_t> chain;
@@ -1204,13 +1267,15 @@ class LatticeRepair {
       const std::int32_t until = q + 1 < chain.size() ? nodes[chain[q + 1]].t - 1 : node.t;
       for (std::int32_t t = node.t; t <= until; ++t) p.push_back(node.v);
     }
+    return true;
   }
 
   /// The collisions of the whole plan, exactly (each pair's each step once), and each robot's
   /// partners in them.
-  long count_collisions(std::vector<std::vector<std::int32_t>>& partners) {
+  long count_collisions(std::vector<std::vector<std::int32_t>>& partners, std::vector<long>& events) {
     const std::size_t n = robots_.size();
     partners.assign(n, {});
+    events.assign(n, 0);
     std::size_t longest = 0;
     for (const auto& p : paths_) longest = std::max(longest, p.size());
     work_ += longest * n / 32;
@@ -1218,61 +1283,80 @@ class LatticeRepair {
     next_.assign(n, kNone);
     hit_.assign(n, {-1, kNone});
     long total = 0;
+    // The robots' vertices, time major, a tile of kTile steps at a time (read robot by robot,
+    // each path's stretch in a row): the scans below read each step's row in order instead of
+    // a hundred paths a step apart (the count's time went mostly to those reads).
+    constexpr std::size_t kTile = 64;
+    tile_.resize((kTile + 1) * n);
+    const std::int32_t* at_t = nullptr;   // the robots' vertices at t
+    const std::int32_t* at_t1 = nullptr;  // and at t + 1
     auto note = [&](std::int32_t a, std::int32_t b, std::int32_t t) {
       ++total;
-      hit_[a] = hit_[b] = {t, where(a, t + 1)};
+      ++events[a];
+      ++events[b];
+      hit_[a] = hit_[b] = {t, at_t1[a]};
       if (std::find(partners[a].begin(), partners[a].end(), b) == partners[a].end()) {
         partners[a].push_back(b);
         partners[b].push_back(a);
       }
     };
     std::vector<std::int32_t> touched;
-    for (std::int32_t t = 0; static_cast<std::size_t>(t) + 1 < longest; ++t) {
-      // Robots by vertex at t.
-      touched.clear();
+    for (std::size_t t0 = 0; t0 + 1 < longest; t0 += kTile) {
+      const std::size_t t1 = std::min(t0 + kTile, longest - 1);  // steps t0 .. t1 - 1: vertices t0 .. t1
       for (std::size_t k = 0; k < n; ++k) {
-        const std::int32_t v = where(static_cast<std::int32_t>(k), t);
-        if (head_[v] == kNone) touched.push_back(v);
-        next_[k] = head_[v];
-        head_[v] = static_cast<std::int32_t>(k);
+        const std::vector<std::int32_t>& p = paths_[k];
+        for (std::size_t t = t0; t <= t1; ++t) tile_[(t - t0) * n + k] = t < p.size() ? p[t] : p.back();
       }
-      if (t == 0) {
+      for (std::size_t step = t0; step < t1; ++step) {
+        const auto t = static_cast<std::int32_t>(step);
+        at_t = &tile_[(step - t0) * n];
+        at_t1 = at_t + n;
+        // Robots by vertex at t.
+        touched.clear();
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::int32_t v = at_t[k];
+          if (head_[v] == kNone) touched.push_back(v);
+          next_[k] = head_[v];
+          head_[v] = static_cast<std::int32_t>(k);
+        }
+        if (t == 0) {
+          for (std::int32_t v : touched) {
+            for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
+              for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
+            }
+          }
+        }
+        // Each robot entering a vertex at t + 1 against those there at t: swaps, following.
+        for (std::size_t j = 0; j < n; ++j) {
+          const auto jj = static_cast<std::int32_t>(j);
+          const std::int32_t from = at_t[j], to = at_t1[j];
+          if (from == to) continue;
+          for (std::int32_t k = head_[to]; k != kNone; k = next_[k]) {
+            if (k == jj) continue;
+            const std::int32_t w = at_t1[k];
+            if (w == from) {
+              if (jj < k) note(jj, k, t);  // a swap, seen from both sides
+            } else if (w != to && !may_follow(from, to, w)) {
+              note(jj, k, t);
+            }
+          }
+        }
+        for (std::int32_t v : touched) head_[v] = kNone;
+        // Robots by vertex at t + 1: two at one vertex.
+        touched.clear();
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::int32_t v = at_t1[k];
+          if (head_[v] == kNone) touched.push_back(v);
+          next_[k] = head_[v];
+          head_[v] = static_cast<std::int32_t>(k);
+        }
         for (std::int32_t v : touched) {
           for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
             for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
           }
         }
+        for (std::int32_t v : touched) head_[v] = kNone;
       }
-      // Each robot entering a vertex at t + 1 against those there at t: swaps, following.
-      for (std::size_t j = 0; j < n; ++j) {
-        const auto jj = static_cast<std::int32_t>(j);
-        const std::int32_t from = where(jj, t), to = where(jj, t + 1);
-        if (from == to) continue;
-        for (std::int32_t k = head_[to]; k != kNone; k = next_[k]) {
-          if (k == jj) continue;
-          const std::int32_t w = where(k, t + 1);
-          if (w == from) {
-            if (jj < k) note(jj, k, t);  // a swap, seen from both sides
-          } else if (w != to && !may_follow(from, to, w)) {
-            note(jj, k, t);
-          }
-        }
-      }
-      for (std::int32_t v : touched) head_[v] = kNone;
-      // Robots by vertex at t + 1: two at one vertex.
-      touched.clear();
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::int32_t v = where(static_cast<std::int32_t>(k), t + 1);
-        if (head_[v] == kNone) touched.push_back(v);
-        next_[k] = head_[v];
-        head_[v] = static_cast<std::int32_t>(k);
-      }
-      for (std::int32_t v : touched) {
-        for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
-          for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
-        }
-      }
-      for (std::int32_t v : touched) head_[v] = kNone;
     }
     return total;
   }
@@ -1282,6 +1366,7 @@ class LatticeRepair {
   using OpenList = boost::heap::d_ary_heap<unsigned __int128, boost::heap::arity<4>, boost::heap::compare<std::greater<unsigned __int128>>>;
   OpenList open_;
   static constexpr std::size_t kMaxExpansions = 200'000;
+  static constexpr long kNoCeiling = std::numeric_limits<long>::max();
   static constexpr int kHeavy = 1024;  // a collision with `heavy_`, in collisions with others
   static constexpr std::int32_t kNearby = 16;  // the nearby neighbourhood's reach, steps
   const Grid& grid_;
@@ -1293,11 +1378,14 @@ class LatticeRepair {
   std::vector<std::int32_t> home_since_;  // per goal vertex: from when its robot rests there
   std::vector<std::int32_t> goal_owner_;  // per vertex: the robot whose goal it is
   std::vector<std::vector<Run>> runs_;
-  std::vector<std::uint32_t> runs_stamp_;
+  std::vector<std::uint32_t> runs_stamp_;  // per vertex: runs_epoch_ where runs_ holds its time line
+  std::uint32_t runs_epoch_ = 1;  // (new with each change of heavy_)
   std::vector<Node> nodes_;
-  std::vector<std::int32_t> head_, next_;
+  std::vector<std::int32_t> head_, next_, tile_;
   std::vector<std::int32_t> near_depth_;  // per vertex: steps from the collision (the nearby neighbourhood)
   std::vector<std::pair<std::int32_t, std::int32_t>> hit_;  // per robot: (t, vertex) of one of its collisions, or t -1
+  std::vector<long> events_;  // per robot: its collisions in the plan (each pair's each step once)
+  long searched_collisions_ = 0;  // the last search's collisions (0 where it found none, or weighed heavy_'s)
   std::uint32_t stamp_ = 0;
   std::int32_t hold_ = 0;  // steps the robot `plan` plans waits at its start first (make-way moves)
   std::uint32_t make_ways_ = 0;  // make-way moves so far (every other one holds)
