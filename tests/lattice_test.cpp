@@ -460,6 +460,28 @@ TEST(Lattice, CollisionBoundCutsTheRepairsSearchOnPerfectMazes) {
   EXPECT_LT(static_cast<double>(with), 0.97 * static_cast<double>(without));
 }
 
+TEST(Lattice, HopelessGroupsStopEarlyWithTheSamePlans) {
+  // The tests' perfect mazes with 100 robots where the repair takes 9 and 18 neighbourhoods
+  // (maps 4 and 13): a group that can no longer leave fewer collisions than the plan stops
+  // (Params::repair_cutoff), and its earlier paths go back as they would have after counting.
+  // The same paths to the step, with less work (expansions and collision counts: 1.29 M
+  // against 1.51 M and 1.83 M against 2.30 M).
+  std::uint64_t with = 0, without = 0;
+  for (const std::uint64_t seed : {4, 13}) {
+    const Scenario s = scenes::mapf_scene(scenes::MapFamily::kMaze, params(100, 0.4, 0.49, seed));
+    lattice::Params whole = repair_only();
+    whole.repair_cutoff = false;
+    lattice::Result a, b;
+    ASSERT_NO_FATAL_FAILURE(plan_both_verified(s, repair_only(), whole, a, b));
+    EXPECT_EQ(a.paths, b.paths) << s.source;
+    EXPECT_EQ(a.repair_iterations, b.repair_iterations) << s.source;
+    EXPECT_EQ(a.repair_first_work, b.repair_first_work) << s.source;  // (the first pass has no group)
+    with += a.repair_work;
+    without += b.repair_work;
+  }
+  EXPECT_LT(static_cast<double>(with), 0.9 * static_cast<double>(without));
+}
+
 TEST(Lattice, RepairGivesUpHonestlyWhereBothMustGiveWay) {
   // A corridor one cell wide without a pocket, two robots swapping its ends, 3-12 cells long:
   // no plan exists. The repair alone gives up after its stall, quickly, saying so (not

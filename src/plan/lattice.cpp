@@ -738,6 +738,8 @@ class LatticeRepair {
   /// A portfolio's bound: the least work of a repair that has finished (this one gives up once
   /// its work exceeds it: it cannot win), or nullptr.
   void race_against(const std::atomic<std::uint64_t>* finished) { finished_ = finished; }
+  /// Groups that stop where they can no longer lower the collisions (Params::repair_cutoff).
+  void cut_off_hopeless(bool on) { cutoff_ = on; }
 
   /// The order of the first pass (ties drawn by `rng`). `by_goals` (where the lattice has few
   /// loops): a robot whose goal lies on another's shortest way after that one, as far as these
@@ -961,9 +963,16 @@ class LatticeRepair {
   /// `collisions` (the plan's with `rs` in it, `events`: each robot's in it) less those of `rs`,
   /// plus the collisions each replanned robot's search took (a lower bound of those its path
   /// has with the robots placed before it). settle() then puts the earlier paths back without
-  /// counting, as it would have after counting: the same plans, less work.
+  /// counting, as it would have after counting: the same plans, less work. (A search stops as
+  /// soon as every state it has left would exceed it, its open list being ordered by collisions
+  /// first; one that would have run out of its expansions and fallen back to the shortest way
+  /// stops so too: the only case where a plan may differ.)
   void replant_all(const std::vector<std::int32_t>& rs, Replanned& group, long collisions, const std::vector<long>& events,
                    const Termination& termination) {
+    if (!cutoff_) {
+      for (const std::int32_t r : rs) replant(r, group, termination);
+      return;
+    }
     group.at_least = collisions;
     for (const std::int32_t r : rs) group.at_least -= events[r];
     for (const std::int32_t r : rs) {
@@ -1407,6 +1416,7 @@ class LatticeRepair {
   std::size_t group_ = 1;
   int growth_ = 0;  // idle neighbourhoods per growth of the groups (0: they stay `group_`)
   bool planned_ = false;  // the first pass done
+  bool cutoff_ = true;  // see replant_all()
 };
 
 }  // namespace
@@ -1657,6 +1667,7 @@ Result plan_pibt(const Scenario& scenario, const Params& params, const Terminati
       for (std::size_t k = 0; k < count; ++k) {
         members.push_back(std::make_unique<LatticeRepair>(grid, located, dist, result.side_following, maze));
         if (count > 1) members.back()->race_against(&finished);
+        members.back()->cut_off_hopeless(params.repair_cutoff);
       }
       auto run = [&](std::size_t k) {
         LatticeRepair& member = *members[k];

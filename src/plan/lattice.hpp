@@ -86,6 +86,12 @@ struct Params {
   /// (measured: room-400 28,755 against LaCAM's 52,042, room-1000 139,701 against 389,428), if
   /// it finishes before the termination fires.
   bool repair_when_solved = true;
+  /// A group of the repair stops where the collisions it will leave can no longer come below
+  /// the plan's (the plan's own less those of its robots, plus each replanned robot's search's
+  /// collisions, a lower bound of those its path adds), and its earlier paths go back, as they
+  /// would have after counting: the same plans with less work (on perfect mazes with 100
+  /// robots, 168 runs: 3.5% less in all, up to 27% in a run). Off: every group planned whole.
+  bool repair_cutoff = true;
   /// On lattices with few loops (mazes, see `maze_share`): robots the repair replans together,
   /// >= 1 (on perfect mazes with 100 robots 4 took a median 1.1 s against 1.9 s with 8, over
   /// 16 runs), and independent repairs with their own seeds that race side by side, in
