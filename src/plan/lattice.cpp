@@ -1310,6 +1310,24 @@ class LatticeRepair {
       }
     };
     std::vector<std::int32_t> touched;
+    // The robots by vertex (`at`: each robot's), as lists from head_ through next_, the vertices
+    // in `touched`; and each pair sharing a vertex noted.
+    auto bucket = [&](const std::int32_t* at) {
+      touched.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::int32_t v = at[k];
+        if (head_[v] == kNone) touched.push_back(v);
+        next_[k] = head_[v];
+        head_[v] = static_cast<std::int32_t>(k);
+      }
+    };
+    auto note_shared = [&](std::int32_t t) {
+      for (std::int32_t v : touched) {
+        for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
+          for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
+        }
+      }
+    };
     for (std::size_t t0 = 0; t0 + 1 < longest; t0 += kTile) {
       const std::size_t t1 = std::min(t0 + kTile, longest - 1);  // steps t0 .. t1 - 1: vertices t0 .. t1
       for (std::size_t k = 0; k < n; ++k) {
@@ -1320,21 +1338,8 @@ class LatticeRepair {
         const auto t = static_cast<std::int32_t>(step);
         at_t = &tile_[(step - t0) * n];
         at_t1 = at_t + n;
-        // Robots by vertex at t.
-        touched.clear();
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::int32_t v = at_t[k];
-          if (head_[v] == kNone) touched.push_back(v);
-          next_[k] = head_[v];
-          head_[v] = static_cast<std::int32_t>(k);
-        }
-        if (t == 0) {
-          for (std::int32_t v : touched) {
-            for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
-              for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
-            }
-          }
-        }
+        bucket(at_t);  // robots by vertex at t
+        if (t == 0) note_shared(t);
         // Each robot entering a vertex at t + 1 against those there at t: swaps, following.
         for (std::size_t j = 0; j < n; ++j) {
           const auto jj = static_cast<std::int32_t>(j);
@@ -1351,19 +1356,8 @@ class LatticeRepair {
           }
         }
         for (std::int32_t v : touched) head_[v] = kNone;
-        // Robots by vertex at t + 1: two at one vertex.
-        touched.clear();
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::int32_t v = at_t1[k];
-          if (head_[v] == kNone) touched.push_back(v);
-          next_[k] = head_[v];
-          head_[v] = static_cast<std::int32_t>(k);
-        }
-        for (std::int32_t v : touched) {
-          for (std::int32_t a = head_[v]; a != kNone; a = next_[a]) {
-            for (std::int32_t b = next_[a]; b != kNone; b = next_[b]) note(a, b, t);
-          }
-        }
+        bucket(at_t1);  // robots by vertex at t + 1: two at one vertex
+        note_shared(t);
         for (std::int32_t v : touched) head_[v] = kNone;
       }
     }
