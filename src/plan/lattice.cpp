@@ -1141,7 +1141,8 @@ class LatticeRepair {
   }
   /// Robot r's path with the fewest collisions against everyone placed and, among those, the
   /// earliest arrival (one label per run: a guide, not an exact optimum), arriving by
-  /// `t_max`; else r's shortest way regardless.
+  /// `t_max`; else r's shortest way regardless. False, r's path left as it was, where every
+  /// path left to it would have more collisions than `ceiling` (see replant_all).
   bool plan(std::int32_t r, const Termination& termination, long ceiling = kNoCeiling) {
     ++stamp_;
     const std::int32_t start = robots_[r].start, goal = robots_[r].goal;
