@@ -2,7 +2,7 @@
 // per scenario and planner seed, as CSV. A scenario is a YAML file, or `tests-maze:N`, the
 // tests' perfect 128 x 128 maze N with 100 robots (scenes::mapf_scene); `--portfolio K` races
 // K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed` and
-// `--no-bound` turn maze_delayed and maze_bound off, `--limit S` stops each plan after S seconds; the work
+// `--no-bound` turn maze_delayed and maze_bound off, `--no-cutoff` repair_cutoff, `--limit S` stops each plan after S seconds; the work
 // columns count the repair's search expansions (and collision counts' robot-steps / 32), the whole and its
 // first pass: a clock that does not depend on the machine (docs/BENCHMARKS.md §7). The maze figures of
 // docs/BENCHMARKS.md §7 come from it ("the 72 runs"; the portfolio table):
@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   int growth = cpsm::lattice::Params{}.maze_growth;
   bool delayed = true;
   bool bound = true;
+  bool cutoff = true;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--portfolio" && k + 1 < argc) {
@@ -44,6 +45,8 @@ int main(int argc, char** argv) {
       delayed = false;
     } else if (a == "--no-bound") {
       bound = false;
+    } else if (a == "--no-cutoff") {
+      cutoff = false;
     } else if (a == "--") {
       after_dashes = true;
     } else if (after_dashes) {
@@ -53,7 +56,7 @@ int main(int argc, char** argv) {
     }
   }
   if (files.empty()) {
-    std::cerr << "usage: lattice_alone [--portfolio K] [--limit SECONDS] [--growth G] [--no-delayed] [--no-bound] SCENARIO.yaml|tests-maze:N... [-- SEED...]   (default seed 1)\n";
+    std::cerr << "usage: lattice_alone [--portfolio K] [--limit SECONDS] [--growth G] [--no-delayed] [--no-bound] [--no-cutoff] SCENARIO.yaml|tests-maze:N... [-- SEED...]   (default seed 1)\n";
     return 2;
   }
   if (seeds.empty()) seeds.push_back(1);
@@ -78,6 +81,7 @@ int main(int argc, char** argv) {
         p.maze_growth = growth;
         p.maze_delayed = delayed;
         p.maze_bound = bound;
+        p.repair_cutoff = cutoff;
         const auto t0 = std::chrono::steady_clock::now();
         const cpsm::lattice::Result r = cpsm::lattice::plan_pibt(scenario, p, cpsm::Termination::after_seconds(limit));
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
