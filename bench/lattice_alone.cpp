@@ -1,13 +1,14 @@
 // The lattice planner alone (no roadmaps, no improvement): its first plan's time and figures
 // per scenario and planner seed, as CSV. A scenario is a YAML file, or `tests-maze:N`, the
 // tests' perfect 128 x 128 maze N with 100 robots (scenes::mapf_scene); `--portfolio K` races
-// K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed` and
-// `--no-bound` turn maze_delayed and maze_bound off, `--no-cutoff` repair_cutoff, `--limit S` stops each plan after S seconds; the work
-// columns count the repair's search expansions (and collision counts' robot-steps / 32), the whole and its
-// first pass: a clock that does not depend on the machine (docs/BENCHMARKS.md §7). The maze figures of
-// docs/BENCHMARKS.md §7 come from it ("the 72 runs"; the portfolio table):
+// K repairs (lattice::Params::maze_portfolio), `--growth G` sets maze_growth, `--no-delayed`,
+// `--no-bound` and `--no-cutoff` turn maze_delayed, maze_bound and repair_cutoff off, `--limit S`
+// stops each plan after S seconds. The work columns count the repair's search expansions (and
+// its collision counts' robot-steps / 32), the whole and its first pass: a clock that does not
+// depend on the machine. The maze figures of docs/BENCHMARKS.md §7 come from it ("the 72
+// runs", "the 168 runs"; the portfolio table):
 //   for m in $(seq 1 48); do python3 bench/probes.py maze 100 $m > m$m.yaml; done
-//   build/bench/lattice_alone m{1..24}.yaml -- 1 2; build/bench/lattice_alone m{25..48}.yaml -- 1
+//   build/bench/lattice_alone m{1..48}.yaml -- 1 2; build/bench/lattice_alone tests-maze:{1..24} -- 1 2 3
 //   build/bench/lattice_alone --portfolio 2 tests-maze:{1..24}
 #include <cpsm/scenario/scenario.hpp>
 #include <fmt/format.h>
