@@ -1122,7 +1122,8 @@ const char* build_maps(const Scenario& scenario, const Environments& environment
     info.limits = {r.max_speed, r.max_accel && *r.max_accel > 0 ? r.max_accel : std::nullopt};
     info.graph.roadmap = &roadmaps.at(r.radius);
     const std::optional<std::uint32_t> s = info.graph.terminal(r.start, env);
-    const std::optional<std::uint32_t> g = s ? info.graph.terminal(r.goal, env) : std::nullopt;
+    // A robot already at its goal has one terminal: it stays unless others need the place.
+    const std::optional<std::uint32_t> g = !s ? std::nullopt : r.goal == r.start ? s : info.graph.terminal(r.goal, env);
     if (!s || !g) return;
     info.graph.start = *s;
     info.graph.goal = *g;

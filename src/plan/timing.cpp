@@ -163,6 +163,7 @@ Path traced_path(const Trajectory& trajectory) {
     }
     path.push_back(k.p);
   }
+  if (path.size() == 1) path.push_back(path.front());
   return path;
 }
 

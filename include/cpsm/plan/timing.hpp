@@ -51,7 +51,8 @@ class TrajectoryClock {
 
 /// The path a trajectory moves along: its knots without repeats (waits) and without the knots in
 /// the middle of straight stretches (acceleration ramps are cut into many), so that conflicts
-/// found on it are those of the geometric path.
+/// found on it are those of the geometric path. A trajectory that never moves traces its one
+/// point twice (start and goal), as the single-robot planners write a robot already at its goal.
 Path traced_path(const Trajectory& trajectory);
 
 /// A plan robot's limits (a max_accel of 0 or none: speed may change at once).
