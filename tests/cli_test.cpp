@@ -136,9 +136,9 @@ TEST(Cli, VerifyFlagsABadPlan) {
   const fs::path plan = temp("overlap.json");
   std::ofstream(plan) << R"({"format": "cpsm-plan/1", "bounds": [0, 0, 100, 100], "obstacles": [],
     "robots": [
-      {"name": "a", "radius": 2, "max_speed": 1, "start": [0, 50], "goal": [100, 50],
+      {"name": "a", "radius": 2, "max_speed": 1, "max_accel": null, "start": [0, 50], "goal": [100, 50],
        "trajectory": [[0, 0, 50], [100, 100, 50]]},
-      {"name": "b", "radius": 2, "max_speed": 1, "start": [50, 0], "goal": [50, 100],
+      {"name": "b", "radius": 2, "max_speed": 1, "max_accel": null, "start": [50, 0], "goal": [50, 100],
        "trajectory": [[0, 50, 0], [100, 50, 100]]}], "makespan": 100})";
   const CommandResult r = run("verify " + plan.string());
   EXPECT_EQ(r.status, 1);

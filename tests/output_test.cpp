@@ -161,27 +161,29 @@ TEST(Outputs, TwoWritersAtOnceLeaveOneCompletePlan) {
 TEST(Outputs, BadPlanFilesAreExitTwoNeverInternalErrors) {
   const fs::path dir = temp("outputs_bad_plans");
   fs::create_directories(dir);
-  const std::string robot = R"({"name": "a", "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]})";
+  // Complete plans but for the one fault each.
+  const std::string head = R"({"format": "cpsm-plan/1", "bounds": [0, 0, 100, 100], )";
+  const std::string fields = R"("max_speed": 1, "max_accel": null, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]})";
+  const std::string robot = R"({"name": "a", "radius": 0, )" + fields;
   struct Case {
     const char* name;
     std::string text, field;
   };
   const std::vector<Case> cases = {
-      {"no robots", R"({"bounds": [0, 0, 100, 100], "robots": []})", "robots"},
-      {"1e400", R"({"bounds": [0, 0, 1e400, 100], "robots": [)" + robot + "]}", "1e400"},
-      {"empty boundary", R"({"bounds": [0, 0, 100, 100], "boundary": [], "robots": [)" + robot + "]}", "boundary"},
-      {"empty polygon",
-       R"({"bounds": [0, 0, 100, 100], "obstacles": [{"type": "polygon", "points": []}], "robots": [)" + robot + "]}",
+      {"no robots", head + R"("obstacles": [], "robots": []})", "robots"},
+      {"1e400", R"({"format": "cpsm-plan/1", "bounds": [0, 0, 1e400, 100], "obstacles": [], "robots": [)" + robot + "]}", "1e400"},
+      {"empty boundary", head + R"("boundary": [], "obstacles": [], "robots": [)" + robot + "]}", "boundary"},
+      {"empty polygon", head + R"("obstacles": [{"type": "polygon", "points": []}], "robots": [)" + robot + "]}",
        "obstacles[0].points"},
-      {"negative radius",
-       R"({"bounds": [0, 0, 100, 100], "robots": [{"radius": -1, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
+      {"negative radius", head + R"("obstacles": [], "robots": [{"name": "a", "radius": -1, )" + fields + "]}",
        "robots[0].radius"},
-      {"huge radius",
-       R"({"bounds": [0, 0, 100, 100], "robots": [{"radius": 1e100, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
+      {"huge radius", head + R"("obstacles": [], "robots": [{"name": "a", "radius": 1e100, )" + fields + "]}",
        "robots[0].radius"},
+      {"misspelt radius", head + R"("obstacles": [], "robots": [{"name": "a", "Radius": 5, )" + fields + "]}",
+       "robots[0].Radius"},
+      {"missing radius", head + R"("obstacles": [], "robots": [{"name": "a", )" + fields + "]}", "robots[0].radius"},
       {"invalid UTF-8 name",
-       "{\"bounds\": [0, 0, 100, 100], \"robots\": [{\"name\": \"a\xff\", \"start\": [1, 1], \"goal\": [1, 1], "
-       "\"trajectory\": [[0, 1, 1]]}]}",
+       head + "\"obstacles\": [], \"robots\": [{\"name\": \"a\xff\", \"radius\": 0, " + fields + "]}",
        "JSON syntax error"},
       {"a scenario, not a plan", "bounds: [0, 0, 100, 100]\nrobots: []\n", "this is a scenario, not a plan"},
   };

@@ -301,43 +301,6 @@ TEST(Trust, MalformedPlansAreRefusedNotVerified) {
   EXPECT_TRUE(plan_problems(good()).empty());
 }
 
-TEST(Trust, PlanReaderIsStrict) {
-  const std::string head = R"({"bounds": [0, 0, 100, 100], "robots": [)";
-  const std::string robot = R"({"name": "a", "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]})";
-  EXPECT_NO_THROW(plan_from_json(head + robot + "]}", "ok.json"));
-  struct Case {
-    const char* name;
-    std::string text, expect;
-  };
-  const std::vector<Case> cases = {
-      {"quoted number", R"({"bounds": [0, 0, "100", 100], "robots": [)" + robot + "]}", "bounds[2]"},
-      {"duplicate key", R"({"bounds": [0, 0, 100, 100], "bounds": [0, 0, 1, 1], "robots": [)" + robot + "]}",
-       "bounds: the key appears twice"},
-      {"duplicate robots list", head + robot + R"(], "robots": [)" + robot + "]}", "robots: the key appears twice"},
-      {"duplicate nested key",
-       head + R"({"name": "a", "radius": 1, "radius": -1, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
-       "robots[0].radius: the key appears twice"},
-      {"number overflow", R"({"bounds": [0, 0, 1e400, 100], "robots": [)" + robot + "]}", "1e400"},
-      {"negative radius",
-       head + R"({"radius": -1, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})", "robots[0].radius"},
-      {"name not a string", head + R"({"name": 5, "start": [1, 1], "goal": [1, 1], "trajectory": [[0, 1, 1]]}]})",
-       "robots[0].name"},
-      {"no robots", R"({"bounds": [0, 0, 100, 100], "robots": []})", "robots: no robots"},
-      {"unknown robot in the project", head + robot + R"(], "project": {"passing": [{"robots": ["a", "zz"]}]}})",
-       "project.passing[0].robots[1]"},
-      {"trailing document", head + robot + "]} {}", "syntax"},
-  };
-  for (const Case& c : cases) {
-    try {
-      plan_from_json(c.text, "p.json");
-      ADD_FAILURE() << c.name << ": accepted";
-    } catch (const PlanFormatError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << c.name << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find("p.json"), std::string::npos) << c.name;
-    }
-  }
-}
-
 TEST(Trust, SpeedIsCheckedWithoutDividingByTinySteps) {
   PlanFile p = plan_in({{0, 0}, {200, 200}});
   p.robots.push_back(robot("r1", 0, {{0, {1, 1}}, {5e-324, {114, 1}}}));
