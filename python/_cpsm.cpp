@@ -1,6 +1,7 @@
 // cpsm's Python bindings (pybind11): the native half of the `cpsm` package; cpsm/__init__.py
 // is the interface users call. Planning releases the GIL; bad input raises the package's
 // ScenarioError / PlanFormatError with the file, field and line.
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/io/output.hpp>
 #include <cpsm/io/plan_file.hpp>
 #include <cpsm/render/animation.hpp>
@@ -19,6 +20,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <fmt/format.h>
 #include <optional>
 #include <tbb/global_control.h>
 
@@ -107,12 +110,23 @@ SolveResult solve_with(const Scenario& scenario, std::optional<std::string> plan
     }
     o.conflicts = *conflicts == "nodes" ? ConflictModel::kNodes : ConflictModel::kContinuous;
   }
-  if (threads && *threads < 1) throw py::value_error("threads: expected >= 1");
+  if (threads && (*threads < 1 || *threads > limits::kMaxThreads)) {
+    throw py::value_error(fmt::format("threads: expected a count in [1, {}]", limits::kMaxThreads));
+  }
   const SolveOptions options = SolveOptions::from(scenario, o);
   py::gil_scoped_release release;
   std::optional<tbb::global_control> limit;
   if (threads) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(*threads));
   return solve(scenario, options);
+}
+
+/// A plan no robot can follow is not simulated or drawn (as `cpsm simulate` and `cpsm render`
+/// refuse it): PlanFormatError naming the violation.
+void require_followable(const PlanFile& plan) {
+  const VerifyReport report = verify_plan(plan);
+  if (const Violation* v = report.first_impossible()) {
+    throw PlanFormatError(fmt::format("plan: no robot can follow this plan: {}", v->message));
+  }
 }
 
 }  // namespace
@@ -329,10 +343,13 @@ PYBIND11_MODULE(_cpsm, m) {
         SimulateOptions options;
         try {
           for (const std::string& d : delays) options.delays.push_back(parse_delay(d));
-          if (random < 0) throw std::invalid_argument("random: expected >= 0");
-          if (random > 0) {
+          if (random != 0 || !(max_delay >= limits::kMinDelayFraction && max_delay <= limits::kMaxDelayFraction)) {
             for (const Delay& d : random_delays(plan, random, seed, max_delay)) options.delays.push_back(d);
           }
+          if (options.delays.size() > limits::kMaxDelays) {
+            throw std::invalid_argument(fmt::format("delays: at most {} delays in one simulation", limits::kMaxDelays));
+          }
+          require_followable(plan);
           py::gil_scoped_release release;
           return simulate(plan, options);
         } catch (const std::invalid_argument& e) {
@@ -345,6 +362,12 @@ PYBIND11_MODULE(_cpsm, m) {
   m.def(
       "render",
       [](const PlanFile& plan, const std::string& kind, double width, double scale) -> std::string {
+        if (!(width >= limits::kMinPictureWidth && width <= limits::kMaxPictureWidth)) {
+          throw py::value_error(fmt::format("width: expected pixels in [{:g}, {:g}]", limits::kMinPictureWidth,
+                                            limits::kMaxPictureWidth));
+        }
+        if (!(scale >= 0 && std::isfinite(scale))) throw py::value_error("scale: expected a finite number >= 0 (0: from width)");
+        require_followable(plan);
         if (kind == "map") {
           SvgOptions options;
           options.width = width;

@@ -267,6 +267,32 @@ TEST(Outputs, LargeBoundsArePlannedExactlyAndVerified) {
 namespace cpsm {
 namespace {
 
+TEST(Outputs, InputsOverTheSizeLimitAreReadOnlyToTheLimit) {
+  // A regular file of 257 MiB (sparse: made at once): cpsm reads 256 MiB of it at most, then
+  // refuses it as bad input. (/dev/zero, which never ends, is no regular file: refused unread.)
+  const fs::path out = temp("big.json"), big = temp("big-input.yaml");
+  {
+    std::ofstream f(big, std::ios::binary);
+    f.seekp((std::streamoff{257} << 20) - 1);
+    f.put('\n');
+  }
+  for (const std::string& command : {"solve " + big.string() + " --out " + out.string(), "verify " + big.string()}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const CommandResult r = run(command);
+    EXPECT_EQ(r.status, 2) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("larger than 256 MiB"), std::string::npos) << r.output;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30) << command;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove(big);
+}
+
+}  // namespace
+}  // namespace cpsm
+
+namespace cpsm {
+namespace {
+
 TEST(Outputs, EndlessInputIsReadOnlyToTheLimit) {
   // /dev/zero never ends: cpsm reads 256 MiB of it at most, then refuses it as bad input.
   const fs::path out = temp("zero.json");

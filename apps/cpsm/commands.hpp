@@ -108,6 +108,10 @@ Scenario read_scenario(const std::string& path, const ScenArgs& scen);
 int fail_input(const std::string& message);
 /// Loads a plan file; on failure says why (file and field) on stderr and returns false.
 bool read_plan(const std::string& path, PlanFile& plan);
+/// read_plan, then the verifier: a plan that no robot can follow (VerifyReport::first_impossible)
+/// is refused (exit 2, the violation named); a colliding one too with `refuse_collisions`, else
+/// it is read with a warning on standard error.
+bool read_followable_plan(const std::string& path, PlanFile& plan, bool refuse_collisions);
 void print_verify(const VerifyReport& report, const PlanFile& plan, std::ostream& out);
 
 }  // namespace cpsm::cli

@@ -20,7 +20,7 @@ int run_export(const ExportArgs& args) {
     return fail_input(e.what());
   }
   PlanFile plan;
-  if (!read_plan(args.plan, plan)) return 2;
+  if (!read_followable_plan(args.plan, plan, /*refuse_collisions=*/true)) return 2;
   std::string csv, mrp;
   try {
     if (!args.csv.empty()) csv = trajectories_csv(plan, args.step);

@@ -13,9 +13,10 @@ namespace cpsm::cli {
 
 int run_import(const ImportArgs& args) {
   const bool to_stdout = args.out == "-";
+  OutputSet output({args.input});
   if (!to_stdout) {
     try {
-      OutputSet({args.input}).reserve(args.out, "--out");
+      output.reserve(args.out, "--out");
     } catch (const OutputError& e) {
       return fail_input(e.what());
     }
@@ -38,6 +39,7 @@ int run_import(const ImportArgs& args) {
       options.tolerance = args.tolerance;
       options.cell_size = args.scen.cell_size.value_or(1.0);
       const OccupancyGrid grid = load_map(args.input, options.cell_size);
+      scenario.input_files = grid.files;
       scenario.workspace.boundary = grid_outline(grid);
       const Ring& outline = *scenario.workspace.boundary;
       scenario.workspace.bounds = bounding_box(outline);
@@ -49,7 +51,10 @@ int run_import(const ImportArgs& args) {
           options.unknown == UnknownCells::kObstacle ? " and unknown" : "", scenario.workspace.obstacles.size(),
           options.tolerance);
     }
+    output.add_inputs(scenario.input_files);  // a map's image is an input too
   } catch (const ScenarioError& e) {
+    return fail_input(e.what());
+  } catch (const OutputError& e) {
     return fail_input(e.what());
   } catch (const std::invalid_argument& e) {
     return fail_input(e.what());

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   cmd->add_option("--html", solve.html, "also write the animation (one self-contained HTML file)");
   cmd->add_option("--sweep-svg", solve.sweep_svg, "also write the length-against-m chart (SVG)");
   cmd->add_option("--width", solve.width, "the map picture's width in pixels (its scale, text and lines follow)")
-      ->check(CLI::Range(200.0, 20000.0));
+      ->check(CLI::Range(cpsm::limits::kMinPictureWidth, cpsm::limits::kMaxPictureWidth));
   cmd->add_flag("--png", solve.png, "also write a PNG beside every SVG");
   cmd->add_option("--planner", solve.planner, "auto (default: the exact visibility planner, PSO where it runs out of its budget), pso (the paper's) or visibility")
       ->check(CLI::IsMember({"auto", "pso", "visibility"}));
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   cmd->add_option("--m-min", solve.m_min, fmt::format("smallest m swept (default: planner.m, else {})", cpsm::paper::kMMin))->check(CLI::Range(1, cpsm::paper::kMLimit));
   cmd->add_option("--m-max", solve.m_max, fmt::format("largest m swept (default: planner.m, else {})", cpsm::paper::kMMax))->check(CLI::Range(1, cpsm::paper::kMLimit));
   cmd->add_option("--seed", solve.seed, "random seed (default: planner.seed, else 1)");
-  cmd->add_option("--threads", solve.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", solve.threads, "worker threads (default: all cores)")->check(CLI::Range(1, cpsm::limits::kMaxThreads));
   cmd->add_option("--time-limit", solve.time_limit,
                   "wall-clock budget of the whole solve, seconds (overrides planner.time_limit; default 60)")
       ->check(CLI::Range(1e-3, 1e6));
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, static_cast<int>(cpsm::limits::kMaxDelays)));
   simc->add_option("--seed", sim.seed, "seed of the random delays");
   simc->add_option("--max-delay", sim.max_delay, "longest random delay, as a fraction of the makespan")
-      ->check(CLI::Range(0.02, 100.0));
+      ->check(CLI::Range(cpsm::limits::kMinDelayFraction, cpsm::limits::kMaxDelayFraction));
   simc->add_option("--out,-o", sim.out, "write the executed trajectories as a plan (JSON); - for standard output");
   add_output_flags(simc, sim.output);
 
@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
   ren->add_option("--prefix", render.prefix, "file name stem (default: the plan's)");
   ren->add_flag("--png", render.png, "also write PNG files");
   ren->add_option("--width", render.width, "the map picture's width in pixels (its scale, text and lines follow)")
-      ->check(CLI::Range(200.0, 20000.0));
+      ->check(CLI::Range(cpsm::limits::kMinPictureWidth, cpsm::limits::kMaxPictureWidth));
   ren->add_option("--safe-time", render.safe_time, "ST to draw in the Gantt chart")->check(CLI::NonNegativeNumber);
   add_output_flags(ren, render.output);
 

@@ -8,8 +8,11 @@
 namespace cpsm::cli {
 
 int run_render(const RenderArgs& args) {
+  if (args.prefix.find_first_of("/\\") != std::string::npos || args.prefix == "." || args.prefix == "..") {
+    return fail_input(fmt::format("--prefix {}: a file name stem, not a path (--out-dir names the directory)", args.prefix));
+  }
   PlanFile plan;
-  if (!read_plan(args.plan, plan)) return 2;
+  if (!read_followable_plan(args.plan, plan, /*refuse_collisions=*/false)) return 2;
   const std::filesystem::path source(args.plan);
   const std::filesystem::path dir = args.out_dir.empty() ? source.parent_path() : std::filesystem::path(args.out_dir);
   const std::string stem = args.prefix.empty() ? source.stem().string() : args.prefix;

@@ -21,7 +21,7 @@ int run_simulate(const SimulateArgs& args) {
     }
   }
   PlanFile plan;
-  if (!read_plan(args.plan, plan)) return 2;
+  if (!read_followable_plan(args.plan, plan, /*refuse_collisions=*/false)) return 2;
   SimulateOptions options;
   if (args.delays.size() + static_cast<std::size_t>(std::max(args.random_delays, 0)) > limits::kMaxDelays) {
     return fail_input(fmt::format("--delay/--random-delays: at most {} delays in one simulation", limits::kMaxDelays));

@@ -28,7 +28,11 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 /// Where the summary goes: standard output, or standard error when the plan itself goes there.
-std::ostream& info(const SolveArgs& args) { return args.out == "-" ? std::cerr : std::cout; }
+/// Where the summary goes: standard error when standard output carries a file (the plan, the
+/// CSV or the libMultiRobotPlanning YAML).
+std::ostream& info(const SolveArgs& args) {
+  return args.out == "-" || args.csv == "-" || args.mrp == "-" ? std::cerr : std::cout;
+}
 
 Json phase_json(const PhaseReport& p) {
   return Json{{"phase", p.name}, {"seconds", p.seconds}, {"done", p.done}, {"total", p.total}, {"cut", p.cut}};
@@ -288,18 +292,24 @@ int run_solve(const SolveArgs& args) {
   files.html = args.html;
   files.png = args.png;
   const bool plan_to_stdout = args.out == "-";
+  if ((plan_to_stdout ? 1 : 0) + (args.csv == "-" ? 1 : 0) + (args.mrp == "-" ? 1 : 0) > 1) {
+    return fail_input("only one of --out, --csv and --mrp can be - (standard output)");
+  }
   try {
     if (!plan_to_stdout) outputs.reserve(args.out, "--out");
     reserve_pictures(outputs, files, "--svg/--html");
-    if (!args.csv.empty()) outputs.reserve(args.csv, "--csv");
-    if (!args.mrp.empty()) outputs.reserve(args.mrp, "--mrp");
+    if (!args.csv.empty() && args.csv != "-") outputs.reserve(args.csv, "--csv");
+    if (!args.mrp.empty() && args.mrp != "-") outputs.reserve(args.mrp, "--mrp");
   } catch (const OutputError& e) {
     return fail_input(e.what());
   }
   Scenario scenario;
   try {
     scenario = read_scenario(args.scenario, args.scen);
+    outputs.add_inputs(scenario.input_files);  // the map and its image are inputs too
   } catch (const ScenarioError& e) {
+    return fail_input(e.what());
+  } catch (const OutputError& e) {
     return fail_input(e.what());
   }
   // The scenario's settings with the command line's on top; the library checks the ranges.
@@ -334,7 +344,7 @@ int run_solve(const SolveArgs& args) {
     const int status = report_no_plan(scenario, solved, solve_options.time_limit);
     // The picture of the failure (no plan file): what was planned and where it failed.
     try {
-      OutputSet failure({args.scenario});
+      OutputSet failure(scenario.input_files);
       PictureFiles wanted;
       wanted.map = files.map;
       wanted.html = files.html;
@@ -356,11 +366,15 @@ int run_solve(const SolveArgs& args) {
     if (!plan_to_stdout) outputs.stage(args.out, plan_to_json(*solved.plan));
     stage_pictures(outputs, *solved.plan, *solved.project, files, solve_options.schedule.safe_time, args.scenario,
                    args.width);
-    if (!args.csv.empty()) outputs.stage(args.csv, trajectories_csv(*solved.plan, args.csv_step));
-    if (!args.mrp.empty()) outputs.stage(args.mrp, schedule_mrp_yaml(*solved.plan, seconds));
+    const std::string csv = args.csv.empty() ? "" : trajectories_csv(*solved.plan, args.csv_step);
+    const std::string mrp = args.mrp.empty() ? "" : schedule_mrp_yaml(*solved.plan, seconds);
+    if (!args.csv.empty() && args.csv != "-") outputs.stage(args.csv, csv);
+    if (!args.mrp.empty() && args.mrp != "-") outputs.stage(args.mrp, mrp);
     pictures = outputs.commit();
     if (!plan_to_stdout) pictures.erase(pictures.begin());  // the plan itself
     else std::cout << plan_to_json(*solved.plan) << std::flush;
+    if (args.csv == "-") std::cout << csv << std::flush;
+    if (args.mrp == "-") std::cout << mrp << std::flush;
   } catch (const std::exception& e) {
     bar.finish();
     std::cerr << "cpsm: " << e.what() << "\n";

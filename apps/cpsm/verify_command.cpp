@@ -48,6 +48,25 @@ bool read_plan(const std::string& path, PlanFile& plan) {
   }
 }
 
+bool read_followable_plan(const std::string& path, PlanFile& plan, bool refuse_collisions) {
+  if (!read_plan(path, plan)) return false;
+  const VerifyReport report = verify_plan(plan);
+  if (const Violation* v = report.first_impossible()) {
+    fail_input(fmt::format("{}: no robot can follow this plan: {} ('cpsm verify {}' lists every violation)", path,
+                           v->message, path));
+    return false;
+  }
+  if (!report.ok()) {
+    const std::string what = fmt::format("{}: the plan is not collision-free: {}", path, report.violations.front().message);
+    if (refuse_collisions) {
+      fail_input(what + fmt::format(" ('cpsm verify {}' lists every violation)", path));
+      return false;
+    }
+    std::cerr << "cpsm: warning: " << what << "\n";
+  }
+  return true;
+}
+
 int run_verify(const std::string& path, const Output& output) {
   const bool json = output.json;
   PlanFile plan;

@@ -252,3 +252,39 @@ def test_event_network_tables():
     assert p["kind"] == "events" and p["orders"]
     assert abs(p["project_time"] - plan.makespan) < 1e-9
     assert all(a["TF"] >= -1e-9 for a in p["activities"])
+
+
+def test_python_checks_what_the_cli_checks():
+    plan = cpsm.solve(swap_scenario(2))
+    for safe_time in (float("inf"), float("nan"), -1.0, 1e300):
+        with pytest.raises(ValueError, match="safe_time"):
+            cpsm.solve(swap_scenario(2), safe_time=safe_time)
+    with pytest.raises(ValueError, match="threads"):
+        cpsm.solve(swap_scenario(2), threads=10**9)
+    with pytest.raises(ValueError, match="random"):
+        cpsm.simulate(plan, random=10**9)
+    with pytest.raises(ValueError, match="random"):
+        cpsm.simulate(plan, random=10001)
+    with pytest.raises(ValueError, match="random"):
+        cpsm.simulate(plan, random=-1)
+    for max_delay in (float("nan"), -1.0, 0.0, 1e9):
+        with pytest.raises(ValueError, match="max_delay"):
+            cpsm.simulate(plan, random=1, max_delay=max_delay)
+    for width in (float("nan"), float("inf"), 10.0, 1e9):
+        with pytest.raises(ValueError, match="width"):
+            cpsm.render(plan, "map", width=width)
+    with pytest.raises(ValueError, match="scale"):
+        cpsm.render(plan, "map", scale=float("nan"))
+    assert cpsm.simulate(plan, random=10000, seed=3).status == "completed"
+
+
+def test_a_plan_no_robot_can_follow_is_not_simulated_or_drawn():
+    data = json.loads(cpsm.solve(swap_scenario(2)).to_json())
+    knots = data["robots"][0]["trajectory"]
+    data["robots"][0]["trajectory"] = [knots[0], [5e-324, *knots[-1][1:]]]
+    impossible = cpsm.plan_from_json(json.dumps(data))
+    assert not cpsm.verify(impossible).ok
+    with pytest.raises(cpsm.PlanFormatError, match="no robot can follow"):
+        cpsm.simulate(impossible)
+    with pytest.raises(cpsm.PlanFormatError, match="no robot can follow"):
+        cpsm.render(impossible, "map")

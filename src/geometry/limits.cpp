@@ -1,6 +1,7 @@
 #include <cpsm/geometry/limits.hpp>
 
 #include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 
 namespace cpsm::limits {
@@ -72,6 +73,19 @@ std::string printable(std::string_view text) {
 }
 
 bool read_input(const std::string& path, std::string& text, std::string& why) {
+  // Only regular files: a FIFO without a writer would block for ever (the time limit included),
+  // a device or a directory is no input.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    why = "cannot open the file (no such file)";
+    return false;
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    why = std::filesystem::is_directory(status) ? "a directory, not a file"
+                                                : "not a regular file (a FIFO, socket or device): cpsm reads files only";
+    return false;
+  }
   std::ifstream file(path, std::ios::binary);
   if (!file) {
     why = "cannot open the file";

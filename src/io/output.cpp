@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fmt/format.h>
+#include <functional>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -33,9 +34,32 @@ std::string errno_text() { return std::strerror(errno); }
 /// Writes `contents` to a new temporary file beside `path` (mkstemp: a unique name, created
 /// exclusively, so a planted file or symlink is never followed), flushed to disk. Returns its
 /// name.
+std::string temporary_pattern(const std::string& path) {
+  return (directory_of(path) / fmt::format(".{}.cpsm-XXXXXX", fs::path(path).filename().string())).string();
+}
+
+/// Before any work: a file of the temporary's name can be created in the output's directory
+/// (not a read-only or pseudo file system such as /proc, the name within the file system's
+/// limit), found by creating one and removing it.
+void probe_creatable(const std::string& path, const std::function<void(const std::string&)>& fail) {
+  const long name_max = ::pathconf(directory_of(path).c_str(), _PC_NAME_MAX);
+  const std::size_t longest = fs::path(temporary_pattern(path)).filename().string().size();
+  if (name_max > 0 && longest > static_cast<std::size_t>(name_max)) {
+    fail(fmt::format("the file name is too long here (at most {} bytes)", name_max - (longest - fs::path(path).filename().string().size())));
+    return;
+  }
+  std::string name = temporary_pattern(path);
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) {
+    fail(fmt::format("no file can be created in {}: {}", directory_of(path).string(), errno_text()));
+    return;
+  }
+  ::close(fd);
+  ::unlink(name.c_str());
+}
+
 std::string write_temporary(const std::string& path, const std::string& contents) {
-  const fs::path target(path);
-  std::string name = (directory_of(path) / fmt::format(".{}.cpsm-XXXXXX", target.filename().string())).string();
+  std::string name = temporary_pattern(path);
   const int fd = ::mkstemp(name.data());
   if (fd < 0) throw OutputError(fmt::format("{}: cannot create a temporary file: {}", path, errno_text()));
   auto fail = [&](const std::string& what) {
@@ -98,7 +122,18 @@ void OutputSet::reserve(const std::string& path, const std::string& option) {
   for (const Reserved& r : reserved_) {
     if (r.key == key) fail(fmt::format("is also the output of {}", r.option));
   }
+  probe_creatable(path, fail);
   reserved_.push_back({path, option, key});
+}
+
+void OutputSet::add_inputs(const std::vector<std::string>& inputs) {
+  for (const std::string& in : inputs) {
+    const std::string key = identity(in);
+    for (const Reserved& r : reserved_) {
+      if (r.key == key) throw OutputError(fmt::format("{} {}: is also an input ({}): it would be overwritten", r.option, r.path, in));
+    }
+    input_keys_.push_back(key);
+  }
 }
 
 void OutputSet::stage(const std::string& path, std::string contents) {

@@ -175,8 +175,8 @@ std::vector<PlanProblem> plan_problems(const PlanFile& plan, std::size_t max_pro
     for (std::size_t k = 0; k < r.trajectory.size() && !out.full(); ++k) {
       const Knot& kn = r.trajectory[k];
       const std::string fk = fmt::format("{}.trajectory[{}]", f, k);
-      if (!std::isfinite(kn.t) || std::abs(kn.t) > limits::kMaxTime) {
-        out.add(fk + "[0]", fmt::format("expected a finite time within +-{:g}", limits::kMaxTime));
+      if (!std::isfinite(kn.t) || kn.t < 0 || kn.t > limits::kMaxTime) {
+        out.add(fk + "[0]", fmt::format("expected a finite time in [0, {:g}]", limits::kMaxTime));
       } else if (k > 0 && std::isfinite(r.trajectory[k - 1].t) && kn.t < r.trajectory[k - 1].t) {
         out.add(fk + "[0]", fmt::format("time decreases ({} after {})", kn.t, r.trajectory[k - 1].t));
       }

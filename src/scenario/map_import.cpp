@@ -2,6 +2,8 @@
 #include <cpsm/geometry/limits.hpp>
 #include <cpsm/scenario/map_import.hpp>
 
+#include "yaml_strict.hpp"
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <png.h>
@@ -138,6 +140,10 @@ GreyImage read_png(const std::string& path, const std::string& yaml) {
 
 double yaml_number(const YAML::Node& node, const std::string& file, const std::string& field) {
   if (!node.IsScalar()) throw ScenarioError(file, field, node.Mark().line + 1, "expected a number");
+  if (detail::quoted(node)) {
+    throw ScenarioError(file, field, node.Mark().line + 1, fmt::format("expected a number, got the string \"{}\"",
+                                                                       limits::printable(node.Scalar())));
+  }
   double v = 0;
   try {
     v = node.as<double>();
@@ -187,6 +193,7 @@ OccupancyGrid read_ros_map(const std::string& yaml_path) {
     throw ScenarioError(yaml_path, "", e.mark.line + 1, "YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw ScenarioError(yaml_path, "", 0, "expected a ROS map_server map (image, resolution, origin)");
+  detail::reject_duplicate_keys(root, "", yaml_path);
   for (const auto& item : root) {
     static const char* known[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"};
     const std::string key = yaml_string(item.first, yaml_path, "(a key)");
@@ -271,6 +278,7 @@ OccupancyGrid read_ros_map(const std::string& yaml_path) {
       grid.cells[static_cast<std::size_t>(r) * img.width + c] = cell;
     }
   }
+  grid.files = {yaml_path, image_file};
   return grid;
 }
 
@@ -296,13 +304,18 @@ OccupancyGrid load_movingai_map(const std::string& path, double cell_size) {
     if (key.empty()) continue;
     if (key == "type") continue;  // octile, the only type in use
     if (key == "height" || key == "width") {
+      long long& field = key == "height" ? height : width;
+      if (field >= 0) throw ScenarioError(path, key, number, "the key appears twice in the header");
       long long v = -1;
-      if (!(words >> v)) throw ScenarioError(path, key, number, "expected a number");
-      (key == "height" ? height : width) = v;
+      std::string rest;
+      if (!(words >> v) || v < 0 || (words >> rest)) throw ScenarioError(path, key, number, "expected a whole number");
+      field = v;
     } else if (key == "map") {
       header_done = true;
     } else {
-      throw ScenarioError(path, limits::printable(key), number, "unknown header line (expected type, height, width, map)");
+      // The line itself is not echoed: the file may be anything a .scen names.
+      throw ScenarioError(path, "header", number,
+                          "not a MovingAI map header line (expected type, height, width, map): is this a MovingAI .map file?");
     }
   }
   if (!header_done) throw ScenarioError(path, "map", number, "missing the line 'map' before the grid");
@@ -337,6 +350,7 @@ OccupancyGrid load_movingai_map(const std::string& path, double cell_size) {
       grid.cells[static_cast<std::size_t>(r) * grid.width + c] = cell;
     }
   }
+  grid.files = {path};
   return grid;
 }
 
@@ -520,6 +534,8 @@ Scenario scenario_from_scen(const std::string& scen_path, const ScenImportOption
     scenario.robots.push_back(std::move(robot));
   }
   validate(scenario);
+  scenario.input_files = {scen_path};
+  scenario.input_files.insert(scenario.input_files.end(), grid.files.begin(), grid.files.end());
   return scenario;
 }
 

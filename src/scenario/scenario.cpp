@@ -3,6 +3,8 @@
 #include <cpsm/scenario/map_import.hpp>
 #include <cpsm/scenario/scenario.hpp>
 
+#include "yaml_strict.hpp"
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Boost.Geometry's R-tree, GCC 12
 #endif
@@ -546,7 +548,10 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
   s.source = source;
   std::optional<OccupancyGrid> grid;
   MapImportOptions map_options;
-  if (const YAML::Node m = root["map"]) grid = read_map(in, m, source, map_options);
+  if (const YAML::Node m = root["map"]) {
+    grid = read_map(in, m, source, map_options);
+    s.input_files = grid->files;
+  }
   if (root["boundary"]) {
     s.workspace.boundary = in.ring("boundary", root["boundary"]);
   } else if (grid && !root["bounds"]) {
@@ -611,26 +616,6 @@ Scenario parse_yaml(const YAML::Node& root, const std::string& source, LineMap& 
 
 namespace {
 
-/// A key repeated in one mapping is bad input: YAML readers disagree on which one wins (and a
-/// second `robots:` list would silently replace or be replaced by the first).
-void reject_duplicate_keys(const YAML::Node& node, const std::string& field, const std::string& source) {
-  if (node.IsMap()) {
-    std::set<std::string> keys;
-    for (const auto& item : node) {
-      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "(a non-scalar key)";
-      const std::string f = field.empty() ? key : field + "." + key;
-      if (!keys.insert(key).second) {
-        throw ScenarioError(source, f, Reader::line_of(item.first), "the key appears twice in one mapping");
-      }
-      reject_duplicate_keys(item.second, f, source);
-    }
-  } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      reject_duplicate_keys(node[i], fmt::format("{}[{}]", field, i), source);
-    }
-  }
-}
-
 /// A line holding something other than blanks and a comment.
 bool content_line(std::string_view line) {
   const auto first = line.find_first_not_of(" \t\r");
@@ -687,7 +672,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     if ((!root.IsDefined() || root.IsNull()) && has_content(text)) {
       throw ScenarioError(source, "", 1, "expected a mapping with bounds, obstacles and robots");
     }
-    reject_duplicate_keys(root, "", source);
+    detail::reject_duplicate_keys(root, "", source);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source, "", e.mark.line >= 0 ? e.mark.line + 1 : 0,
                         "YAML syntax error: " + e.msg);
@@ -709,7 +694,9 @@ Scenario load_scenario(const std::string& path) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw ScenarioError(path, "", 0, "the file is empty");
   }
-  return parse_scenario(text, path);
+  Scenario s = parse_scenario(text, path);
+  s.input_files.insert(s.input_files.begin(), path);
+  return s;
 }
 
 void validate(const Scenario& scenario) { validate_with(scenario, nullptr); }

@@ -1,5 +1,6 @@
 #include <cpsm/sim/simulate.hpp>
 
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/seed.hpp>
 #include <cpsm/plan/timing.hpp>
 #include <cpsm/schedule/network.hpp>
@@ -66,11 +67,18 @@ Delay parse_delay(const std::string& text) {
 }
 
 std::vector<Delay> random_delays(const PlanFile& plan, int count, std::uint64_t seed, double max_fraction) {
+  if (count < 0 || static_cast<std::size_t>(count) > limits::kMaxDelays) {
+    throw std::invalid_argument(fmt::format("random: expected a count in [0, {}]", limits::kMaxDelays));
+  }
+  if (!(max_fraction >= limits::kMinDelayFraction && max_fraction <= limits::kMaxDelayFraction)) {
+    throw std::invalid_argument(fmt::format("max_delay: expected a fraction of the makespan in [{:g}, {:g}]",
+                                            limits::kMinDelayFraction, limits::kMaxDelayFraction));
+  }
   std::vector<Delay> out;
   if (plan.robots.empty() || count <= 0) return out;
   std::uint64_t draw = 0;
   const double span = std::max(plan.makespan, 1.0);
-  const double lo = 0.02, hi = std::max(lo, max_fraction);
+  const double lo = limits::kMinDelayFraction, hi = std::max(lo, max_fraction);
   for (int k = 0; k < count; ++k) {
     Delay d;
     const auto r = std::min(plan.robots.size() - 1, static_cast<std::size_t>(unit(seed, draw) * plan.robots.size()));

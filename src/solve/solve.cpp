@@ -1,6 +1,7 @@
 #include <cpsm/solve.hpp>
 
 #include <cpsm/plan/assemble.hpp>
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/plan/path.hpp>
 
 #include "plan/lattice.hpp"
@@ -31,8 +32,8 @@ const char* to_string(SolveStatus status) {
 void SolveOptions::validate() const {
   planner.validate();
   if (!(time_limit > 0)) throw std::invalid_argument("SolveOptions.time_limit must be > 0 seconds");
-  if (schedule.safe_time && !(*schedule.safe_time >= 0)) {
-    throw std::invalid_argument("SolveOptions.schedule.safe_time must be >= 0");
+  if (schedule.safe_time && !(*schedule.safe_time >= 0 && *schedule.safe_time <= limits::kMaxTime)) {
+    throw std::invalid_argument(fmt::format("safe_time: must be in [0, {:g}] (as schedule.safe_time)", limits::kMaxTime));
   }
   if (schedule.improvement_rounds < 0) throw std::invalid_argument("SolveOptions.schedule.improvement_rounds must be >= 0");
   if (!(schedule.conflicts.margin > 0)) throw std::invalid_argument("SolveOptions.schedule.conflicts.margin must be > 0");

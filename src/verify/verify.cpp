@@ -938,6 +938,20 @@ struct Check {
 
 }  // namespace
 
+const Violation* VerifyReport::first_impossible() const {
+  for (const Violation& v : violations) {
+    switch (v.kind) {
+      case ViolationKind::kRobotOverlap:
+      case ViolationKind::kObstacle:
+      case ViolationKind::kBoundary:
+        continue;
+      default:
+        return &v;
+    }
+  }
+  return nullptr;
+}
+
 VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   VerifyReport report;
   report.min_obstacle_clearance = kInf;

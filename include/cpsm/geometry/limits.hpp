@@ -22,8 +22,8 @@ inline constexpr double kMinRate = 1e-9;
 inline constexpr double kMaxRate = 1e9;
 /// Times (trajectory knots, safe time, delays) have magnitude at most this.
 inline constexpr double kMaxTime = 1e15;
-/// An input file (scenario or plan): at most this many bytes (256 MiB), also from a pipe or a
-/// device, which is read no further.
+/// An input file (scenario, map, image or plan): at most this many bytes (256 MiB), and a
+/// regular file (a FIFO, socket, device or directory is refused before it is opened).
 inline constexpr std::size_t kMaxInputBytes = std::size_t{256} << 20;
 /// A robot's name: at most this many bytes of UTF-8.
 inline constexpr std::size_t kMaxNameBytes = 256;
@@ -37,6 +37,15 @@ inline constexpr std::size_t kMaxRobots = 100'000;
 inline constexpr std::size_t kMaxPolygonVertices = 50'000;
 inline constexpr std::size_t kMaxObstacleVertices = 500'000;
 inline constexpr std::size_t kMaxDelays = 10'000;
+/// Worker threads a caller may ask for.
+inline constexpr int kMaxThreads = 1024;
+/// Random delays: the longest as a fraction of the makespan, in [kMinDelayFraction,
+/// kMaxDelayFraction].
+inline constexpr double kMinDelayFraction = 0.02;
+inline constexpr double kMaxDelayFraction = 100.0;
+/// A picture's width in pixels.
+inline constexpr double kMinPictureWidth = 200.0;
+inline constexpr double kMaxPictureWidth = 20000.0;
 
 /// Relative tolerance of "touching": 1e-9 of the scene's extent, plus the rounding of its
 /// largest coordinate (16 units in the last place). Used by the planners' geometry; the
@@ -61,7 +70,8 @@ std::string name_problem(std::string_view name);
 std::string printable(std::string_view text);
 
 /// Reads a whole input file, at most kMaxInputBytes of it. Returns false with `why` set when
-/// it cannot be opened or is larger (nothing past the limit is read).
+/// it is not a regular file (a FIFO, a device, a directory), cannot be opened or is larger
+/// (nothing past the limit is read).
 bool read_input(const std::string& path, std::string& text, std::string& why);
 
 }  // namespace cpsm::limits

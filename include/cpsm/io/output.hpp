@@ -23,9 +23,15 @@ class OutputSet {
   explicit OutputSet(std::vector<std::string> inputs = {});
 
   /// Checks an output path before any work: its directory exists and is writable, the path is
-  /// not a directory nor any other non-regular file, and it is neither an input nor an output
+  /// not a directory nor any other non-regular file, a file can be created there (a probe is
+  /// created and removed: no read-only or pseudo file system, the name within its limit), and
+  /// it is neither an input nor an output
   /// reserved already. Throws OutputError naming `option` (for example "--out") and the path.
   void reserve(const std::string& path, const std::string& option);
+  /// More files the command reads, known once its first input is read (a scenario's map YAML
+  /// and image, a .scen's .map): throws OutputError naming the option where a reserved output
+  /// is one of them.
+  void add_inputs(const std::vector<std::string>& inputs);
   /// The contents of a reserved path, kept until commit().
   void stage(const std::string& path, std::string contents);
   /// Writes every staged file: first all of them to temporary files (each flushed to disk),

@@ -34,6 +34,7 @@ struct OccupancyGrid {
   Vec2 origin;              ///< world position of the grid's lower-left corner
   double yaw = 0.0;         ///< rotation of the grid about `origin`, radians
   std::vector<Cell> cells;  ///< width * height, row by row from row 0
+  std::vector<std::string> files;  ///< the files it was read from (a ROS map's YAML and image, a .map)
 
   Cell at(int column, int row) const { return cells[static_cast<std::size_t>(row) * width + column]; }
   /// The world position of a point given in grid units (cells).

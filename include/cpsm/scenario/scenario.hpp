@@ -64,6 +64,9 @@ struct Scenario {
   PlannerSettings planner;
   ScheduleSettings schedule;
   std::string source = "<scenario>";  ///< file name, for messages
+  /// Every file the scenario was read from (the scenario or .scen, a map's YAML and image, a
+  /// .map), so that no output replaces one of them.
+  std::vector<std::string> input_files;
 };
 
 /// Bad input: names the file, the field (`robots[2].start`) and the line (1-based, 0 unknown).

@@ -32,7 +32,9 @@ struct Delay {
 Delay parse_delay(const std::string& text);
 
 /// `count` delays of robots drawn uniformly, at times uniform over the plan's makespan, each
-/// lasting between 2% and `max_fraction` of the makespan; reproducible from `seed`.
+/// lasting between 2% and `max_fraction` of the makespan; reproducible from `seed`. `count` in
+/// [0, limits::kMaxDelays], `max_fraction` in [limits::kMinDelayFraction,
+/// limits::kMaxDelayFraction]; otherwise throws std::invalid_argument naming the argument.
 std::vector<Delay> random_delays(const PlanFile& plan, int count, std::uint64_t seed,
                                  double max_fraction = 0.2);
 

@@ -56,6 +56,11 @@ struct PairGap {
 struct VerifyReport {
   std::vector<Violation> violations;
   bool ok() const { return violations.empty(); }
+  /// The first violation that no robot could execute (a malformed plan, a trajectory that does
+  /// not begin at the start or end at the goal, too fast, too sudden, outside the bounds), as
+  /// opposed to a collision; nullptr when there is none. `simulate`, `render` and `export`
+  /// refuse such a plan.
+  const Violation* first_impossible() const;
   std::optional<PairGap> closest_pair;       ///< smallest gap over all pairs and times
   std::vector<PairGap> pair_gaps;            ///< every pair's smallest gap, with all_pairs
   double min_obstacle_clearance = 0.0;       ///< over robots and time; +inf with no obstacles
