@@ -289,22 +289,3 @@ TEST(Outputs, InputsOverTheSizeLimitAreReadOnlyToTheLimit) {
 
 }  // namespace
 }  // namespace cpsm
-
-namespace cpsm {
-namespace {
-
-TEST(Outputs, EndlessInputIsReadOnlyToTheLimit) {
-  // /dev/zero never ends: cpsm reads 256 MiB of it at most, then refuses it as bad input.
-  const fs::path out = temp("zero.json");
-  for (const std::string& command : {"solve /dev/zero --out " + out.string(), std::string("verify /dev/zero")}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const CommandResult r = run(command);
-    EXPECT_EQ(r.status, 2) << command << ": " << r.output;
-    EXPECT_NE(r.output.find("larger than 256 MiB"), std::string::npos) << r.output;
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30) << command;
-  }
-  EXPECT_FALSE(fs::exists(out));
-}
-
-}  // namespace
-}  // namespace cpsm

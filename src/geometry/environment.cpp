@@ -526,11 +526,20 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
   // Tolerances follow what the scene holds, not its bounds (which may be far larger).
   SceneScale scene = scene_scale(workspace);
   scene.add_length(radius);
-  tolerance_ = std::max(scene.tolerance(), std::numeric_limits<double>::min());
+  tolerance_ = std::max(scene.tolerance(radius), std::numeric_limits<double>::min());
   const double scale = std::max(scene.extent(), tolerance_);
   const int n = params.segments_per_circle;
+  // An obstacle farther than the radius outside the bounds can touch no disc whose centre is
+  // inside them: it is not part of this free space (nor of its index).
+  const double reach = radius + 16 * tolerance_;
+  auto out_of_reach = [&](const Shape& shape) {
+    const Box b = bounding_box(shape);
+    return b.max.x < bounds_.min.x - reach || b.min.x > bounds_.max.x + reach || b.max.y < bounds_.min.y - reach ||
+           b.min.y > bounds_.max.y + reach;
+  };
 
   for (const Shape& shape : workspace.obstacles) {
+    if (out_of_reach(shape)) continue;
     Ring ring = shape_ring(shape, n);
     if (const auto* circle = std::get_if<CircleShape>(&shape)) {
       // Inflating a circle is exact: a larger circle, again circumscribed, with enough sides

@@ -100,6 +100,15 @@ Box bounding_box(const Ring& ring) {
   return box;
 }
 
+Box bounding_box(const Shape& shape) {
+  if (const auto* poly = std::get_if<PolygonShape>(&shape)) return bounding_box(poly->points);
+  if (const auto* c = std::get_if<CircleShape>(&shape)) {
+    return {c->center - Vec2{c->radius, c->radius}, c->center + Vec2{c->radius, c->radius}};
+  }
+  const auto& r = std::get<RectangleShape>(shape);
+  return {r.min, r.max};
+}
+
 Ring shape_ring(const Shape& shape, int circle_segments) {
   if (const auto* poly = std::get_if<PolygonShape>(&shape)) return normalized_ccw(poly->points);
   if (const auto* rect = std::get_if<RectangleShape>(&shape)) {

@@ -8,6 +8,7 @@
 namespace cpsm {
 
 void SceneScale::add(Vec2 p) {
+  if (clip) p = {std::clamp(p.x, clip->min.x, clip->max.x), std::clamp(p.y, clip->min.y, clip->max.y)};
   if (empty()) {
     box = {p, p};
   } else {
@@ -18,6 +19,11 @@ void SceneScale::add(Vec2 p) {
 }
 
 void SceneScale::add(const Shape& shape) {
+  if (const auto* poly = std::get_if<PolygonShape>(&shape); poly && poly->points.empty()) return;
+  if (clip) {
+    const Box b = bounding_box(shape);
+    if (b.max.x < clip->min.x || b.min.x > clip->max.x || b.max.y < clip->min.y || b.min.y > clip->max.y) return;
+  }
   if (const auto* poly = std::get_if<PolygonShape>(&shape)) {
     for (const Vec2& p : poly->points) add(p);
   } else if (const auto* c = std::get_if<CircleShape>(&shape)) {
@@ -42,8 +48,17 @@ double SceneScale::tolerance() const {
          limits::kUlpsOfMagnitude * std::numeric_limits<double>::epsilon() * magnitude;
 }
 
+double SceneScale::tolerance(double radius) const {
+  const double relative = radius > 0 ? std::min(extent(), limits::kExtentPerRadius * radius) : extent();
+  return limits::kRelativeTolerance * relative +
+         limits::kUlpsOfMagnitude * std::numeric_limits<double>::epsilon() * magnitude;
+}
+
 SceneScale scene_scale(const Workspace& workspace) {
   SceneScale s;
+  if (workspace.bounds.min.x <= workspace.bounds.max.x && workspace.bounds.min.y <= workspace.bounds.max.y) {
+    s.clip = workspace.bounds;
+  }
   for (const Shape& shape : workspace.obstacles) s.add(shape);
   if (workspace.boundary) {
     for (const Vec2& p : *workspace.boundary) s.add(p);

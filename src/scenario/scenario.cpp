@@ -463,7 +463,7 @@ void validate_with(const Scenario& s, const LineMap* lines) {
       // (the planners' inflation is larger by up to 0.5% of the radius; they step out of it).
       const bool clear = r.radius > 0
                              ? exact.disc_clear(point, point, r.radius,
-                                                std::max(tolerance, limits::kRelativeTolerance * r.radius))
+                                                std::max(scene.tolerance(r.radius), limits::kRelativeTolerance * r.radius))
                              : (points ? *points : points.emplace(s.workspace, 0.0)).point_free(point);
       if (!clear) {
         fail(f + "." + which,

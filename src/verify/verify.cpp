@@ -1,5 +1,6 @@
 #include <cpsm/verify/verify.hpp>
 
+#include <cpsm/geometry/limits.hpp>
 #include <cpsm/io/plan_file.hpp>
 
 #include "closest_approach.hpp"
@@ -598,26 +599,32 @@ std::string obstacle_name(const std::vector<std::size_t>& sources) {
   return fmt::format("obstacles[{}] (touching: one obstacle)", list);
 }
 
-/// The verifier's own measure of a plan's scale (extent of everything in it, largest
-/// coordinate), so that its tolerance follows the scene and not the bounds.
+/// The verifier's own measure of a plan's scale: the extent of everything in it that a robot
+/// inside the bounds can reach (obstacles, boundary, starts, goals, every knot, clipped to the
+/// bounds, where every centre must stay) or its largest radius, and the largest coordinate of
+/// that, so that its tolerance follows the scene, not the bounds nor geometry far outside them.
 std::pair<double, double> plan_scale(const PlanFile& plan) {
+  const Box& bounds = plan.workspace.bounds;
   double lo_x = kInf, lo_y = kInf, hi_x = -kInf, hi_y = -kInf, magnitude = 0, longest = 0;
   auto add = [&](Vec2 p) {
+    p = {std::clamp(p.x, bounds.min.x, bounds.max.x), std::clamp(p.y, bounds.min.y, bounds.max.y)};
     lo_x = std::min(lo_x, p.x);
     lo_y = std::min(lo_y, p.y);
     hi_x = std::max(hi_x, p.x);
     hi_y = std::max(hi_y, p.y);
     magnitude = std::max({magnitude, std::abs(p.x), std::abs(p.y)});
   };
+  auto reachable = [&](const Box& b) {
+    return !(b.max.x < bounds.min.x || b.min.x > bounds.max.x || b.max.y < bounds.min.y || b.min.y > bounds.max.y);
+  };
   for (const Shape& s : plan.workspace.obstacles) {
-    if (const auto* c = std::get_if<CircleShape>(&s)) {
-      add({c->center.x - c->radius, c->center.y - c->radius});
-      add({c->center.x + c->radius, c->center.y + c->radius});
-    } else if (const auto* r = std::get_if<RectangleShape>(&s)) {
-      add(r->min);
-      add(r->max);
+    const Box b = bounding_box(s);
+    if (!reachable(b)) continue;
+    if (const auto* poly = std::get_if<PolygonShape>(&s)) {
+      for (const Vec2& p : poly->points) add(p);
     } else {
-      for (const Vec2& p : std::get<PolygonShape>(s).points) add(p);
+      add(b.min);
+      add(b.max);
     }
   }
   if (plan.workspace.boundary) {
@@ -641,8 +648,9 @@ namespace {
 struct Check {
   const PlanFile& plan;
   const VerifyOptions& options;
-  double tol = 0, depth_eps = 0;
+  double tol = 0, depth_eps = 0;  ///< the scene's (the polygons' union)
   VerifyReport& report;
+  std::vector<double> robot_tol = {};  ///< per robot: the scene's, at most a part of its radius
 
   void add(Violation v) {
     if (report.violations.size() < options.max_violations) report.violations.push_back(std::move(v));
@@ -650,6 +658,7 @@ struct Check {
 
   /// Start, goal, bounds, speed and acceleration of robot i's trajectory.
   void motion(std::size_t i) {
+    const double tol = robot_tol[i];
     const Box& bounds = plan.workspace.bounds;
     const PlanRobot& r = plan.robots[i];
     const Trajectory& k = r.trajectory;
@@ -748,6 +757,7 @@ struct Check {
   /// Robot i against the obstacles and the boundary, segment by segment, by signed distance
   /// (negative inside).
   void obstacles(std::size_t i, const Obstacles& o) {
+    const double tol = robot_tol[i], depth_eps = tol / 8;
     const PlanRobot& r = plan.robots[i];
     const Trajectory& k = r.trajectory;
     const auto& circles = o.circles;
@@ -863,7 +873,7 @@ struct Check {
         report.closest_pair = PairGap{i, j, gap, t};
       }
       if (options.all_pairs) report.pair_gaps.push_back(PairGap{i, j, gap, t});
-      if (gap < -tol) {
+      if (gap < -std::max(robot_tol[i], robot_tol[j])) {
         const Vec2 where = Motion{&plan.robots[i].trajectory}.at(t);
         add({ViolationKind::kRobotOverlap, {plan.robots[i].name, plan.robots[j].name}, t, where, -gap,
              fmt::format("{} and {} overlap by {:.6g} at t={:.6g} near ({:.6g}, {:.6g})",
@@ -969,9 +979,15 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     return report;
   }
   const auto [extent, magnitude] = plan_scale(plan);
-  check.tol = options.tolerance * extent + 16 * std::numeric_limits<double>::epsilon() * magnitude;
+  const double rounding = 16 * std::numeric_limits<double>::epsilon() * magnitude;
+  check.tol = options.tolerance * extent + rounding;
   check.depth_eps = check.tol / 8;
   report.tolerance = check.tol;
+  for (const PlanRobot& r : plan.robots) {
+    // A robot's slack follows the robot: never more than a part of its radius (limits.hpp).
+    const double own = r.radius > 0 ? std::min(extent, limits::kExtentPerRadius * r.radius) : extent;
+    check.robot_tol.push_back(options.tolerance * own + rounding);
+  }
   const Check::Obstacles obstacles = check.obstacles_of();
   for (std::size_t i = 0; i < plan.robots.size(); ++i) {
     check.motion(i);

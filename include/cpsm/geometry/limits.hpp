@@ -51,6 +51,9 @@ inline constexpr double kMaxPictureWidth = 20000.0;
 /// largest coordinate (16 units in the last place). Used by the planners' geometry; the
 /// verifier states its own (the same formula, computed from the plan alone).
 inline constexpr double kRelativeTolerance = 1e-9;
+/// ... where the extent counts at most this many radii of the robot concerned (for radius > 0):
+/// a robot's slack is at most 1e-6 of its radius plus rounding, whatever else the scene holds.
+inline constexpr double kExtentPerRadius = 1000;
 inline constexpr double kUlpsOfMagnitude = 16;
 
 /// A count from a double, clamped to [lo, hi] before the conversion (converting a double out

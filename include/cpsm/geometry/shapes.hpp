@@ -35,6 +35,8 @@ Ring normalized_ccw(Ring ring);
 enum class Side { kOutside, kBoundary, kInside };
 Side locate(Vec2 p, const Ring& ring, double tolerance);
 Box bounding_box(const Ring& ring);
+/// The box around a shape (a circle's, not its polygon's).
+Box bounding_box(const Shape& shape);
 
 /// The shape as a counter-clockwise ring. Circles become the regular polygon with
 /// `circle_segments` sides circumscribed about the circle (so the ring contains the circle).

@@ -34,8 +34,11 @@ struct Violation {
 struct VerifyOptions {
   /// Slack for rounding, relative to the scene's extent: the absolute tolerance is
   /// tolerance * extent + 16 * DBL_EPSILON * magnitude, where the extent is the larger side of
-  /// the box around everything in the plan (obstacles, boundary, starts, goals, every knot; not
-  /// the bounds) or the largest radius if larger, and the magnitude is its largest coordinate.
+  /// the box around everything in the plan that a robot inside the bounds can reach (obstacles,
+  /// boundary, starts, goals, every knot, clipped to the bounds; not the bounds themselves) or
+  /// the largest radius if larger, and the magnitude is its largest coordinate. For a robot of
+  /// radius r > 0 the extent counts at most limits::kExtentPerRadius * r (its slack is at most
+  /// 1e-5 of its radius plus rounding); a pair takes the larger of its two robots' slacks.
   /// Overlaps, penetrations, bound and speed excesses up to it are taken as rounding. The
   /// default is ten times the planners' own slack for "touching" (limits::kRelativeTolerance),
   /// so that a path that touches an obstacle passes and nothing measurably deeper does.
@@ -68,7 +71,7 @@ struct VerifyReport {
   double min_boundary_clearance = 0.0;       ///< +inf without a boundary
   std::vector<double> arrival;               ///< last-knot time per robot
   double makespan = 0.0;
-  double tolerance = 0.0;                    ///< the absolute tolerance used (VerifyOptions)
+  double tolerance = 0.0;                    ///< the scene's absolute tolerance (VerifyOptions; a robot's may be less)
 };
 
 VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options = {});
