@@ -9,6 +9,7 @@
 #include <limits>
 #include <optional>
 #include <utility>
+#include <vector>
 
 namespace cpsm::detail {
 
@@ -135,6 +136,83 @@ inline std::optional<Interval> unsafe_departures(const Piece& q, const Segment& 
   }
   if (lo > hi) return std::nullopt;
   return Interval{s.t0 + lo, s.t0 + hi};
+}
+
+/// The paper's safe time ST (Definition 8) as docs/FORMATS.md states it: two robots pass a point
+/// their centres' paths share at least ST apart. `tol` is the distance within which two paths
+/// count as sharing a point (the planner's pad: more than the verifier's slack).
+
+/// The parameter in [0, 1] of the point of [a, b] nearest q.
+inline double nearest_param(Vec2 a, Vec2 b, Vec2 q) {
+  const Vec2 d = b - a;
+  const double l2 = dot(d, d);
+  return l2 > 0 ? std::clamp(dot(q - a, d) / l2, 0.0, 1.0) : 0.0;
+}
+
+/// The times at which s's centre is at its path's point nearest x, where that is within `tol`
+/// of x: one time for a moving segment, its whole span for a resting one.
+inline std::optional<Interval> passing_times(const Segment& s, Vec2 x, double tol) {
+  if (!(dot(s.v, s.v) > 0)) {
+    if (norm(s.p0 - x) > tol) return std::nullopt;
+    return Interval{s.t0, s.t1};
+  }
+  const Vec2 p1 = s.p0 + s.v * (s.t1 - s.t0);
+  const double w = nearest_param(s.p0, p1, x);
+  if (norm(s.p0 + (p1 - s.p0) * w - x) > tol) return std::nullopt;
+  const double t = s.t0 + (s.t1 - s.t0) * w;
+  return Interval{t, t};
+}
+
+/// ST at a point: the times at which a robot may not be at p, because s passes p (or rests
+/// there) less than st before or after.
+inline std::optional<Interval> safe_time_at(Vec2 p, const Segment& s, double st, double tol) {
+  const auto times = passing_times(s, p, tol);
+  if (!times) return std::nullopt;
+  return Interval{times->first - st, times->second + st};
+}
+
+/// The points of [a, b] where it may share a point with the path from c to d: its ends, the
+/// projections of c and d, and where the lines cross (a shared stretch has its ends among these).
+inline std::vector<double> shared_point_candidates(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  std::vector<double> u{0.0, 1.0, nearest_param(a, b, c), nearest_param(a, b, d)};
+  const Vec2 r = b - a, s = d - c;
+  const double cross_rs = r.x * s.y - r.y * s.x;
+  if (std::abs(cross_rs) > 1e-12 * norm(r) * norm(s)) {
+    const Vec2 e = c - a;
+    u.push_back(std::clamp((e.x * s.y - e.y * s.x) / cross_rs, 0.0, 1.0));
+  }
+  return u;
+}
+
+/// ST along a piece of a move: the departure times at which the piece and s pass a point they
+/// share less than st apart. The difference of their times is linear along a shared stretch, so
+/// the extreme departures come from the candidate points.
+inline std::optional<Interval> safe_time_departures(const Piece& q, const Segment& s, double st, double tol) {
+  const Vec2 b = q.pa + q.v * (q.tb - q.ta);
+  const Vec2 c = s.p0, d = dot(s.v, s.v) > 0 ? s.p0 + s.v * (s.t1 - s.t0) : s.p0;
+  double lo = kForever, hi = -kForever;
+  for (const double u : shared_point_candidates(q.pa, b, c, d)) {
+    const Vec2 x = q.pa + (b - q.pa) * u;
+    const auto times = passing_times(s, x, tol);
+    if (!times) continue;
+    const double sigma = q.ta + (q.tb - q.ta) * u;  // the piece is at x this long after departing
+    lo = std::min(lo, times->first - sigma - st);
+    hi = std::max(hi, times->second - sigma + st);
+  }
+  if (lo > hi) return std::nullopt;
+  return Interval{lo, hi};
+}
+
+/// Whether the two segments pass a point their paths share less than st apart.
+inline bool segments_miss_safe_time(const Segment& a, const Segment& b, double st, double tol) {
+  const bool a_moves = dot(a.v, a.v) > 0;
+  if (!a_moves) {
+    const auto iv = safe_time_at(a.p0, b, st, tol);
+    return iv && iv->first < a.t1 && a.t0 < iv->second;
+  }
+  const Piece piece{0.0, a.t1 - a.t0, a.p0, a.v};
+  const auto departures = safe_time_departures(piece, b, st, tol);
+  return departures && departures->first < a.t0 && a.t0 < departures->second;
 }
 
 }  // namespace cpsm::detail

@@ -30,6 +30,7 @@ void SpaceTimeParams::validate() const {
   if (lns_stall < 1) throw std::invalid_argument("SpaceTimeParams.lns_stall must be >= 1");
   if (repair_stall < 0) throw std::invalid_argument("SpaceTimeParams.repair_stall must be >= 0");
   if (!(lns_target >= 0)) throw std::invalid_argument("SpaceTimeParams.lns_target must be >= 0");
+  if (!(safe_time >= 0 && std::isfinite(safe_time))) throw std::invalid_argument("SpaceTimeParams.safe_time must be finite and >= 0");
   if (neighbourhood < 1) throw std::invalid_argument("SpaceTimeParams.neighbourhood must be >= 1");
   if (max_expansions < 1000) throw std::invalid_argument("SpaceTimeParams.max_expansions must be >= 1000");
   if (ramp_slices < 1) throw std::invalid_argument("SpaceTimeParams.ramp_slices must be >= 1");
@@ -529,13 +530,15 @@ class Planner {
       const Vec2 p1 = std::isfinite(a.t1) ? a.p0 + a.v * (a.t1 - a.t0) : a.p0;
       const double r = radius + pad_;
       const Box box{{std::min(a.p0.x, p1.x) - r, std::min(a.p0.y, p1.y) - r}, {std::max(a.p0.x, p1.x) + r, std::max(a.p0.y, p1.y) + r}};
+      const double st = params_.safe_time;
       reservations_.query(box, ignore_, [&](const Segment& b) {
         if (ignore_[b.robot]) return;
-        if (detail::segments_meet(a, b, radius + b.radius + 0.5 * pad_)) {
+        if (detail::segments_meet(a, b, radius + b.radius + 0.5 * pad_) ||
+            (st > 0 && detail::segments_miss_safe_time(a, b, st, pad_))) {
           out.push_back(b.robot);
           ignore_[b.robot] = 1;  // counted once
         }
-      }, a.t0, a.t1);
+      }, a.t0 - st, a.t1 + st);
     }
     std::sort(out.begin(), out.end());
     return out;
@@ -586,10 +589,14 @@ class Planner {
     const double h = info.graph.to_goal[v] / info.limits.max_speed;
     const double reach_from =
         params_.lookup_window > 0 && horizon_ > -kInf ? horizon_ - h - 1e-6 * (1 + std::abs(horizon_) + h) : -kInf;
+    const double st = params_.safe_time;
     reservations_.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, ignore_, [&](const Segment& s) {
       if (resting_ignored(s)) return;
       if (auto iv = unsafe_at(p, s, info.radius + s.radius + pad_)) unsafe.push_back(*iv);
-    }, reach_from);
+      if (st > 0) {
+        if (auto iv = detail::safe_time_at(p, s, st, pad_)) unsafe.push_back(*iv);
+      }
+    }, reach_from - st);
     merge(unsafe);
     double from = 0;
     for (const Interval& u : unsafe) {
@@ -681,10 +688,14 @@ class Planner {
     for (const Piece& p : m.pieces) {
       const Vec2 a = p.pa, b = p.pa + p.v * (p.tb - p.ta);
       const Box box{{std::min(a.x, b.x) - r, std::min(a.y, b.y) - r}, {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r}};
+      const double st = params_.safe_time;
       reservations_.query(box, ignore_, [&](const Segment& seg) {
         if (resting_ignored(seg)) return;
         if (auto iv = unsafe_departures(p, seg, info.radius + seg.radius + pad_)) f(*iv, seg.robot);
-      }, from + p.ta, to + p.tb);
+        if (st > 0) {
+          if (auto iv = detail::safe_time_departures(p, seg, st, pad_)) f(*iv, seg.robot);
+        }
+      }, from + p.ta - st, to + p.tb + st);
     }
   }
 
@@ -766,9 +777,13 @@ class Planner {
     const Vec2 p = info.graph.point(v);
     std::vector<std::pair<Interval, std::uint32_t>> unsafe;
     const double r = info.radius + pad_;
+    const double st = params_.safe_time;
     reservations_.query(Box{{p.x - r, p.y - r}, {p.x + r, p.y + r}}, ignore_, [&](const Segment& s) {
       if (auto iv = unsafe_at(p, s, info.radius + s.radius + pad_)) {
         if (iv->second >= 0) unsafe.push_back({*iv, s.robot});
+      }
+      if (st > 0) {
+        if (auto iv = detail::safe_time_at(p, s, st, pad_); iv && iv->second >= 0) unsafe.push_back({*iv, s.robot});
       }
     });
     std::sort(unsafe.begin(), unsafe.end());
@@ -1184,7 +1199,7 @@ SpaceTimeResult plan_space_time(const Scenario& scenario, const Environments& en
   // arrival times is lower.
   std::optional<lattice::Result> grid;
   bool lattice_cut = false;
-  if (!initial && params.lattice && n > 1) {
+  if (!initial && params.lattice && n > 1 && !(params.safe_time > 0)) {
     const auto t_lattice = std::chrono::steady_clock::now();
     // The lattice planner plans on one core; the roadmaps' environments are built on the
     // others meanwhile (on a 128 x 128 maze 0.13 s, which a limit of 1 s cannot spare), unless

@@ -912,7 +912,7 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
   // maze), where the lattice planner plans first in the space-time planner and needs no routes;
   // auto goes there first where the walls closed the loops.
   bool maze = false;
-  if ((routes_only || choosing) && options.space_time.lattice && n > 1) {
+  if ((routes_only || choosing) && options.space_time.lattice && !(options.space_time.safe_time > 0) && n > 1) {
     const lattice::Survey survey = lattice::survey(scenario, {}, all.within(0.25 * options.time_limit));
     maze = routes_only ? survey.few_loops : survey.walled_maze;
   }
@@ -1042,8 +1042,11 @@ void finish(const Scenario& scenario, const SolveOptions& options, SolveResult& 
 
 }  // namespace
 
-SolveResult solve(const Scenario& scenario, const SolveOptions& options) {
-  options.validate();
+SolveResult solve(const Scenario& scenario, const SolveOptions& asked) {
+  asked.validate();
+  // The safe time holds for every method: the space-time planners keep it too.
+  SolveOptions options = asked;
+  options.space_time.safe_time = options.schedule.safe_time.value_or(0.0);
   SolveResult result;
   run_pipeline(scenario, options, result);
   if (result.status == SolveStatus::kSolved) {

@@ -4,6 +4,7 @@
 #include <cpsm/io/plan_file.hpp>
 
 #include "closest_approach.hpp"
+#include "safe_time.hpp"
 
 // Boost.Geometry's union trips GCC 12's -Wmaybe-uninitialized inside its own headers.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -34,6 +35,7 @@ const char* to_string(ViolationKind kind) {
     case ViolationKind::kAcceleration: return "acceleration";
     case ViolationKind::kStart: return "start";
     case ViolationKind::kGoal: return "goal";
+    case ViolationKind::kSafeTime: return "safe_time";
   }
   return "?";
 }
@@ -651,6 +653,7 @@ struct Check {
   double tol = 0, depth_eps = 0;  ///< the scene's (the polygons' union)
   VerifyReport& report;
   std::vector<double> robot_tol = {};  ///< per robot: the scene's, at most a part of its radius
+  double rounding = 0;                 ///< the rounding of the plan's largest coordinate
 
   void add(Violation v) {
     if (report.violations.size() < options.max_violations) report.violations.push_back(std::move(v));
@@ -843,6 +846,20 @@ struct Check {
   }
   }
 
+  /// The plan's safe time (the paper's ST) at every point two robots' paths share.
+  void safe_time(double st) {
+    // Points are shared where the paths meet up to rounding: a robot that waits a hair before
+    // a crossing is not on the other's path (the safe time holds at the crossing itself).
+    const std::vector<double> shared(plan.robots.size(), 4 * rounding);
+    for (const detail::SafeTimeMiss& m : detail::safe_time_misses(plan, st, shared)) {
+      add({ViolationKind::kSafeTime, {plan.robots[m.a].name, plan.robots[m.b].name}, std::min(m.first, m.second),
+           m.where, st - m.gap,
+           fmt::format("{} and {} pass ({:.6g}, {:.6g}) {:.6g} apart (at t={:.6g} and t={:.6g}), less than the safe "
+                       "time {:.6g}",
+                       plan.robots[m.a].name, plan.robots[m.b].name, m.where.x, m.where.y, m.gap, m.first, m.second, st)});
+    }
+  }
+
   /// Every pair of robots: exact closest approach; pairs whose swept boxes are far apart are
   /// only bounded.
   void pairs() {
@@ -954,6 +971,7 @@ const Violation* VerifyReport::first_impossible() const {
       case ViolationKind::kRobotOverlap:
       case ViolationKind::kObstacle:
       case ViolationKind::kBoundary:
+      case ViolationKind::kSafeTime:
         continue;
       default:
         return &v;
@@ -980,6 +998,7 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
   }
   const auto [extent, magnitude] = plan_scale(plan);
   const double rounding = 16 * std::numeric_limits<double>::epsilon() * magnitude;
+  check.rounding = rounding;
   check.tol = options.tolerance * extent + rounding;
   check.depth_eps = check.tol / 8;
   report.tolerance = check.tol;
@@ -994,6 +1013,7 @@ VerifyReport verify_plan(const PlanFile& plan, const VerifyOptions& options) {
     check.obstacles(i, obstacles);
   }
   check.pairs();
+  if (plan.safe_time && *plan.safe_time > 0) check.safe_time(*plan.safe_time);
   std::sort(report.pair_gaps.begin(), report.pair_gaps.end(),
             [](const PairGap& a, const PairGap& b) { return a.a < b.a || (a.a == b.a && a.b < b.b); });
   std::stable_sort(report.violations.begin(), report.violations.end(),

@@ -56,6 +56,10 @@ namespace cpsm {
 
 struct SpaceTimeParams {
   RoadmapParams roadmap;
+  /// The paper's safe time ST (>= 0, 0: none): two robots pass a point their paths share at
+  /// least this far apart in time (docs/FORMATS.md), besides the discs kept apart. With ST > 0
+  /// the lattice planner, which counts in steps of the lattice, is not used.
+  double safe_time = 0;
   /// Times prioritized planning starts again (the robot that failed first) before giving up, >= 0.
   /// Used only without `repair_collisions`.
   int restarts = 8;

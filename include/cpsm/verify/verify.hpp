@@ -19,6 +19,7 @@ enum class ViolationKind {
   kAcceleration,   ///< speed changes faster than max_accel
   kStart,          ///< the first knot is not the start
   kGoal,           ///< the last knot is not the goal
+  kSafeTime,       ///< two robots pass a point their paths share less than the plan's safe_time apart
 };
 const char* to_string(ViolationKind kind);
 
