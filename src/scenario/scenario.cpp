@@ -668,6 +668,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   }
   try {
     // YAML::Load, not LoadAll: yaml-cpp 0.7's LoadAll loops for ever on some malformed input.
+    detail::precount(text, source);
     root = YAML::Load(text);
     if ((!root.IsDefined() || root.IsNull()) && has_content(text)) {
       throw ScenarioError(source, "", 1, "expected a mapping with bounds, obstacles and robots");

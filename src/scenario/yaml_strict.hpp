@@ -42,4 +42,9 @@ inline void reject_duplicate_keys(const YAML::Node& node, const std::string& fie
 /// A quoted scalar ("10") is a string, in YAML as in JSON: not a number.
 inline bool quoted(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "?"; }
 
+/// Before the node tree is built: refuses (ScenarioError with the field and line) more robots or
+/// obstacle vertices than limits.hpp accepts, nesting deeper than kMaxYamlNesting and YAML
+/// aliases, from the parser's events alone (memory independent of the file's size).
+void precount(const std::string& text, const std::string& source);
+
 }  // namespace cpsm::detail
