@@ -1,13 +1,18 @@
 // Property target: small random scenes (rectangles, circles, convex polygons, radii from 0,
 // speeds, acceleration limits, bounds) at random scales and offsets are solved as `cpsm solve`
-// does. Every refusal must have a reason; every plan that would be written (it passed the
-// verifier) must also pass an independent sampled check.
+// does, composed with what breaks tolerances and planners: a speck far outside the bounds (1e4
+// to 1e9 away), robots already at their goals, a wall whose door is within a part in a million
+// of the first robot's diameter. Every refusal must have a reason; every plan that would be
+// written (it passed the verifier) must also pass an independent sampled check; the far speck
+// changes no plan.
 #include <cpsm/plan/assemble.hpp>
 #include <cpsm/solve.hpp>
 #include <cpsm/verify/verify.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "bytes.hpp"
 #include "sampled_check.hpp"
@@ -41,6 +46,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   }
+  if (in.range(0, 3) == 0) {
+    // A wall across x = 50 with a door as wide as the first robot, within a part in 1e6 or 1e3.
+    const double widths[] = {1 - 1e-6, 1 + 1e-6, 1 - 1e-3, 1 + 1e-3};
+    const double door = 2 * in.real(0.1, 5) * scale * widths[in.range(0, 3)];
+    const Vec2 low = at(49, 0), high = at(51, 100);
+    const double mid = 0.5 * (low.y + high.y);
+    s.workspace.obstacles.push_back(RectangleShape{low, {high.x, mid - 0.5 * door}});
+    s.workspace.obstacles.push_back(RectangleShape{{low.x, mid + 0.5 * door}, high});
+  }
   const int robots = in.range(1, 3);
   for (int i = 0; i < robots; ++i) {
     Robot r;
@@ -50,7 +64,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     r.radius = in.range(0, 2) == 0 ? 0.0 : in.real(0.1, 5) * scale;
     r.max_speed = in.real(0.5, 2) * scale;
     if (in.range(0, 3) == 0) r.max_accel = in.real(0.2, 2) * scale;
+    if (in.range(0, 4) == 0) r.goal = r.start;  // already there
     s.robots.push_back(r);
+  }
+  std::optional<Scenario> without_speck;
+  if (in.range(0, 2) == 0) {
+    without_speck = s;
+    const double away = std::pow(10.0, in.range(4, 9));
+    const Vec2 far = Vec2{in.range(0, 1) ? away : -away, in.range(0, 1) ? away : 0.5 * (s.workspace.bounds.min.y + s.workspace.bounds.max.y)};
+    const Vec2 centre{std::clamp(far.x, -9.9e8, 9.9e8), std::clamp(far.y, -9.9e8, 9.9e8)};
+    if (!s.workspace.bounds.contains(centre)) s.workspace.obstacles.push_back(CircleShape{centre, 0.5 * scale});
   }
   try {
     validate(s);
@@ -72,6 +95,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // taken for a hang, and one that overruns it is.
   options.time_limit = 5;
   const SolveResult solved = solve(s, options);
+  if (without_speck) {
+    // Geometry no robot can reach changes nothing (where neither run was cut by the clock).
+    const SolveResult plain = solve(*without_speck, options);
+    auto cut = [](const SolveResult& r) {
+      if (r.status == SolveStatus::kTimeout) return true;
+      for (const PhaseReport& p : r.phases) {
+        if (p.cut) return true;
+      }
+      return false;
+    };
+    if (!cut(solved) && !cut(plain)) {
+      if (plain.status != solved.status) fuzz::defect("a speck far outside the bounds changed the outcome");
+      if (plain.plan && solved.plan) {
+        for (std::size_t i = 0; i < plain.plan->robots.size(); ++i) {
+          const Trajectory &a = plain.plan->robots[i].trajectory, &b = solved.plan->robots[i].trajectory;
+          const bool same = a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const Knot& x, const Knot& y) {
+                              return x.t == y.t && x.p == y.p;
+                            });
+          if (!same) {
+            fuzz::defect("a speck far outside the bounds changed a trajectory");
+          }
+        }
+      }
+    }
+  }
   if (solved.status == SolveStatus::kNoPath) {
     bool named = false;
     for (const RobotPath& p : solved.paths) named = named || !has_path(p.status);
