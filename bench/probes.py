@@ -10,6 +10,10 @@ command line names one instance for ever:
   probes.py triangles K [ROBOTS]    K long thin triangles (slivers) at random, overlapping
   probes.py crossing N              N robots crossing an open square map (starts and goals on
                                     a ring, each to the far side)
+  probes.py zigzag V                one zig-zag polygon of V vertices (sharp teeth both ways)
+  probes.py corners K               K squares touching at their corners (a checkerboard)
+  probes.py shallow K               K long thin triangles crossing each other at shallow angles
+  probes.py random256 ROBOTS [SEED] a 256 x 256 grid, 10% of the cells blocked at random
   probes.py room|maze|random|warehouse ROBOTS [SEED]
         the standard MAPF families (Stern et al., "Multi-Agent Pathfinding: Definitions,
         Variants, and Benchmarks", SoCS 2019) as polygon maps: blocked cells merged into
@@ -117,6 +121,40 @@ def crossing(n):
     emit((0, 0, size, size), [], robots)
 
 
+def zigzag(v, count=5):
+    """A saw blade across the map: V vertices, teeth 200 deep and 1800 / V wide."""
+    teeth = max(2, v - 2)
+    pts = [(50 + 900.0 * k / (teeth - 1), 500 + (100 if k % 2 else -100)) for k in range(teeth)]
+    pts += [(950, 300), (50, 300)][: max(0, v - teeth)]
+    emit((0, 0, 1000, 1000), [poly(pts)], edge_robots(count))
+
+
+def corners(k, count=5):
+    """K unit squares of a checkerboard: each touches four others at its corners only."""
+    side = math.ceil(math.sqrt(2 * k))
+    cell = 800.0 / side
+    obstacles = []
+    for n in range(side * side):
+        i, j = n % side, n // side
+        if (i + j) % 2 or len(obstacles) >= k:
+            continue
+        obstacles.append(rect(100 + i * cell, 100 + j * cell, 100 + (i + 1) * cell, 100 + (j + 1) * cell))
+    emit((0, 0, 1000, 1000), obstacles, edge_robots(count, radius=0.2))
+
+
+def shallow(k, count=5, seed=1):
+    """K slivers 300 long and 0.5 wide, all within 2 degrees of the same direction."""
+    rng = random.Random(seed)
+    obstacles = []
+    for _ in range(k):
+        cx, cy = rng.uniform(200, 800), rng.uniform(100, 900)
+        a = rng.uniform(-math.radians(2), math.radians(2))
+        dx, dy = math.cos(a) * 150, math.sin(a) * 150
+        nx, ny = -math.sin(a) * 0.25, math.cos(a) * 0.25
+        obstacles.append(poly([(cx - dx, cy - dy), (cx + dx + nx, cy + dy + ny), (cx + dx - nx, cy + dy - ny)]))
+    emit((0, 0, 1000, 1000), obstacles, edge_robots(count, radius=0.2))
+
+
 # --- grid maps -------------------------------------------------------------------------------
 
 def room_grid():
@@ -175,6 +213,18 @@ def random_grid():
             return g
 
 
+def random256_grid():
+    n = 256
+    rng = random.Random(17)
+    g = [[1 if rng.random() < 0.10 else 0 for _ in range(n)] for _ in range(n)]
+    free = [(x, y) for y in range(n) for x in range(n) if not g[y][x]]
+    part = component(g, free[0])
+    for x, y in free:
+        if (x, y) not in part:
+            g[y][x] = 1
+    return g
+
+
 def warehouse_grid():
     cols, rows, shelf, aisle = 20, 40, 10, 2
     w, h = cols * (shelf + aisle) + aisle, rows * (1 + aisle) + aisle
@@ -224,7 +274,8 @@ def rectangles(g):
 
 
 def grid_scenario(kind, robots, seed, distinct=False):
-    g = {"room": room_grid, "maze": maze_grid, "random": random_grid, "warehouse": warehouse_grid}[kind]()
+    g = {"room": room_grid, "maze": maze_grid, "random": random_grid, "warehouse": warehouse_grid,
+         "random256": random256_grid}[kind]()
     h, w = len(g), len(g[0])
     # Grid row y is drawn with y up; the map's cells are unit squares.
     obstacles = [rect(x0, y0, x1, y1) for x0, y0, x1, y1 in rectangles(g)]
@@ -256,7 +307,13 @@ def main(argv):
         triangles(*args)
     elif kind == "crossing":
         crossing(*args)
-    elif kind in ("room", "maze", "random", "warehouse"):
+    elif kind == "zigzag":
+        zigzag(*args)
+    elif kind == "corners":
+        corners(*args)
+    elif kind == "shallow":
+        shallow(*args)
+    elif kind in ("room", "maze", "random", "warehouse", "random256"):
         grid_scenario(kind, args[0], args[1] if len(args) > 1 else 1, distinct)
     else:
         sys.exit(f"unknown probe {kind}\n{__doc__}")

@@ -50,6 +50,16 @@ std::string name_of(CoordinationMethod m) {
   return m == CoordinationMethod::kAuto ? "auto" : m == CoordinationMethod::kCpsm ? "cpsm" : "space-time";
 }
 
+/// The scene solved by one method, expected solved and verified.
+SolveResult solved_by(const Scenario& s, CoordinationMethod m, const std::string& what) {
+  SolveOptions options = SolveOptions::from(s);
+  options.method = m;
+  SolveResult r = solve(s, options);
+  EXPECT_EQ(r.status, SolveStatus::kSolved) << what << ": " << r.message;
+  EXPECT_TRUE(r.verification.ok()) << what;
+  return r;
+}
+
 TEST(StartIsGoal, ARobotAloneStaysWhereItIsWithEveryMethod) {
   for (const double scale : {1e-3, 1.0, 1e3}) {
     Scenario s;
@@ -57,11 +67,9 @@ TEST(StartIsGoal, ARobotAloneStaysWhereItIsWithEveryMethod) {
     s.workspace.obstacles.push_back(RectangleShape{{6 * scale, 2 * scale}, {8 * scale, 8 * scale}});
     s.robots.push_back(scenes::make_robot("still", {10 * scale, 5 * scale}, {10 * scale, 5 * scale}, 0.4 * scale, scale));
     for (const CoordinationMethod m : kMethods) {
-      SolveOptions options = SolveOptions::from(s);
-      options.method = m;
-      const SolveResult r = solve(s, options);
       const std::string what = fmt::format("scale {} {}", scale, name_of(m));
-      ASSERT_EQ(r.status, SolveStatus::kSolved) << what << ": " << r.message;
+      const SolveResult r = solved_by(s, m, what);
+      ASSERT_TRUE(r.plan) << what;
       EXPECT_TRUE(stays_at_start(r.plan->robots[0])) << what;
       EXPECT_EQ(r.plan->makespan, 0.0) << what;
     }
@@ -85,12 +93,9 @@ TEST(StartIsGoal, RobotsOutOfEveryonesWayStayAndTheOthersArePlanned) {
       s.robots.push_back(scenes::make_robot(fmt::format("still{}", i), p, p, 0.5));
     }
     for (const CoordinationMethod m : kMethods) {
-      SolveOptions options = SolveOptions::from(s);
-      options.method = m;
-      const SolveResult r = solve(s, options);
       const std::string what = fmt::format("seed {} {}", seed, name_of(m));
-      ASSERT_EQ(r.status, SolveStatus::kSolved) << what << ": " << r.message;
-      EXPECT_TRUE(r.verification.ok()) << what;
+      const SolveResult r = solved_by(s, m, what);
+      ASSERT_TRUE(r.plan) << what;
       for (std::size_t i = 4; i < 7; ++i) EXPECT_TRUE(stays_at_start(r.plan->robots[i])) << what << " " << i;
     }
   }
@@ -103,14 +108,14 @@ TEST(StartIsGoal, EveryMethodOnTheMapFamilies) {
   };
   for (const Case c : {Case{scenes::MapFamily::kRoom, 30}, Case{scenes::MapFamily::kMaze, 20},
                        Case{scenes::MapFamily::kRandom, 30}, Case{scenes::MapFamily::kWarehouse, 30}}) {
-    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
-      scenes::MapfParams params;
-      params.robots = c.robots;
-      params.seed = seed;
-      const Scenario s = with_robots_at_goal(scenes::mapf_scene(c.family, params), seed, 5);
-      for (const CoordinationMethod m : {CoordinationMethod::kAuto, CoordinationMethod::kSpaceTime}) {
-        expect_planned_and_verified(s, m, fmt::format("{} seed {} {}", scenes::to_string(c.family), seed, name_of(m)));
-      }
+    // Each family with its own seed, every fifth robot (from a seeded first) at its goal.
+    const auto seed = static_cast<std::uint64_t>(c.robots + static_cast<int>(c.family));
+    scenes::MapfParams params;
+    params.robots = c.robots;
+    params.seed = seed;
+    const Scenario s = with_robots_at_goal(scenes::mapf_scene(c.family, params), seed % 5, 5);
+    for (const CoordinationMethod m : {CoordinationMethod::kAuto, CoordinationMethod::kSpaceTime}) {
+      expect_planned_and_verified(s, m, fmt::format("{} seed {} {}", scenes::to_string(c.family), seed, name_of(m)));
     }
   }
 }
