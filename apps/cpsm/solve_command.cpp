@@ -304,6 +304,7 @@ int run_solve(const SolveArgs& args) {
     return fail_input(e.what());
   }
   Scenario scenario;
+  const auto t_read = std::chrono::steady_clock::now();
   try {
     scenario = read_scenario(args.scenario, args.scen);
     outputs.add_inputs(scenario.input_files);  // the map and its image are inputs too
@@ -312,6 +313,7 @@ int run_solve(const SolveArgs& args) {
   } catch (const OutputError& e) {
     return fail_input(e.what());
   }
+  const double read_seconds = seconds_since(t_read);
   // The scenario's settings with the command line's on top; the library checks the ranges.
   SolveOverrides overrides;
   if (!args.planner.empty()) overrides.planner = planner_method_from_string(args.planner);
@@ -338,6 +340,8 @@ int run_solve(const SolveArgs& args) {
   const SolveResult solved = solve(scenario, solve_options);
   const double seconds = seconds_since(t0);
   Json summary = summary_json(args, scenario, solved, seconds, solve_options.time_limit);
+  // Reading and checking the input comes before the limit's clock: reported on its own.
+  summary["phases"].insert(summary["phases"].begin(), phase_json({"reading", read_seconds, 1, 1, false}));
   if (solved.status != SolveStatus::kSolved) {
     bar.finish();
     print_summary(args, scenario, solve_options.planner.method, solved, summary);

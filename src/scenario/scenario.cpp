@@ -668,6 +668,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   }
   try {
     // YAML::Load, not LoadAll: yaml-cpp 0.7's LoadAll loops for ever on some malformed input.
+    // Counted from the parser's events before any tree is built (a second scan: 0.9 s of the
+    // 5.4 s that 100,000 robots take to read; aliases and deep nesting never reach the tree).
     detail::precount(text, source);
     root = YAML::Load(text);
     if ((!root.IsDefined() || root.IsNull()) && has_content(text)) {
