@@ -17,14 +17,24 @@
 #include "bytes.hpp"
 #include "sampled_check.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace cpsm;
-  fuzz::Bytes in(data, size);
+namespace {
+
+using namespace cpsm;
+
+/// A random scene from the bytes, and where it has a far speck, the same scene without it.
+struct Composed {
+  Scenario scene;
+  std::optional<Scenario> without_speck;
+  double scale = 1;
+};
+
+Composed compose(fuzz::Bytes& in) {
   const double scale = std::pow(10.0, in.range(-3, 4));
   const double shifts[] = {0.0, 1e6, -1e6, 12345.678};
   const Vec2 shift{shifts[in.range(0, 3)], shifts[in.range(0, 3)]};
   auto at = [&](double x, double y) { return Vec2{x, y} * scale + shift; };
-  Scenario s;
+  Composed out;
+  Scenario& s = out.scene;
   s.source = "fuzz.yaml";
   const double margin = in.range(0, 2) == 0 ? 1000.0 : 0.0;
   s.workspace.bounds = {at(-margin, -margin), at(100 + margin, 100 + margin)};
@@ -67,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (in.range(0, 4) == 0) r.goal = r.start;  // already there
     s.robots.push_back(r);
   }
-  std::optional<Scenario> without_speck;
+  std::optional<Scenario>& without_speck = out.without_speck;
   if (in.range(0, 2) == 0) {
     without_speck = s;
     const double away = std::pow(10.0, in.range(4, 9));
@@ -75,12 +85,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Vec2 centre{std::clamp(far.x, -9.9e8, 9.9e8), std::clamp(far.y, -9.9e8, 9.9e8)};
     if (!s.workspace.bounds.contains(centre)) s.workspace.obstacles.push_back(CircleShape{centre, 0.5 * scale});
   }
-  try {
-    validate(s);
-  } catch (const ScenarioError& e) {
-    if (e.message().empty()) fuzz::defect("a refusal without a reason");
-    return 0;
-  }
+  out.scale = scale;
+  return out;
+}
+
+/// The solve's options for fuzzing: small and bounded (see the comments).
+SolveOptions fuzz_options() {
   SolveOptions options;
   options.planner.method = PlannerMethod::kVisibility;
   options.improvement_attempts = 0;
@@ -94,32 +104,44 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // sanitizers, so an input that takes the whole limit (one the planner cannot solve) is not
   // taken for a hang, and one that overruns it is.
   options.time_limit = 5;
-  const SolveResult solved = solve(s, options);
-  if (without_speck) {
-    // Geometry no robot can reach changes nothing (where neither run was cut by the clock).
-    const SolveResult plain = solve(*without_speck, options);
-    auto cut = [](const SolveResult& r) {
-      if (r.status == SolveStatus::kTimeout) return true;
-      for (const PhaseReport& p : r.phases) {
-        if (p.cut) return true;
-      }
-      return false;
-    };
-    if (!cut(solved) && !cut(plain)) {
-      if (plain.status != solved.status) fuzz::defect("a speck far outside the bounds changed the outcome");
-      if (plain.plan && solved.plan) {
-        for (std::size_t i = 0; i < plain.plan->robots.size(); ++i) {
-          const Trajectory &a = plain.plan->robots[i].trajectory, &b = solved.plan->robots[i].trajectory;
-          const bool same = a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const Knot& x, const Knot& y) {
-                              return x.t == y.t && x.p == y.p;
-                            });
-          if (!same) {
-            fuzz::defect("a speck far outside the bounds changed a trajectory");
-          }
-        }
-      }
+  return options;
+}
+
+/// Geometry no robot can reach changes nothing (where neither run was cut by the clock).
+void speck_changes_nothing(const Scenario& without_speck, const SolveOptions& options, const SolveResult& solved) {
+  const SolveResult plain = solve(without_speck, options);
+  auto cut = [](const SolveResult& r) {
+    return r.status == SolveStatus::kTimeout ||
+           std::any_of(r.phases.begin(), r.phases.end(), [](const PhaseReport& p) { return p.cut; });
+  };
+  if (cut(solved) || cut(plain)) return;
+  if (plain.status != solved.status) fuzz::defect("a speck far outside the bounds changed the outcome");
+  if (!plain.plan || !solved.plan) return;
+  auto same_knot = [](const Knot& x, const Knot& y) { return x.t == y.t && x.p == y.p; };
+  for (std::size_t i = 0; i < plain.plan->robots.size(); ++i) {
+    const Trajectory &a = plain.plan->robots[i].trajectory, &b = solved.plan->robots[i].trajectory;
+    if (a.size() != b.size() || !std::equal(a.begin(), a.end(), b.begin(), same_knot)) {
+      fuzz::defect("a speck far outside the bounds changed a trajectory");
     }
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::Bytes in(data, size);
+  const Composed composed = compose(in);
+  const Scenario& s = composed.scene;
+  const double scale = composed.scale;
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    if (e.message().empty()) fuzz::defect("a refusal without a reason");
+    return 0;
+  }
+  const SolveOptions options = fuzz_options();
+  const SolveResult solved = solve(s, options);
+  if (composed.without_speck) speck_changes_nothing(*composed.without_speck, options, solved);
   if (solved.status == SolveStatus::kNoPath) {
     bool named = false;
     for (const RobotPath& p : solved.paths) named = named || !has_path(p.status);
