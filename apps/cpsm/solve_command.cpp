@@ -284,6 +284,23 @@ Scenario read_scenario(const std::string& path, const ScenArgs& scen) {
   return scenario_from_scen(path, options);
 }
 
+/// Reserves every output the command line names (`-`: standard output, one at most); the
+/// reason where one cannot be written, else "".
+std::string reserve_outputs(const SolveArgs& args, const PictureFiles& files, OutputSet& outputs) {
+  if ((args.out == "-" ? 1 : 0) + (args.csv == "-" ? 1 : 0) + (args.mrp == "-" ? 1 : 0) > 1) {
+    return "only one of --out, --csv and --mrp can be - (standard output)";
+  }
+  try {
+    if (args.out != "-") outputs.reserve(args.out, "--out");
+    reserve_pictures(outputs, files, "--svg/--html");
+    if (!args.csv.empty() && args.csv != "-") outputs.reserve(args.csv, "--csv");
+    if (!args.mrp.empty() && args.mrp != "-") outputs.reserve(args.mrp, "--mrp");
+  } catch (const OutputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 int run_solve(const SolveArgs& args) {
   // Every output path is checked before any work, so that a bad one costs nothing.
   OutputSet outputs({args.scenario});
@@ -292,17 +309,7 @@ int run_solve(const SolveArgs& args) {
   files.html = args.html;
   files.png = args.png;
   const bool plan_to_stdout = args.out == "-";
-  if ((plan_to_stdout ? 1 : 0) + (args.csv == "-" ? 1 : 0) + (args.mrp == "-" ? 1 : 0) > 1) {
-    return fail_input("only one of --out, --csv and --mrp can be - (standard output)");
-  }
-  try {
-    if (!plan_to_stdout) outputs.reserve(args.out, "--out");
-    reserve_pictures(outputs, files, "--svg/--html");
-    if (!args.csv.empty() && args.csv != "-") outputs.reserve(args.csv, "--csv");
-    if (!args.mrp.empty() && args.mrp != "-") outputs.reserve(args.mrp, "--mrp");
-  } catch (const OutputError& e) {
-    return fail_input(e.what());
-  }
+  if (const std::string why = reserve_outputs(args, files, outputs); !why.empty()) return fail_input(why);
   Scenario scenario;
   const auto t_read = std::chrono::steady_clock::now();
   try {
