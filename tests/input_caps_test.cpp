@@ -1,9 +1,13 @@
 // Every reader caps what it reads before it costs memory or time: counts checked while the YAML
 // is parsed (no node tree of a 26 MB scenario), nesting capped, aliases refused.
+#include <cpsm/geometry/environment.hpp>
 #include <cpsm/scenario/scenario.hpp>
+#include <cpsm/solve.hpp>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <fmt/format.h>
 #include <string>
 
@@ -62,6 +66,45 @@ TEST(InputCaps, DeepNestingAndAliasesAreRefused) {
   }
   bomb += "bounds: [0, 0, 10, 10]\nrobots: *k\n";
   seconds_to_refuse(bomb, "", "aliases");
+}
+
+/// A saw blade of `teeth` teeth across a 1000 x 1000 map (a polygon of teeth + 2 vertices).
+Workspace saw_blade(int teeth) {
+  Workspace w;
+  w.bounds = {{0, 0}, {1000, 1000}};
+  Ring ring;
+  for (int k = 0; k < teeth; ++k) ring.push_back({50 + 900.0 * k / (teeth - 1), 500.0 + (k % 2 ? 100 : -100)});
+  ring.push_back({950, 300});
+  ring.push_back({50, 300});
+  w.obstacles.push_back(PolygonShape{ring});
+  return w;
+}
+
+TEST(InputCaps, BuildingAFreeSpaceStopsWhenAsked) {
+  const Workspace w = saw_blade(20'000);
+  InflationParams params;
+  int asked = 0;
+  params.stop = [&] { return ++asked > 3; };  // after a few tiles
+  EXPECT_THROW(Environment(w, 1.0, params), InflationStopped);
+  EXPECT_GT(asked, 3);
+  params.stop = [] { return false; };
+  EXPECT_NO_THROW(Environment(w, 1.0, params));
+  // Through solve: the limit's share (here the cancel flag) ends the planning phase, nothing
+  // else: a timeout naming every robot, no plan.
+  Scenario s;
+  s.workspace = w;
+  Robot a;
+  a.name = "a";
+  a.start = {10, 10};
+  a.goal = {990, 990};
+  a.radius = 1;
+  s.robots.push_back(a);
+  std::atomic<bool> cancel{true};
+  SolveOptions options = SolveOptions::from(s);
+  options.cancel = &cancel;
+  const SolveResult r = solve(s, options);
+  EXPECT_EQ(r.status, SolveStatus::kTimeout) << r.message;
+  EXPECT_FALSE(r.plan);
 }
 
 }  // namespace

@@ -117,7 +117,10 @@ std::size_t vertex_count(const BMulti& multi) {
 /// tiles of at most kTileVertices vertices it stays near linear. The tiles are split in two
 /// until the part in each is small enough (a k-d split, so that dense detail gets small
 /// tiles), and are inflated in parallel, kept in the order of the split.
-std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segments) {
+std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segments, const std::function<bool()>& stop) {
+  auto check = [&] {
+    if (stop && stop()) throw InflationStopped("the free space was not finished: stopped while a polygon was inflated");
+  };
   constexpr std::size_t kTileFrom = 4096, kTileVertices = 512;
   constexpr int kMaxDepth = 24;
   std::vector<Region> out;
@@ -130,6 +133,7 @@ std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segment
   // Depth first; a tile's halves share their cut exactly, so nothing is lost between them.
   auto split = [&](auto&& self, BMulti part, BBox box, int depth) -> void {
     if (part.empty()) return;
+    check();
     if (vertex_count(part) <= kTileVertices || depth >= kMaxDepth) {
       leaves.push_back(std::move(part));
       return;
@@ -183,6 +187,7 @@ std::vector<Region> inflate_polygon(const Ring& ring, double radius, int segment
   split(split, std::move(whole), box, 0);
   std::vector<BMulti> parts(leaves.size());
   tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t k) {
+    check();
     parts[k] = buffer_circumscribed(leaves[k], radius, segments);
   });
   for (const BMulti& part : parts) {
@@ -538,7 +543,11 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
            b.min.y > bounds_.max.y + reach;
   };
 
+  std::size_t seen = 0;
   for (const Shape& shape : workspace.obstacles) {
+    if (params.stop && (seen++ & 63) == 0 && params.stop()) {
+      throw InflationStopped("the free space was not finished: stopped while the obstacles were inflated");
+    }
     if (out_of_reach(shape)) continue;
     Ring ring = shape_ring(shape, n);
     if (const auto* circle = std::get_if<CircleShape>(&shape)) {
@@ -553,7 +562,7 @@ Environment::Environment(const Workspace& workspace, double radius, const Inflat
     } else if (radius == 0.0) {
       obstacles_.push_back(make_region(std::move(ring)));
     } else {
-      for (Region& r : inflate_polygon(ring, radius, n)) obstacles_.push_back(std::move(r));
+      for (Region& r : inflate_polygon(ring, radius, n, params.stop)) obstacles_.push_back(std::move(r));
     }
   }
   if (radius == 0.0) obstacles_ = merge_touching(std::move(obstacles_), tolerance_);

@@ -899,7 +899,11 @@ void run_pipeline(const Scenario& scenario, const SolveOptions& options, SolveRe
   const Termination planning_share = all.within(0.6 * options.time_limit);
   const auto started = std::chrono::steady_clock::now();
   const auto t0 = std::chrono::steady_clock::now();
-  const Environments environments = build_environments(scenario, options.planner.inflation);
+  // Building a free space is planning: it stops with the required phases' share of the limit
+  // (InflationStopped, caught by solve()).
+  InflationParams inflation = options.planner.inflation;
+  inflation.stop = [required = all.within(0.9 * options.time_limit)] { return required.should_stop(); };
+  const Environments environments = build_environments(scenario, inflation);
   const bool given = std::any_of(scenario.robots.begin(), scenario.robots.end(), [](const Robot& r) { return r.path.has_value(); });
   const bool nodes = options.schedule.model == ConflictModel::kNodes;
   // The space-time planner alone needs only each robot's shortest route (to follow where it
@@ -1048,7 +1052,22 @@ SolveResult solve(const Scenario& scenario, const SolveOptions& asked) {
   SolveOptions options = asked;
   options.space_time.safe_time = options.schedule.safe_time.value_or(0.0);
   SolveResult result;
-  run_pipeline(scenario, options, result);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    run_pipeline(scenario, options, result);
+  } catch (const InflationStopped& e) {
+    result = SolveResult{};
+    result.status = SolveStatus::kTimeout;
+    result.cut_phase = "planning";
+    result.message = fmt::format("the time limit ran out while the free space was built ({})", e.what());
+    for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+      RobotPath& p = result.paths.emplace_back();
+      p.status = PlanStatus::kTimeout;
+      p.cut = true;
+      result.culprits.push_back(i);
+    }
+    result.phases.push_back({"planning", since(t0), 0, scenario.robots.size(), true});
+  }
   if (result.status == SolveStatus::kSolved) {
     finish(scenario, options, result);
   } else {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -17,7 +18,16 @@ struct InflationParams {
   /// The polygon is circumscribed, so the inflated shape always contains the exact Minkowski
   /// sum; it exceeds it by at most radius * (1 / cos(pi / n) - 1): 0.48% of the radius at 32.
   int segments_per_circle = 32;
+  /// Asked between the steps of building a free space (every 64 obstacles, every tile of a
+  /// large polygon): once it returns true, the constructor throws InflationStopped, so that a
+  /// time limit holds while a polygon of 50,000 vertices is inflated. Unset: never stops.
+  std::function<bool()> stop;
   void validate() const;
+};
+
+/// A free space whose building InflationParams::stop ended.
+class InflationStopped : public std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 /// A polygon with holes, counter-clockwise rings.
