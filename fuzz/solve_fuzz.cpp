@@ -152,6 +152,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (solved.message.empty() || solved.culprits.empty()) fuzz::defect("no schedule, and no reason or robots");
     return 0;
   }
+  if (solved.status == SolveStatus::kTimeout) {
+    if (solved.cut_phase.empty()) fuzz::defect("a timeout that names no phase");
+    return 0;
+  }
   const PlanFile plan = timed_plan(s, solved.paths, solved.schedule.trajectories, "cpsm", "fuzz");
   const VerifyReport report = verify_plan(plan);
   if (!report.ok()) return 0;  // `cpsm solve` refuses it, naming the violations: nothing is written
