@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <string>
 
+#include "scenes.hpp"
+
 namespace cpsm {
 namespace {
 
@@ -93,12 +95,7 @@ TEST(InputCaps, BuildingAFreeSpaceStopsWhenAsked) {
   // else: a timeout naming every robot, no plan.
   Scenario s;
   s.workspace = w;
-  Robot a;
-  a.name = "a";
-  a.start = {10, 10};
-  a.goal = {990, 990};
-  a.radius = 1;
-  s.robots.push_back(a);
+  s.robots.push_back(scenes::make_robot("a", {10, 10}, {990, 990}, 1.0));
   std::atomic<bool> cancel{true};
   SolveOptions options = SolveOptions::from(s);
   options.cancel = &cancel;
