@@ -297,22 +297,10 @@ def main(argv):
     distinct = "--distinct-radii" in argv
     argv = [a for a in argv if a != "--distinct-radii"]
     kind, args = argv[1], [int(a) for a in argv[2:]]
-    if kind == "lanes":
-        lanes(*args)
-    elif kind == "polygon":
-        polygon(*args)
-    elif kind == "squares":
-        squares(*args)
-    elif kind == "triangles":
-        triangles(*args)
-    elif kind == "crossing":
-        crossing(*args)
-    elif kind == "zigzag":
-        zigzag(*args)
-    elif kind == "corners":
-        corners(*args)
-    elif kind == "shallow":
-        shallow(*args)
+    probes = {"lanes": lanes, "polygon": polygon, "squares": squares, "triangles": triangles,
+              "crossing": crossing, "zigzag": zigzag, "corners": corners, "shallow": shallow}
+    if kind in probes:
+        probes[kind](*args)
     elif kind in ("room", "maze", "random", "warehouse", "random256"):
         grid_scenario(kind, args[0], args[1] if len(args) > 1 else 1, distinct)
     else:

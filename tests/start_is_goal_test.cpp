@@ -121,12 +121,16 @@ TEST(StartIsGoal, EveryMethodOnTheMapFamilies) {
 }
 
 TEST(StartIsGoal, ARobotAtItsGoalInTheWayStepsAsideAndComesBack) {
-  // A corridor one robot wide: b rests at its goal in the middle of a's only way, so it must
-  // leave the corridor into a pocket and come back.
+  // A corridor one robot wide: b already stands at its goal, which lies on a's only way, so it
+  // must leave into a pocket while a passes and come back.
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     Scenario s = scenes::pocket_corridor_scene(seed);
-    s.robots[1].goal = s.robots[1].start;
-    expect_planned_and_verified(s, CoordinationMethod::kSpaceTime, fmt::format("pocket corridor seed {}", seed));
+    s.robots[1].start = s.robots[1].goal;
+    const std::string what = fmt::format("pocket corridor seed {}", seed);
+    const SolveResult r = solved_by(s, CoordinationMethod::kSpaceTime, what);
+    ASSERT_TRUE(r.plan) << what;
+    EXPECT_FALSE(stays_at_start(r.plan->robots[1])) << what << ": b did not make way";
+    EXPECT_EQ(r.plan->robots[1].trajectory.back().p, s.robots[1].goal) << what;
   }
 }
 
